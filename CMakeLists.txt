@@ -1,0 +1,55 @@
+cmake_minimum_required(VERSION 3.20)
+project(densa VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "DEM compaction of metal powders to full density, and calibration of the contact law")
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(DENSA_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(DENSA_BUILD_BENCH "Build the benchmark programs (bench/)" ON)
+option(DENSA_WERROR "Treat warnings as errors" OFF)
+
+add_library(densa_warnings INTERFACE)
+target_compile_options(densa_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                       -Wno-sign-conversion $<$<BOOL:${DENSA_WERROR}>:-Werror>)
+
+# Version string recorded in every output file: project version plus the git commit, refreshed
+# at every build (cmake/write_version.cmake).
+set(DENSA_DATA_DIR "${CMAKE_SOURCE_DIR}/datasets")  # shipped data (env DENSA_DATA_DIR overrides)
+set(DENSA_VERSION_HEADER ${CMAKE_BINARY_DIR}/generated/densa/version.hpp)
+add_custom_target(densa_version ALL
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUTPUT=${DENSA_VERSION_HEADER}
+          -DPROJECT_VERSION=${PROJECT_VERSION} -DDENSA_DATA_DIR=${DENSA_DATA_DIR}
+          -P ${CMAKE_SOURCE_DIR}/cmake/write_version.cmake
+  BYPRODUCTS ${DENSA_VERSION_HEADER}
+  COMMENT "Densa version header")
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Ceres 2.1 REQUIRED)
+find_package(NLopt 2.7 REQUIRED)
+find_package(CGAL 5.5 REQUIRED)
+find_package(GSL 2.7 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(fmt REQUIRED)
+
+
+add_subdirectory(dem)
+add_subdirectory(unitcell)
+add_subdirectory(fit)
+add_subdirectory(apps)
+if(DENSA_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(DENSA_BUILD_TESTS)
+  find_package(Catch2 2.13 REQUIRED)
+  enable_testing()  # not include(CTest): a dependency caches BUILD_TESTING=OFF
+  include(Catch)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,14 @@
+#pragma once
+// Each subcommand registers itself on the top-level app; its callback runs the module.
+#include <CLI/CLI.hpp>
+#include <string>
+
+namespace densa::app {
+
+struct Context {
+  std::string command_line;  // as typed, recorded in every output file
+};
+
+void register_unitcell(CLI::App& app, const Context& ctx);
+
+}  // namespace densa::app

@@ -1,0 +1,109 @@
+#include "apps/common_options.hpp"
+
+#include <fmt/format.h>
+
+#include "dem/io/coeffs_file.hpp"
+#include "dem/io/material_db.hpp"
+
+namespace densa::app {
+
+void add_material_options(CLI::App* cmd, MaterialArgs& a) {
+  cmd->add_option("--material", a.name,
+                  "Material name in the materials file (lead, copper), or 'custom' with all of "
+                  "--sigma0-MPa --m --E-GPa --nu")
+      ->capture_default_str();
+  cmd->add_option("--materials", a.file, "Materials file (default: datasets/materials.toml)");
+  cmd->add_option("--sigma0-MPa", a.sigma0_mpa, "Hardening stress sigma0 [MPa] (overrides)");
+  cmd->add_option("--m", a.m, "Hardening exponent m, sigma = sigma0 eps^(1/m) (overrides)");
+  cmd->add_option("--E-GPa", a.e_gpa, "Young's modulus [GPa] (overrides)");
+  cmd->add_option("--nu", a.nu, "Poisson's ratio (overrides)");
+  cmd->add_option("--density", a.density, "Mass density [kg/m^3] (overrides)");
+}
+
+void add_law_options(CLI::App* cmd, LawArgs& a) {
+  cmd->add_option("--law", a.law, "Contact law: " + laws::law_names())->capture_default_str();
+  cmd->add_option("--coeffs", a.coeffs_file,
+                  "Harthong coefficients file (JSON from `densa fit`); default: the published "
+                  "m-formulas");
+  cmd->add_option("--h-convention", a.h_convention,
+                  "Harthong indentation: delta/2 (default, FE cell face) or delta");
+  cmd->add_option("--rho0", a.rho0, "Harthong reference solid fraction in (0,1) (default 0.52)");
+  cmd->add_option("--rho-cap", a.rho_cap, "Guard on rho inside the Harthong stiffness, in (0,1)")
+      ->capture_default_str();
+}
+
+Material resolve_material(const MaterialArgs& a) {
+  Material m;
+  const bool custom = a.name == "custom";
+  if (custom) {
+    if (!a.sigma0_mpa || !a.m || !a.e_gpa || !a.nu)
+      throw InputError("--material custom needs all of --sigma0-MPa, --m, --E-GPa, --nu "
+                       "(and --density for the DEM)");
+    m.name = "custom";
+    m.density = 8000.0;
+    m.source = "command line";
+  } else {
+    m = io::load_material(a.name, a.file.empty() ? io::default_materials_path() : a.file);
+  }
+  bool changed = false;
+  auto set = [&](const std::optional<double>& v, double& field, double scale) {
+    if (v) {
+      field = *v * scale;
+      changed = true;
+    }
+  };
+  set(a.sigma0_mpa, m.sigma0, 1e6);
+  set(a.m, m.m, 1.0);
+  set(a.e_gpa, m.young, 1e9);
+  set(a.nu, m.poisson, 1.0);
+  set(a.density, m.density, 1.0);
+  if (changed && !custom) {
+    m.name += " (modified on the command line)";
+    m.source += "; overridden on the command line";
+  }
+  m.validate();
+  return m;
+}
+
+LawOptions resolve_law(const LawArgs& a) {
+  LawOptions o;
+  const auto kind = laws::law_from_name(a.law);
+  if (!kind)
+    throw InputError(fmt::format("--law: unknown law '{}' (allowed: {})", a.law, laws::law_names()));
+  o.kind = *kind;
+  if (a.h_convention) o.h_convention = io::parse_h_convention(*a.h_convention, "--h-convention");
+  if (a.rho0) {
+    if (!(*a.rho0 > 0.0 && *a.rho0 < 1.0))
+      throw InputError(fmt::format("--rho0 = {} is outside the allowed range (0, 1)", *a.rho0));
+    o.rho0 = *a.rho0;
+  }
+  if (!(a.rho_cap > 0.0 && a.rho_cap < 1.0))
+    throw InputError(fmt::format("--rho-cap = {} is outside the allowed range (0, 1)", a.rho_cap));
+  o.rho_cap = a.rho_cap;
+  if (!a.coeffs_file.empty()) {
+    if (o.kind != laws::LawKind::harthong)
+      throw InputError("--coeffs applies to --law harthong only");
+    const auto f = io::read_coeffs_file(a.coeffs_file);
+    o.coeffs = f.coeffs;
+    if (a.rho0) o.coeffs->rho0 = *a.rho0;
+    if (a.h_convention && o.h_convention != f.h_convention)
+      throw InputError(fmt::format("--h-convention {} contradicts {}, fitted with h = {}",
+                                   *a.h_convention, a.coeffs_file,
+                                   h_convention_name(f.h_convention)));
+    o.h_convention = f.h_convention;
+    o.coeffs_source = "file " + a.coeffs_file;
+  }
+  o.validate();
+  return o;
+}
+
+io::Meta material_meta(const Material& m) {
+  return {{"material", m.name},
+          {"sigma0_MPa", fmt::format("{}", m.sigma0 * 1e-6)},
+          {"m", fmt::format("{}", m.m)},
+          {"E_GPa", fmt::format("{}", m.young * 1e-9)},
+          {"nu", fmt::format("{}", m.poisson)},
+          {"material_source", m.source}};
+}
+
+}  // namespace densa::app

@@ -1,0 +1,37 @@
+#pragma once
+// Command-line option groups shared by the subcommands: the only place that parses strings
+// into the modules' option structs.
+#include <CLI/CLI.hpp>
+#include <optional>
+#include <string>
+
+#include "dem/io/provenance.hpp"
+#include "dem/law_model.hpp"
+#include "dem/material.hpp"
+
+namespace densa::app {
+
+struct MaterialArgs {
+  std::string name = "lead";
+  std::string file;  // empty: the shipped datasets/materials.toml
+  std::optional<double> sigma0_mpa, m, e_gpa, nu, density;
+};
+
+struct LawArgs {
+  std::string law = "harthong";
+  std::string coeffs_file;
+  std::optional<std::string> h_convention;  // default delta/2, or the coeffs file's
+  std::optional<double> rho0;
+  double rho_cap = laws::kDefaultRhoCap;
+};
+
+void add_material_options(CLI::App* cmd, MaterialArgs& a);
+void add_law_options(CLI::App* cmd, LawArgs& a);
+
+// Resolve to validated module inputs; throw InputError naming the option and allowed range.
+Material resolve_material(const MaterialArgs& a);
+LawOptions resolve_law(const LawArgs& a);
+
+io::Meta material_meta(const Material& m);
+
+}  // namespace densa::app

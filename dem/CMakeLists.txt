@@ -1,0 +1,15 @@
+# Law kernels: header-only, Eigen and <cmath> only. unitcell/, fit/ and the engine link it.
+add_library(densa_laws INTERFACE)
+target_include_directories(densa_laws INTERFACE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
+target_link_libraries(densa_laws INTERFACE Eigen3::Eigen)
+
+# Materials, parameter mixing, the periodic cell: plain data shared by unitcell/ and dem/.
+add_library(densa_model INTERFACE)
+target_link_libraries(densa_model INTERFACE densa_laws)
+
+# The one io layer: curve files, materials, coefficients, plots.
+add_library(densa_io STATIC io/curve_file.cpp io/material_db.cpp io/plot.cpp
+            io/coeffs_file.cpp io/provenance.cpp)
+add_dependencies(densa_io densa_version)
+target_link_libraries(densa_io PUBLIC densa_model fmt::fmt PRIVATE tomlplusplus::tomlplusplus
+                      nlohmann_json::nlohmann_json densa_warnings)

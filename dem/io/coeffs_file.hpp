@@ -1,0 +1,25 @@
+#pragma once
+// Harthong coefficient files (JSON), written by `densa fit` and read by `--coeffs`:
+//   { "law": "harthong", "h_convention": "delta/2",
+//     "coefficients": { "a1": .., "a2": .., "a3": .., "b1": .., "b2": .., "rho0": .. },
+//     ... provenance (tool, version, data, material, errors) ... }
+#include <map>
+#include <string>
+
+#include "dem/laws/harthong.hpp"
+
+namespace densa::io {
+
+struct CoeffsFile {
+  laws::HarthongCoeffs<double> coeffs{};
+  laws::HConvention h_convention = laws::HConvention::half_overlap;
+  std::map<std::string, std::string> provenance;  // other top-level string fields
+};
+
+// Throws InputError naming the file and the field (missing, not a number, out of range).
+CoeffsFile read_coeffs_file(const std::string& path);
+CoeffsFile parse_coeffs_text(const std::string& text, const std::string& name);
+
+laws::HConvention parse_h_convention(const std::string& s, const std::string& where);
+
+}  // namespace densa::io

@@ -1,0 +1,161 @@
+#pragma once
+// Harthong et al. high-density incremental normal contact law.
+//
+// Harthong, Jerier, Doremus, Imbault, Donze, Powder Technol. (2009), "Modeling of high-density
+// compaction of granular materials by the Discrete Element Method"; used in Jerier et al.,
+// "Study of cold powder compaction by using the discrete element method" (eqs. 6-8), with the
+// corrections of docs/physics.md:
+//
+//   F(t + dt) = F(t) + 2 sigma0 R S dh
+//   S = a1 exp(b1 h/R) + a2 exp(-b2 h/R) + a3 [max(0, rho - rho0)]^2 / (1 - rho)
+//   a1 = 0.97 - 0.58/m,  a2 = 15/(1 + 3/m) - 4,  a3 = 15 (1 - 1/(2m)),
+//   b1 = 1.75 (1 + 1/(2m)),  b2 = 8.
+//
+// * R = 2 R* (the particle radius for equal spheres; the paper's polydisperse rule).
+// * h is the indentation of the FE unit cell where the law was identified: h = delta/2 for a
+//   pair (default, HConvention::half_overlap), i.e. the wall overlap itself for a wall contact
+//   under the mirror rule. HConvention::full_overlap (h = delta) is kept as a named option.
+// * rho = (rho_i + rho_j)/2 from the weighted Voronoi cells (rho_i for a wall contact); rho0 is
+//   a parameter, default 0.52 (docs/physics.md: one value for the cell's start and the law's
+//   reference).
+// * Guard as rho -> 1: rho is capped at rho_cap (default 0.999) inside S, so S stays finite
+//   (S <= a3 (rho_cap - rho0)^2 / (1 - rho_cap)); the output flags `rho_capped` so the caller
+//   can stop or report. Loading beyond the cap is not physical for an incompressible solid.
+// * Unloading (the published law is loading-only; choice documented here): below the largest
+//   indentation h_max the force follows a linear elastic branch
+//     F = max(0, F_max - k_u (delta_max - delta)),  k_u = 2 E* a_max,  a_max = sqrt(2 R* delta_max)
+//   (Sneddon's contact stiffness with the geometric contact radius of the truncated spheres).
+//   The force never goes negative; reloading returns along the same line to (h_max, F_max)
+//   and continues on the incremental loading curve.
+// Units: SI. delta total overlap [m], R* [m], sigma0 and E* [Pa], F [N].
+#include <array>
+
+#include "dem/laws/contact_geometry.hpp"
+#include "dem/laws/scalar.hpp"
+
+namespace densa::laws {
+
+enum class HConvention {
+  half_overlap,  // h = delta/2: the FE cell face's indentation (default, physics.md)
+  full_overlap,  // h = delta
+};
+
+inline constexpr double kDefaultRho0 = 0.52;
+inline constexpr double kDefaultRhoCap = 0.999;
+
+// The ten constants of the m-formulas, in the order they appear above:
+// a1 = k0 - k1/m, a2 = k2/(1 + k3/m) - k4, a3 = k5 (1 - k6/m), b1 = k7 (1 + k8/m), b2 = k9.
+template <class T>
+struct MFormula {
+  std::array<T, 10> k{T(0.97), T(0.58), T(15.0), T(3.0), T(4.0),
+                      T(15.0), T(0.5),  T(1.75), T(0.5), T(8.0)};
+};
+
+template <class T>
+struct HarthongCoeffs {
+  T a1, a2, a3, b1, b2;
+  T rho0{kDefaultRho0};
+
+  // The published coefficients for hardening exponent m (or those of another m-formula).
+  static HarthongCoeffs from_m(const T& m, const MFormula<T>& f = {}, const T& rho0 = T(kDefaultRho0)) {
+    const auto& k = f.k;
+    return {k[0] - k[1] / m,
+            k[2] / (T(1.0) + k[3] / m) - k[4],
+            k[5] * (T(1.0) - k[6] / m),
+            k[7] * (T(1.0) + k[8] / m),
+            k[9],
+            rho0};
+  }
+};
+
+template <class T>
+struct HarthongParams {
+  HarthongCoeffs<T> coeffs;
+  T sigma0;  // hardening stress [Pa]
+  T e_star;  // effective modulus for the elastic unloading branch [Pa]
+  HConvention h_convention = HConvention::half_overlap;
+  double rho_cap = kDefaultRhoCap;
+};
+
+template <class T>
+struct HarthongState {
+  T h_max{0.0};  // largest indentation reached [m]
+  T f_max{0.0};  // loading-curve force at h_max [N]
+};
+
+template <class T>
+struct HarthongOutput : LawOutput<T> {
+  HarthongState<T> state;
+  bool rho_capped = false;  // rho >= rho_cap was seen in S
+};
+
+// h from the total overlap, and dh/ddelta.
+template <class T>
+T indentation(const T& delta, HConvention c) {
+  return c == HConvention::half_overlap ? T(0.5) * delta : delta;
+}
+inline double indentation_per_overlap(HConvention c) {
+  return c == HConvention::half_overlap ? 0.5 : 1.0;
+}
+
+// Dimensionless stiffness S(h/R, rho), rho capped at rho_cap.
+template <class T>
+T harthong_s(const HarthongCoeffs<T>& c, const T& h_over_r, const T& rho,
+             double rho_cap = kDefaultRhoCap) {
+  using std::exp;
+  T r = rho;
+  if (scalar_of(r) > rho_cap) r = T(rho_cap);
+  T s = c.a1 * exp(c.b1 * h_over_r) + c.a2 * exp(-c.b2 * h_over_r);
+  const T excess = r - c.rho0;
+  if (scalar_of(excess) > 0.0) s += c.a3 * excess * excess / (T(1.0) - r);
+  return s;
+}
+
+// Elastic unloading stiffness k_u = dF/ddelta below the largest overlap delta_max.
+template <class T>
+T harthong_unloading_stiffness(const T& delta_max, const T& r_star, const T& e_star) {
+  using std::sqrt;
+  if (!(scalar_of(delta_max) > 0.0)) return T(0.0);
+  return T(2.0) * e_star * sqrt(T(2.0) * r_star * delta_max);
+}
+
+// Force on the elastic branch of state `s` at overlap delta (below the largest overlap).
+template <class T>
+T harthong_elastic_force(const HarthongState<T>& s, const T& delta, const T& r_star,
+                         const HarthongParams<T>& p) {
+  const T per = T(indentation_per_overlap(p.h_convention));
+  const T delta_max = s.h_max / per;
+  const T f = s.f_max - harthong_unloading_stiffness(delta_max, r_star, p.e_star) * (delta_max - delta);
+  return scalar_of(f) > 0.0 ? f : T(0.0);
+}
+
+// One incremental step to overlap `delta` at contact solid fraction `rho` from `state`.
+// Loading increments use S at the midpoint of [h_max, h] (second order in the step).
+template <class T>
+HarthongOutput<T> harthong(const T& delta, const T& r_star, const T& rho,
+                           const HarthongParams<T>& p, HarthongState<T> state) {
+  HarthongOutput<T> out{{T(0.0), T(0.0), T(0.0)}, state, false};
+  const T radius = T(2.0) * r_star;
+  const T h = indentation(delta, p.h_convention);
+  const T per = T(indentation_per_overlap(p.h_convention));
+  if (scalar_of(h) > scalar_of(state.h_max)) {
+    const T h0 = scalar_of(state.h_max) > 0.0 ? state.h_max : T(0.0);
+    const T dh = h - h0;
+    const T s_mid = harthong_s(p.coeffs, (h0 + T(0.5) * dh) / radius, rho, p.rho_cap);
+    out.state.f_max = state.f_max + T(2.0) * p.sigma0 * radius * s_mid * dh;
+    out.state.h_max = h;
+    out.force = out.state.f_max;
+    out.stiffness =
+        T(2.0) * p.sigma0 * radius * harthong_s(p.coeffs, h / radius, rho, p.rho_cap) * per;
+    const T elastic = harthong_unloading_stiffness(delta, r_star, p.e_star);
+    out.critical_stiffness = scalar_of(elastic) > scalar_of(out.stiffness) ? elastic : out.stiffness;
+  } else {
+    out.force = harthong_elastic_force(state, delta, r_star, p);
+    out.critical_stiffness = harthong_unloading_stiffness(state.h_max / per, r_star, p.e_star);
+    out.stiffness = scalar_of(out.force) > 0.0 ? out.critical_stiffness : T(0.0);
+  }
+  out.rho_capped = scalar_of(rho) >= p.rho_cap;
+  return out;
+}
+
+}  // namespace densa::laws

@@ -1,0 +1,81 @@
+// Curve files: round trip, metadata, and clear errors on malformed input.
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+
+#include "dem/error.hpp"
+#include "dem/io/coeffs_file.hpp"
+#include "dem/io/curve_file.hpp"
+
+using namespace densa;
+using namespace densa::io;
+
+namespace {
+std::string message_of(const std::string& text) {
+  try {
+    parse_curve_text(text, "f.csv");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+}  // namespace
+
+TEST_CASE("Curve files round-trip values and metadata", "[io]") {
+  CurveFile c;
+  c.meta = {{"tool", "test"}, {"law", "harthong"}};
+  c.columns = {"rho", "sxx_MPa"};
+  c.rows = {{0.5236, 0.0}, {0.6, 12.3456789012}};
+  const auto dir = std::filesystem::temp_directory_path() / "densa_test_io";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "c.csv").string();
+  write_curve_file(path, c);
+  CHECK_FALSE(std::filesystem::exists(path + ".part"));
+  const auto r = read_curve_file(path);
+  CHECK(r.meta == c.meta);
+  CHECK(r.columns == c.columns);
+  REQUIRE(r.rows.size() == 2);
+  CHECK(r.rows[1][1] == Approx(12.3456789012).epsilon(1e-10));
+  CHECK(r.column("sxx_MPa")[1] == r.rows[1][1]);
+  CHECK_THROWS_AS(r.column("szz_MPa"), InputError);
+}
+
+TEST_CASE("Malformed curve files name the file, line and column", "[io]") {
+  CHECK_THAT(message_of("rho,p_MPa\n0.5,1\n0.6\n"), Catch::Contains("f.csv:3") &&
+                                                         Catch::Contains("1 fields"));
+  CHECK_THAT(message_of("rho,p_MPa\n0.5,abc\n"),
+             Catch::Contains("f.csv:2") && Catch::Contains("'p_MPa'") && Catch::Contains("abc"));
+  CHECK_THAT(message_of("rho,p_MPa\n0.5,nan\n"), Catch::Contains("not a finite number"));
+  CHECK_THAT(message_of("rho,p_MPa\n0.5,inf\n"), Catch::Contains("not a finite number"));
+  CHECK_THAT(message_of("rho,rho\n0.5,1\n"), Catch::Contains("appears twice"));
+  CHECK_THAT(message_of("0.5,1\n0.6,2\n"), Catch::Contains("header line"));
+  CHECK_THAT(message_of("# tool: x\n"), Catch::Contains("no header"));
+  CHECK_THAT(message_of("rho,p_MPa\n"), Catch::Contains("no data"));
+  CHECK_THAT(message_of("# : v\nrho\n1\n"), Catch::Contains("f.csv:1"));
+  CHECK_THAT(message_of("rho,,p\n1,2,3\n"), Catch::Contains("no name"));
+  CHECK_THROWS_AS(read_curve_file("/nonexistent/x.csv"), InputError);
+}
+
+TEST_CASE("Writing into a missing folder fails without leaving a file", "[io]") {
+  CurveFile c;
+  c.columns = {"rho"};
+  c.rows = {{0.5}};
+  CHECK_THROWS_AS(write_curve_file("/nonexistent_dir_densa/x.csv", c), InputError);
+}
+
+TEST_CASE("Coefficient files are read and checked", "[io]") {
+  const auto f = parse_coeffs_text(
+      R"({"law":"harthong","h_convention":"delta/2","coefficients":{"a1":0.8,"a2":4.7,"a3":13.2,"b1":1.96,"b2":8,"rho0":0.52}})",
+      "c.json");
+  CHECK(f.coeffs.a3 == 13.2);
+  CHECK(f.h_convention == laws::HConvention::half_overlap);
+  CHECK_THROWS_WITH(parse_coeffs_text(R"({"coefficients":{"a1":1}})", "c.json"),
+                    Catch::Contains("coefficients.a2"));
+  CHECK_THROWS_WITH(
+      parse_coeffs_text(
+          R"({"coefficients":{"a1":0.8,"a2":4.7,"a3":13.2,"b1":1.96,"b2":8,"rho0":1.2}})", "c.json"),
+      Catch::Contains("outside (0, 1)"));
+  CHECK_THROWS_WITH(parse_coeffs_text("{not json", "c.json"), Catch::Contains("not valid JSON"));
+  CHECK_THROWS_WITH(parse_coeffs_text(R"({"law":"hertz","coefficients":{}})", "c.json"),
+                    Catch::Contains("only harthong"));
+}

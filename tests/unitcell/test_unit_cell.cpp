@@ -1,0 +1,153 @@
+// Unit cell: closed forms for SC/BCC with Storåkers and Hertz, an independent integration of
+// the Harthong law, step-size convergence, touching densities, unloading, bad paths.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <numbers>
+
+#include "dem/laws/storakers.hpp"
+#include "unitcell/unit_cell.hpp"
+
+using namespace densa;
+using namespace densa::unitcell;
+
+namespace {
+const double R = 0.15e-3;
+const Material lead{"lead", 20.5e6, 4.17, 16e9, 0.44, 11340, "test"};
+
+LawOptions law(laws::LawKind k) {
+  LawOptions o;
+  o.kind = k;
+  return o;
+}
+
+UnitCellCurve<double> run(Lattice lat, PathKind path, laws::LawKind k, double rho_max, int n,
+                          double rel_tol = 1e-10) {
+  UnitCellOptions opt;
+  opt.lattice = lat;
+  opt.radius = R;
+  opt.rel_tol = rel_tol;
+  const auto p = monotone_path(path, lattice_info(lat).touching_density(), rho_max, n);
+  return compact<double>(opt, p, make_law_model(law(k), lead));
+}
+
+double sphere_volume() { return 4.0 / 3.0 * std::numbers::pi * R * R * R; }
+}  // namespace
+
+TEST_CASE("Lattices start at their touching densities", "[unitcell]") {
+  CHECK(lattice_info(Lattice::sc).touching_density() == Approx(std::numbers::pi / 6));
+  CHECK(lattice_info(Lattice::bcc).touching_density() == Approx(0.6802).margin(1e-4));
+  CHECK(lattice_info(Lattice::fcc).touching_density() == Approx(0.7405).margin(1e-4));
+  for (Lattice l : {Lattice::sc, Lattice::bcc, Lattice::fcc}) {
+    const auto c = run(l, PathKind::isostatic, laws::LawKind::storakers, 0.9, 10);
+    CHECK(c.points.front().rho == Approx(lattice_info(l).touching_density()).epsilon(1e-12));
+    CHECK(c.points.front().pressure() == 0.0);
+    CHECK(c.points.back().rho == Approx(0.9).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("SC isostatic Storakers equals F(2R - L)/L^2 to 1e-6", "[unitcell]") {
+  const auto c = run(Lattice::sc, PathKind::isostatic, laws::LawKind::storakers, 0.95, 50);
+  for (const auto& p : c.points) {
+    const double L = std::cbrt(sphere_volume() / p.rho);
+    const double f = laws::storakers_loading_force(2 * R - L, R / 2, lead.sigma0, lead.m);
+    const double expected = f / (L * L);
+    for (int i = 0; i < 3; ++i) CHECK(p.stress[i] == Approx(expected).epsilon(1e-6).margin(1e-9));
+  }
+}
+
+TEST_CASE("SC die Storakers: axial F/(2R)^2, no lateral stress", "[unitcell]") {
+  const auto c = run(Lattice::sc, PathKind::die, laws::LawKind::storakers, 0.9, 40);
+  for (const auto& p : c.points) {
+    const double lz = sphere_volume() / (p.rho * 4 * R * R);
+    const double f = laws::storakers_loading_force(2 * R - lz, R / 2, lead.sigma0, lead.m);
+    CHECK(p.stress[2] == Approx(f / (4 * R * R)).epsilon(1e-6).margin(1e-9));
+    CHECK(p.stress[0] == 0.0);
+    CHECK(p.stress[1] == 0.0);
+  }
+}
+
+TEST_CASE("BCC isostatic Hertz equals 4F/(sqrt(3) L^2) with delta = 2R - sqrt(3)L/2",
+          "[unitcell]") {
+  const auto c = run(Lattice::bcc, PathKind::isostatic, laws::LawKind::hertz, 0.75, 20);
+  const double e_star = laws::effective_modulus(lead.young, lead.poisson, lead.young, lead.poisson);
+  for (const auto& p : c.points) {
+    const double L = std::cbrt(2 * sphere_volume() / p.rho);
+    const double delta = 2 * R - std::sqrt(3.0) * L / 2;
+    const double f = 4.0 / 3.0 * e_star * std::sqrt(R / 2) * std::pow(std::max(delta, 0.0), 1.5);
+    CHECK(p.stress[0] == Approx(4 * f / (std::sqrt(3.0) * L * L)).epsilon(1e-9).margin(1e-6));
+    CHECK(p.stress[2] == Approx(p.stress[0]).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("SC isostatic Harthong matches an independent trapezoid integration", "[unitcell]") {
+  const auto c = run(Lattice::sc, PathKind::isostatic, laws::LawKind::harthong, 0.95, 20);
+  // Independent: h = (2R - L)/2, rho = V/L^3, F = int 2 sigma0 R S dh, fine trapezoid in L.
+  const auto k = laws::HarthongCoeffs<double>::from_m(lead.m);
+  auto s = [&](double L) {
+    const double h = (2 * R - L) / 2, rho = sphere_volume() / (L * L * L);
+    const double ex = std::max(0.0, rho - k.rho0);
+    return k.a1 * std::exp(k.b1 * h / R) + k.a2 * std::exp(-k.b2 * h / R) + k.a3 * ex * ex / (1 - rho);
+  };
+  for (std::size_t i = 5; i < c.points.size(); i += 5) {
+    const double L1 = std::cbrt(sphere_volume() / c.points[i].rho);
+    const int n = 200000;
+    double f = 0.0;
+    for (int j = 0; j < n; ++j) {
+      const double La = 2 * R + (L1 - 2 * R) * j / n, Lb = 2 * R + (L1 - 2 * R) * (j + 1) / n;
+      f += 2 * lead.sigma0 * R * 0.5 * (s(La) + s(Lb)) * (La - Lb) / 2;
+    }
+    CHECK(c.points[i].stress[0] == Approx(f / (L1 * L1)).epsilon(1e-7));
+  }
+}
+
+TEST_CASE("Halving the density step changes the Harthong curve by less than 0.1 %", "[unitcell]") {
+  for (PathKind path : {PathKind::isostatic, PathKind::die}) {
+    // A loose quadrature tolerance, so the step itself controls the error.
+    const auto coarse = run(Lattice::sc, path, laws::LawKind::harthong, 0.95, 50, 1e-3);
+    const auto fine = run(Lattice::sc, path, laws::LawKind::harthong, 0.95, 100, 1e-3);
+    for (std::size_t i = 1; i < coarse.points.size(); ++i) {
+      const auto& a = coarse.points[i];
+      const auto& b = fine.points[2 * i];
+      REQUIRE(a.rho == Approx(b.rho).epsilon(1e-12));
+      CHECK(std::abs(a.stress[2] / b.stress[2] - 1.0) < 1e-3);
+    }
+  }
+}
+
+TEST_CASE("Unit cell unloads elastically and reloads onto the loading curve", "[unitcell]") {
+  for (laws::LawKind k : {laws::LawKind::storakers, laws::LawKind::harthong}) {
+    const double rho0 = lattice_info(Lattice::sc).touching_density();
+    const Eigen::Vector3d iso{-1, -1, -1};
+    const double t1 = length_to_density(iso, rho0, 0.85), t2 = length_to_density(iso, 0.85, 0.9);
+    StrainPath path{"load-unload-reload",
+                    {{iso, t1, 40}, {-iso, 0.01, 10}, {iso, 0.01, 10}, {iso, t2, 20}}};
+    UnitCellOptions opt;
+    opt.radius = R;
+    const auto c = compact<double>(opt, path, make_law_model(law(k), lead));
+    const auto& peak = c.points[40];
+    const auto& bottom = c.points[50];
+    const auto& back = c.points[60];
+    CHECK(peak.rho == Approx(0.85).epsilon(1e-12));
+    CHECK(bottom.stress[0] < peak.stress[0]);
+    CHECK(bottom.stress[0] >= 0.0);
+    CHECK(back.stress[0] == Approx(peak.stress[0]).epsilon(1e-9));
+    const auto monotone = run(Lattice::sc, PathKind::isostatic, k, 0.9, 60);
+    CHECK(c.points.back().stress[0] == Approx(monotone.points.back().stress[0]).epsilon(1e-6));
+    for (const auto& p : c.points) CHECK(p.stress[0] >= 0.0);
+  }
+}
+
+TEST_CASE("Unit cell refuses paths it cannot model", "[unitcell]") {
+  const double rho0 = lattice_info(Lattice::sc).touching_density();
+  CHECK_THROWS_AS(monotone_path(PathKind::isostatic, rho0, 0.5, 10), InputError);
+  CHECK_THROWS_AS(monotone_path(PathKind::isostatic, rho0, 1.0, 10), InputError);
+  CHECK_THROWS_AS(monotone_path(PathKind::custom, rho0, 0.9, 10, {1, 0, 0}), InputError);
+  // Squeezing x and y while z opens brings the (1,1,0) images into contact near rho 0.62.
+  UnitCellOptions opt;
+  opt.radius = R;
+  const auto p = monotone_path(PathKind::custom, rho0, 0.9, 100, {-1, -1, 1.5});
+  CHECK_THROWS_AS(compact<double>(opt, p, make_law_model(law(laws::LawKind::harthong), lead)),
+                  SimulationError);
+  opt.radius = -1;
+  CHECK_THROWS_AS(opt.validate(), InputError);
+}

@@ -1,0 +1,35 @@
+#pragma once
+// Lattices of equal spheres for the unit-cell compactions. Each is a Bravais lattice, so under
+// a diagonal (affine) strain every sphere has the same neighbourhood: one sphere and its contact
+// set with its own images describe the whole packing exactly. Geometry is given on the
+// conventional cubic cell of edge a (basis spheres per cell), touching at the start.
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace densa::unitcell {
+
+enum class Lattice { sc, bcc, fcc };
+
+struct LatticeInfo {
+  Lattice kind;
+  std::string_view name;
+  int basis;                     // spheres per conventional cubic cell
+  double edge_over_radius;       // touching edge a / R: 2, 4/sqrt(3), 2 sqrt(2)
+  // One of each +-l pair of nearest-neighbour branch vectors, in units of the cell edge.
+  std::vector<Eigen::Vector3d> contacts;
+  std::vector<std::string> labels;  // one per contact, for column names (m = minus)
+  // Second-shell branch vectors: they must stay out of contact on any path computed here.
+  std::vector<Eigen::Vector3d> second_shell;
+
+  // Solid fraction of the touching lattice: SC pi/6, BCC pi sqrt(3)/8, FCC pi/(3 sqrt(2)).
+  double touching_density() const;
+};
+
+const LatticeInfo& lattice_info(Lattice k);
+std::optional<Lattice> lattice_from_name(std::string_view name);
+std::string lattice_names();  // "sc, bcc, fcc"
+
+}  // namespace densa::unitcell

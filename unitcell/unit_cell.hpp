@@ -1,0 +1,258 @@
+#pragma once
+// Single-particle compactions of a lattice of equal spheres (Harthong-style unit cells).
+//
+// One sphere and its contacts with its own periodic images in a cubic cell (SC, BCC, FCC),
+// deformed along a diagonal strain path. Exact by symmetry: no time integration, no contact
+// search, no Voronoi (the Voronoi cell of a Bravais lattice is its Wigner-Seitz cell, so the
+// local solid fraction is the cell's own, rho = basis * 4/3 pi R^3 / (Lx Ly Lz)).
+//
+// For each contact k with branch vector l_k = diag(L) u_k: delta_k = 2R - |l_k|, R* = R/2.
+// Total laws (Hertz, Storåkers) are evaluated at each output point (Storåkers' history
+// delta_max is updated there). The incremental Harthong law is integrated exactly along the
+// path, F = int 2 sigma0 R S(h(t)/R, rho(t)) h'(t) dt over the loading parts (h above its
+// running maximum), by adaptive Gauss-Legendre quadrature (5 points, interval halving until
+// the halves agree to rel_tol): the "density steps with step-size control".
+// Stress (Love-Weber, compression positive): sigma = (basis / (Lx Ly Lz)) sum_k F_k n_k (x) l_k
+// over one of each +-l pair.
+//
+// Templated on the scalar so that fit/ gets exact derivatives of a whole curve with respect
+// to the Harthong coefficients (the path geometry stays in double: it does not depend on them).
+#include <Eigen/Core>
+#include <array>
+#include <cmath>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "dem/error.hpp"
+#include "dem/law_model.hpp"
+#include "dem/laws/scalar.hpp"
+#include "dem/periodic_cell.hpp"
+#include "unitcell/lattice.hpp"
+#include "unitcell/strain_path.hpp"
+
+namespace densa::unitcell {
+
+struct UnitCellOptions {
+  Lattice lattice = Lattice::sc;
+  double radius = 0.15e-3;  // sphere radius R [m]; stresses do not depend on it
+  double rel_tol = 1e-10;   // quadrature tolerance of the incremental law, relative to |F|
+  int max_depth = 40;       // interval halvings allowed below one output interval
+
+  void validate() const;
+};
+
+template <class T>
+struct UnitCellPoint {
+  double t = 0.0;                  // cumulative path parameter (log strain)
+  double rho = 0.0;                // relative density of the cell
+  std::array<T, 3> stress{};       // sxx, syy, szz [Pa], compression positive
+  std::vector<T> force;            // per contact pair [N]
+  std::vector<double> h_over_r;    // per contact pair: indentation h/R (the law's convention)
+  T pressure() const { return (stress[0] + stress[1] + stress[2]) / T(3.0); }
+};
+
+template <class T>
+struct UnitCellCurve {
+  std::vector<std::string> labels;  // contact pair labels, as lattice_info().labels
+  std::vector<UnitCellPoint<T>> points;
+  bool rho_capped = false;  // the Harthong guard rho_cap was reached
+  long evaluations = 0;     // law stiffness evaluations (for benchmarks)
+};
+
+namespace detail {
+
+// Path geometry of the lattice, all in double.
+struct CellGeometry {
+  const LatticeInfo* info;
+  double radius;
+  Eigen::Vector3d edges;      // L at the start of the current segment
+  Eigen::Vector3d direction;  // d of the current segment
+
+  Eigen::Vector3d edges_at(double t) const {
+    return {edges[0] * std::exp(direction[0] * t), edges[1] * std::exp(direction[1] * t),
+            edges[2] * std::exp(direction[2] * t)};
+  }
+  double rho(double t) const {
+    return info->basis * (4.0 / 3.0) * laws::kPi * radius * radius * radius / edges_at(t).prod();
+  }
+  Eigen::Vector3d branch(int k, double t) const {
+    return edges_at(t).cwiseProduct(info->contacts[k]);
+  }
+  double overlap(int k, double t) const { return 2.0 * radius - branch(k, t).norm(); }
+  // d delta / dt = -d|l|/dt = -(sum_i d_i l_i^2)/|l|
+  double overlap_rate(int k, double t) const {
+    const Eigen::Vector3d l = branch(k, t);
+    return -(direction.dot(l.cwiseProduct(l))) / l.norm();
+  }
+};
+
+inline constexpr std::array<double, 5> kGaussX{-0.9061798459386640, -0.5384693101056831, 0.0,
+                                               0.5384693101056831, 0.9061798459386640};
+inline constexpr std::array<double, 5> kGaussW{0.2369268850561891, 0.4786286704993665,
+                                               0.5688888888888889, 0.4786286704993665,
+                                               0.2369268850561891};
+
+// Integrates the Harthong law for one contact along the path geometry.
+template <class T>
+struct HarthongIntegrator {
+  const CellGeometry& g;
+  const laws::HarthongParams<T>& p;
+  const UnitCellOptions& opt;
+  int k;
+  double per;  // dh/ddelta
+  long* evaluations;
+  bool* capped;
+
+  double h(double t) const { return per * g.overlap(k, t); }
+  double h_rate(double t) const { return per * g.overlap_rate(k, t); }
+
+  // dF/dt = 2 sigma0 R S h'(t)
+  T integrand(double t) const {
+    ++*evaluations;
+    const double rho = g.rho(t);
+    if (rho >= p.rho_cap) *capped = true;
+    return T(2.0 * g.radius * h_rate(t)) * p.sigma0 *
+           laws::harthong_s(p.coeffs, T(h(t) / g.radius), T(rho), p.rho_cap);
+  }
+  T gauss(double a, double b) const {
+    const double c = 0.5 * (a + b), r = 0.5 * (b - a);
+    T sum = T(0.0);
+    for (int i = 0; i < 5; ++i) sum += T(kGaussW[i] * r) * integrand(c + r * kGaussX[i]);
+    return sum;
+  }
+  T adaptive(double a, double b, const T& whole, double scale, int depth) const {
+    const double m = 0.5 * (a + b);
+    const T left = gauss(a, m), right = gauss(m, b);
+    const T both = left + right;
+    const double err = std::abs(laws::scalar_of(both) - laws::scalar_of(whole));
+    if (depth >= opt.max_depth || err <= opt.rel_tol * (scale + std::abs(laws::scalar_of(both))))
+      return both;
+    return adaptive(a, m, left, scale, depth + 1) + adaptive(m, b, right, scale, depth + 1);
+  }
+
+  // Advances the state over [a, b]. Splits where h is not monotone, so that the loading part
+  // (h above its running maximum) starts at the crossing of h_max, found by bisection.
+  void advance(double a, double b, laws::HarthongState<T>& s, int depth = 0) const {
+    const double ra = h_rate(a), rb = h_rate(b);
+    if (ra * rb < 0.0 && depth < opt.max_depth) {
+      const double m = 0.5 * (a + b);
+      advance(a, m, s, depth + 1);
+      advance(m, b, s, depth + 1);
+      return;
+    }
+    const double hb = h(b), hmax = laws::scalar_of(s.h_max);
+    if (!(hb > hmax) || hb <= 0.0) return;  // elastic branch (or no contact): no new loading
+    double lo = a;
+    if (h(a) < hmax) {  // crossing of the running maximum inside [a, b]
+      double hi = b;
+      for (int i = 0; i < 60 && hi - lo > 1e-16 * (1.0 + std::abs(b)); ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (h(mid) < hmax ? lo : hi) = mid;
+      }
+      lo = hi;
+    }
+    const T whole = gauss(lo, b);
+    s.f_max += adaptive(lo, b, whole, std::abs(laws::scalar_of(s.f_max)), 0);
+    s.h_max = T(hb);
+  }
+};
+
+}  // namespace detail
+
+// Runs the unit cell along `path` with `law` (the T-valued parameters of one law).
+template <class T>
+UnitCellCurve<T> compact(const UnitCellOptions& opt, const StrainPath& path,
+                         const LawModel<T>& law) {
+  opt.validate();
+  path.validate();
+  const LatticeInfo& info = lattice_info(opt.lattice);
+  const int nc = static_cast<int>(info.contacts.size());
+  detail::CellGeometry g{&info, opt.radius,
+                         Eigen::Vector3d::Constant(info.edge_over_radius * opt.radius),
+                         Eigen::Vector3d::Zero()};
+  UnitCellCurve<T> curve;
+  curve.labels = info.labels;
+
+  return std::visit(
+      [&](const auto& params) {
+        using P = std::decay_t<decltype(params)>;
+        constexpr bool is_hertz = std::is_same_v<P, laws::HertzParams<T>>;
+        constexpr bool is_storakers = std::is_same_v<P, laws::StorakersParams<T>>;
+        constexpr bool is_harthong = std::is_same_v<P, laws::HarthongParams<T>>;
+        std::vector<laws::StorakersState<T>> st_state(nc);
+        std::vector<laws::HarthongState<T>> ha_state(nc);
+        double per = 0.5;  // h/delta reported: delta/2 unless the Harthong law says otherwise
+        if constexpr (is_harthong) per = laws::indentation_per_overlap(params.h_convention);
+        const T r_star = T(0.5 * opt.radius);
+
+        auto record = [&](double t_local, double t_total) {
+          UnitCellPoint<T> pt;
+          pt.t = t_total;
+          pt.rho = g.rho(t_local);
+          const double volume = g.edges_at(t_local).prod() / info.basis;
+          pt.force.resize(nc);
+          pt.h_over_r.resize(nc);
+          for (int k = 0; k < nc; ++k) {
+            const double delta = g.overlap(k, t_local);
+            T f = T(0.0);
+            if constexpr (is_hertz) {
+              f = laws::hertz(T(delta), r_star, params).force;
+            } else if constexpr (is_storakers) {
+              const auto out = laws::storakers(T(delta), r_star, params, st_state[k]);
+              st_state[k] = out.state;
+              f = out.force;
+            } else if constexpr (is_harthong) {
+              auto& s = ha_state[k];
+              f = per * delta >= laws::scalar_of(s.h_max) && delta > 0.0
+                      ? s.f_max
+                      : laws::harthong_elastic_force(s, T(delta), r_star, params);
+            }
+            pt.force[k] = f;
+            pt.h_over_r[k] = per * delta / opt.radius;
+            const Eigen::Vector3d l = g.branch(k, t_local);
+            const double len = l.norm();
+            for (int i = 0; i < 3; ++i) pt.stress[i] += f * T(l[i] * l[i] / (len * volume));
+          }
+          curve.points.push_back(std::move(pt));
+        };
+
+        auto check_geometry = [&](double t_local) {
+          const Eigen::Vector3d L = g.edges_at(t_local);
+          for (const auto& u : info.second_shell)
+            if (L.cwiseProduct(u).norm() < 2.0 * opt.radius)
+              throw SimulationError(
+                  "unit cell: on path '" + path.name + "' second-neighbour images of the " +
+                  std::string(info.name) + " lattice come into contact at rho = " +
+                  std::to_string(g.rho(t_local)) + "; only nearest-neighbour contacts are modelled");
+          if (g.rho(t_local) >= 1.0)
+            throw SimulationError("unit cell: path '" + path.name +
+                                  "' reaches rho >= 1 at t = " + std::to_string(t_local));
+        };
+
+        double t_total = 0.0;
+        record(0.0, 0.0);
+        for (const auto& seg : path.segments) {
+          g.direction = seg.direction;
+          for (int j = 1; j <= seg.points; ++j) {
+            const double ta = seg.length * (j - 1) / seg.points;
+            const double tb = seg.length * j / seg.points;
+            check_geometry(tb);
+            if constexpr (is_harthong) {
+              for (int k = 0; k < nc; ++k) {
+                detail::HarthongIntegrator<T> integ{g,   params, opt, k, per, &curve.evaluations,
+                                                    &curve.rho_capped};
+                integ.advance(ta, tb, ha_state[k]);
+              }
+            }
+            record(tb, t_total + tb);
+          }
+          t_total += seg.length;
+          g.edges = g.edges_at(seg.length);
+        }
+        return curve;
+      },
+      law);
+}
+
+}  // namespace densa::unitcell
