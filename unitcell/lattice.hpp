@@ -18,11 +18,13 @@ struct LatticeInfo {
   std::string_view name;
   int basis;                     // spheres per conventional cubic cell
   double edge_over_radius;       // touching edge a / R: 2, 4/sqrt(3), 2 sqrt(2)
-  // One of each +-l pair of nearest-neighbour branch vectors, in units of the cell edge.
+  // Candidate contacts: one of each +-l pair of the first two neighbour shells, as branch
+  // vectors in units of the cell edge. The second shell is apart at the start and touches
+  // only on strongly anisotropic paths (BCC closed die from rho 0.786).
   std::vector<Eigen::Vector3d> contacts;
-  std::vector<std::string> labels;  // one per contact, for column names (m = minus)
-  // Second-shell branch vectors: they must stay out of contact on any path computed here.
-  std::vector<Eigen::Vector3d> second_shell;
+  std::vector<std::string> labels;  // one per contact: direction of 2u, 'm' for minus ("1m10")
+  // Third-shell branch vectors: they must stay out of contact on any path computed here.
+  std::vector<Eigen::Vector3d> third_shell;
 
   // Solid fraction of the touching lattice: SC pi/6, BCC pi sqrt(3)/8, FCC pi/(3 sqrt(2)).
   double touching_density() const;

@@ -10,14 +10,16 @@
 // Total laws (Hertz, Storåkers) are evaluated at each output point (Storåkers' history
 // delta_max is updated there). The incremental Harthong law is integrated exactly along the
 // path, F = int 2 sigma0 R S(h(t)/R, rho(t)) h'(t) dt over the loading parts (h above its
-// running maximum), by adaptive Gauss-Legendre quadrature (5 points, interval halving until
-// the halves agree to rel_tol): the "density steps with step-size control".
+// running maximum), by adaptive Gauss-Kronrod quadrature (7-point Kronrod with its embedded
+// 3-point Gauss rule as error estimate; an interval is halved until the estimate is below
+// rel_tol |F|): the "density steps with step-size control".
 // Stress (Love-Weber, compression positive): sigma = (basis / (Lx Ly Lz)) sum_k F_k n_k (x) l_k
 // over one of each +-l pair.
 //
 // Templated on the scalar so that fit/ gets exact derivatives of a whole curve with respect
 // to the Harthong coefficients (the path geometry stays in double: it does not depend on them).
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <string>
@@ -73,13 +75,28 @@ struct CellGeometry {
     return {edges[0] * std::exp(direction[0] * t), edges[1] * std::exp(direction[1] * t),
             edges[2] * std::exp(direction[2] * t)};
   }
-  double rho(double t) const {
-    return info->basis * (4.0 / 3.0) * laws::kPi * radius * radius * radius / edges_at(t).prod();
+  double rho_of(const Eigen::Vector3d& e) const {
+    return info->basis * (4.0 / 3.0) * laws::kPi * radius * radius * radius / e.prod();
   }
+  double rho(double t) const { return rho_of(edges_at(t)); }
   Eigen::Vector3d branch(int k, double t) const {
     return edges_at(t).cwiseProduct(info->contacts[k]);
   }
   double overlap(int k, double t) const { return 2.0 * radius - branch(k, t).norm(); }
+  // True when contacts k and q have the same overlap at every t of the segment: the same
+  // multiset of (d_i, (L_i u_i)^2), since |l|^2 = sum_i (L_i u_i)^2 exp(2 d_i t).
+  bool same_history_geometry(int k, int q) const {
+    auto key = [&](int c) {
+      std::array<std::pair<double, double>, 3> v;
+      for (int i = 0; i < 3; ++i) {
+        const double l = edges[i] * info->contacts[c][i];
+        v[i] = {direction[i], l * l};
+      }
+      std::sort(v.begin(), v.end());
+      return v;
+    };
+    return key(k) == key(q);
+  }
   // d delta / dt = -d|l|/dt = -(sum_i d_i l_i^2)/|l|
   double overlap_rate(int k, double t) const {
     const Eigen::Vector3d l = branch(k, t);
@@ -87,11 +104,17 @@ struct CellGeometry {
   }
 };
 
-inline constexpr std::array<double, 5> kGaussX{-0.9061798459386640, -0.5384693101056831, 0.0,
-                                               0.5384693101056831, 0.9061798459386640};
-inline constexpr std::array<double, 5> kGaussW{0.2369268850561891, 0.4786286704993665,
-                                               0.5688888888888889, 0.4786286704993665,
-                                               0.2369268850561891};
+// Gauss-Kronrod 3-7: the 7-point Kronrod rule and its embedded 3-point Gauss rule.
+inline constexpr std::array<double, 7> kKronrodX{-0.9604912687080203, -0.7745966692414834,
+                                                 -0.4342437493468026, 0.0,
+                                                 0.4342437493468026,  0.7745966692414834,
+                                                 0.9604912687080203};
+inline constexpr std::array<double, 7> kKronrodW{0.1046562260264673, 0.2684880898683334,
+                                                 0.4013974147759622, 0.4509165386584741,
+                                                 0.4013974147759622, 0.2684880898683334,
+                                                 0.1046562260264673};
+inline constexpr std::array<double, 7> kGauss3W{0.0, 0.5555555555555556, 0.0, 0.8888888888888888,
+                                                0.0, 0.5555555555555556, 0.0};
 
 // Integrates the Harthong law for one contact along the path geometry.
 template <class T>
@@ -107,28 +130,37 @@ struct HarthongIntegrator {
   double h(double t) const { return per * g.overlap(k, t); }
   double h_rate(double t) const { return per * g.overlap_rate(k, t); }
 
-  // dF/dt = 2 sigma0 R S h'(t)
+  // dF/dt = 2 sigma0 R S(h/R, rho) h'(t), geometry from one evaluation of the cell edges.
   T integrand(double t) const {
     ++*evaluations;
-    const double rho = g.rho(t);
+    const Eigen::Vector3d edges = g.edges_at(t);
+    const double rho = g.rho_of(edges);
+    const Eigen::Vector3d l = edges.cwiseProduct(g.info->contacts[k]);
+    const double len = l.norm();
+    const double hh = per * (2.0 * g.radius - len);
+    const double rate = -per * g.direction.dot(l.cwiseProduct(l)) / len;
     if (rho >= p.rho_cap) *capped = true;
-    return T(2.0 * g.radius * h_rate(t)) * p.sigma0 *
-           laws::harthong_s(p.coeffs, T(h(t) / g.radius), T(rho), p.rho_cap);
+    return T(2.0 * g.radius * rate) * p.sigma0 *
+           laws::harthong_s(p.coeffs, T(hh / g.radius), T(rho), p.rho_cap);
   }
-  T gauss(double a, double b) const {
+  // Kronrod estimate of the integral over [a, b] and |Kronrod - Gauss| as its error bound.
+  std::pair<T, double> rule(double a, double b) const {
     const double c = 0.5 * (a + b), r = 0.5 * (b - a);
-    T sum = T(0.0);
-    for (int i = 0; i < 5; ++i) sum += T(kGaussW[i] * r) * integrand(c + r * kGaussX[i]);
-    return sum;
+    T kronrod = T(0.0);
+    double gauss = 0.0;
+    for (int i = 0; i < 7; ++i) {
+      const T f = integrand(c + r * kKronrodX[i]);
+      kronrod += T(kKronrodW[i] * r) * f;
+      gauss += kGauss3W[i] * r * laws::scalar_of(f);
+    }
+    return {kronrod, std::abs(laws::scalar_of(kronrod) - gauss)};
   }
-  T adaptive(double a, double b, const T& whole, double scale, int depth) const {
+  T adaptive(double a, double b, double scale, int depth) const {
+    const auto [value, err] = rule(a, b);
+    if (depth >= opt.max_depth || err <= opt.rel_tol * (scale + std::abs(laws::scalar_of(value))))
+      return value;
     const double m = 0.5 * (a + b);
-    const T left = gauss(a, m), right = gauss(m, b);
-    const T both = left + right;
-    const double err = std::abs(laws::scalar_of(both) - laws::scalar_of(whole));
-    if (depth >= opt.max_depth || err <= opt.rel_tol * (scale + std::abs(laws::scalar_of(both))))
-      return both;
-    return adaptive(a, m, left, scale, depth + 1) + adaptive(m, b, right, scale, depth + 1);
+    return adaptive(a, m, scale, depth + 1) + adaptive(m, b, scale, depth + 1);
   }
 
   // Advances the state over [a, b]. Splits where h is not monotone, so that the loading part
@@ -152,8 +184,7 @@ struct HarthongIntegrator {
       }
       lo = hi;
     }
-    const T whole = gauss(lo, b);
-    s.f_max += adaptive(lo, b, whole, std::abs(laws::scalar_of(s.f_max)), 0);
+    s.f_max += adaptive(lo, b, std::abs(laws::scalar_of(s.f_max)), 0);
     s.h_max = T(hb);
   }
 };
@@ -189,12 +220,15 @@ UnitCellCurve<T> compact(const UnitCellOptions& opt, const StrainPath& path,
         auto record = [&](double t_local, double t_total) {
           UnitCellPoint<T> pt;
           pt.t = t_total;
-          pt.rho = g.rho(t_local);
-          const double volume = g.edges_at(t_local).prod() / info.basis;
+          const Eigen::Vector3d edges = g.edges_at(t_local);
+          pt.rho = g.rho_of(edges);
+          const double volume = edges.prod() / info.basis;
           pt.force.resize(nc);
           pt.h_over_r.resize(nc);
           for (int k = 0; k < nc; ++k) {
-            const double delta = g.overlap(k, t_local);
+            const Eigen::Vector3d l = edges.cwiseProduct(info.contacts[k]);
+            const double len = l.norm();
+            const double delta = 2.0 * opt.radius - len;
             T f = T(0.0);
             if constexpr (is_hertz) {
               f = laws::hertz(T(delta), r_star, params).force;
@@ -210,8 +244,6 @@ UnitCellCurve<T> compact(const UnitCellOptions& opt, const StrainPath& path,
             }
             pt.force[k] = f;
             pt.h_over_r[k] = per * delta / opt.radius;
-            const Eigen::Vector3d l = g.branch(k, t_local);
-            const double len = l.norm();
             for (int i = 0; i < 3; ++i) pt.stress[i] += f * T(l[i] * l[i] / (len * volume));
           }
           curve.points.push_back(std::move(pt));
@@ -219,12 +251,12 @@ UnitCellCurve<T> compact(const UnitCellOptions& opt, const StrainPath& path,
 
         auto check_geometry = [&](double t_local) {
           const Eigen::Vector3d L = g.edges_at(t_local);
-          for (const auto& u : info.second_shell)
+          for (const auto& u : info.third_shell)
             if (L.cwiseProduct(u).norm() < 2.0 * opt.radius)
               throw SimulationError(
-                  "unit cell: on path '" + path.name + "' second-neighbour images of the " +
+                  "unit cell: on path '" + path.name + "' third-neighbour images of the " +
                   std::string(info.name) + " lattice come into contact at rho = " +
-                  std::to_string(g.rho(t_local)) + "; only nearest-neighbour contacts are modelled");
+                  std::to_string(g.rho(t_local)) + "; only the first two neighbour shells are modelled");
           if (g.rho(t_local) >= 1.0)
             throw SimulationError("unit cell: path '" + path.name +
                                   "' reaches rho >= 1 at t = " + std::to_string(t_local));
@@ -234,12 +266,27 @@ UnitCellCurve<T> compact(const UnitCellOptions& opt, const StrainPath& path,
         record(0.0, 0.0);
         for (const auto& seg : path.segments) {
           g.direction = seg.direction;
+          // Contacts equal by symmetry in this segment (same geometry, same history) are
+          // integrated once: 3x fewer evaluations for SC isostatic, 4x for BCC.
+          std::vector<int> rep(nc);
+          for (int k = 0; k < nc; ++k) {
+            rep[k] = k;
+            for (int q = 0; q < k && rep[k] == k; ++q)
+              if (rep[q] == q && g.same_history_geometry(k, q) &&
+                  laws::scalar_of(ha_state[k].h_max) == laws::scalar_of(ha_state[q].h_max) &&
+                  laws::scalar_of(ha_state[k].f_max) == laws::scalar_of(ha_state[q].f_max))
+                rep[k] = q;
+          }
           for (int j = 1; j <= seg.points; ++j) {
             const double ta = seg.length * (j - 1) / seg.points;
             const double tb = seg.length * j / seg.points;
             check_geometry(tb);
             if constexpr (is_harthong) {
               for (int k = 0; k < nc; ++k) {
+                if (rep[k] != k) {
+                  ha_state[k] = ha_state[rep[k]];
+                  continue;
+                }
                 detail::HarthongIntegrator<T> integ{g,   params, opt, k, per, &curve.evaluations,
                                                     &curve.rho_capped};
                 integ.advance(ta, tb, ha_state[k]);

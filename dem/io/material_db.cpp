@@ -38,8 +38,8 @@ Material load_material(const std::string& name, const std::string& path) {
   if (!t) {
     std::string known;
     for (const auto& n : material_names(path)) known += (known.empty() ? "" : ", ") + n;
-    throw InputError(fmt::format("unknown material '{}' (known in {}: {}; or give --sigma0, --m, "
-                                 "--E, --nu, --density with --material custom)",
+    throw InputError(fmt::format("unknown material '{}' (known in {}: {}; or give --sigma0-MPa, --m, "
+                                 "--E-GPa, --nu with --material custom)",
                                  name, path, known));
   }
   auto number = [&](const char* key) {

@@ -1,6 +1,7 @@
 // Unit cell: closed forms for SC/BCC with Storåkers and Hertz, an independent integration of
 // the Harthong law, step-size convergence, touching densities, unloading, bad paths.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -142,12 +143,50 @@ TEST_CASE("Unit cell refuses paths it cannot model", "[unitcell]") {
   CHECK_THROWS_AS(monotone_path(PathKind::isostatic, rho0, 0.5, 10), InputError);
   CHECK_THROWS_AS(monotone_path(PathKind::isostatic, rho0, 1.0, 10), InputError);
   CHECK_THROWS_AS(monotone_path(PathKind::custom, rho0, 0.9, 10, {1, 0, 0}), InputError);
-  // Squeezing x and y while z opens brings the (1,1,0) images into contact near rho 0.62.
+  // A manual path that runs past rho = 1 stops with a diagnostic.
   UnitCellOptions opt;
   opt.radius = R;
-  const auto p = monotone_path(PathKind::custom, rho0, 0.9, 100, {-1, -1, 1.5});
-  CHECK_THROWS_AS(compact<double>(opt, p, make_law_model(law(laws::LawKind::harthong), lead)),
+  const StrainPath too_far{"too far", {{{-1, -1, -1}, 0.5, 50}}};
+  CHECK_THROWS_AS(compact<double>(opt, too_far, make_law_model(law(laws::LawKind::harthong), lead)),
                   SimulationError);
   opt.radius = -1;
   CHECK_THROWS_AS(opt.validate(), InputError);
+}
+
+TEST_CASE("Second-shell images come into contact where geometry says", "[unitcell]") {
+  // SC squeezed in x and y while z opens: the (1,1,0) images touch when L_x = L_y = sqrt(2) R.
+  UnitCellOptions opt;
+  opt.radius = R;
+  const double rho0 = lattice_info(Lattice::sc).touching_density();
+  const Eigen::Vector3d d{-1, -1, 1.5};
+  const double t_touch = std::log(2.0 / std::sqrt(2.0));  // 2R exp(-t) = sqrt(2) R
+  const double rho_touch = rho0 * std::exp(-d.sum() * t_touch);
+  const auto c = compact<double>(opt, monotone_path(PathKind::custom, rho0, 0.9, 100, d),
+                                 make_law_model(law(laws::LawKind::storakers), lead));
+  const auto& labels = lattice_info(Lattice::sc).labels;
+  const auto k110 = std::find(labels.begin(), labels.end(), "110") - labels.begin();
+  REQUIRE(k110 < static_cast<long>(labels.size()));
+  for (const auto& p : c.points) {
+    if (p.rho < rho_touch * (1 - 1e-9)) CHECK(p.force[k110] == 0.0);
+    if (p.rho > rho_touch * (1 + 1e-3)) CHECK(p.force[k110] > 0.0);
+  }
+  // BCC in closed die: the (0,0,1) images touch when L_z = 2R, i.e. at rho = 0.7854.
+  opt.lattice = Lattice::bcc;
+  const double bcc0 = lattice_info(Lattice::bcc).touching_density();
+  const auto b = compact<double>(opt, monotone_path(PathKind::die, bcc0, 0.9, 100),
+                                 make_law_model(law(laws::LawKind::harthong), lead));
+  const auto& bl = lattice_info(Lattice::bcc).labels;
+  const auto k001 = std::find(bl.begin(), bl.end(), "001") - bl.begin();
+  REQUIRE(k001 < static_cast<long>(bl.size()));
+  const double bcc_touch = bcc0 * (4.0 / std::sqrt(3.0)) / 2.0;
+  for (const auto& p : b.points) {
+    if (p.rho < bcc_touch * (1 - 1e-9)) CHECK(p.force[k001] == 0.0);
+    if (p.rho > bcc_touch * (1 + 1e-3)) CHECK(p.force[k001] > 0.0);
+  }
+}
+
+TEST_CASE("Lattice contact sets: first two shells, one of each +-pair", "[unitcell]") {
+  CHECK(lattice_info(Lattice::sc).contacts.size() == 3 + 6);
+  CHECK(lattice_info(Lattice::bcc).contacts.size() == 4 + 3);
+  CHECK(lattice_info(Lattice::fcc).contacts.size() == 6 + 3);
 }

@@ -1,0 +1,94 @@
+// The densa CLI end to end: a good run writes a complete file; bad input gives a clear message
+// naming the option or file and the allowed values, a non-zero exit, and no output file.
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <sys/wait.h>
+
+#include "dem/io/curve_file.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+struct Result {
+  int status;
+  std::string output;
+};
+
+Result run_densa(const std::string& args) {
+  const std::string cmd = std::string(DENSA_BIN) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  REQUIRE(p != nullptr);
+  std::string out;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, p)) out += buf;
+  const int rc = pclose(p);
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, out};
+}
+
+fs::path scratch() {
+  const auto d = fs::temp_directory_path() / "densa_test_cli";
+  fs::create_directories(d);
+  return d;
+}
+
+void expect_error(const std::string& args, const std::string& message) {
+  const auto out = scratch() / "bad.csv";
+  fs::remove(out);
+  const auto r = run_densa(args + " --out " + out.string());
+  INFO(args << "\n" << r.output);
+  CHECK(r.status != 0);
+  CHECK_THAT(r.output, Catch::Contains(message));
+  CHECK_FALSE(fs::exists(out));
+}
+}  // namespace
+
+TEST_CASE("densa unitcell writes a complete curve with provenance", "[cli]") {
+  const auto out = scratch() / "good.csv";
+  const auto r = run_densa("unitcell --material copper --law harthong --path die --rho-max 0.9 "
+                       "--points 20 --out " + out.string());
+  INFO(r.output);
+  REQUIRE(r.status == 0);
+  const auto c = densa::io::read_curve_file(out.string());
+  CHECK(c.rows.size() == 21);
+  for (const char* key : {"tool", "version", "command", "law", "coefficients", "h_convention",
+                          "rho0", "material", "lattice", "path", "seed"})
+    CHECK(c.find_meta(key).has_value());
+  CHECK(*c.find_meta("path") == "die");
+  CHECK(c.column("rho").back() == Approx(0.9));
+}
+
+TEST_CASE("densa unitcell rejects bad input with a clear message", "[cli]") {
+  expect_error("unitcell --material unobtainium", "unknown material 'unobtainium'");
+  expect_error("unitcell --material unobtainium", "copper, lead");
+  expect_error("unitcell --law coulomb", "unknown law 'coulomb' (allowed: hertz, storakers, harthong)");
+  expect_error("unitcell --path shear", "unknown path 'shear' (allowed: isostatic, die, custom)");
+  expect_error("unitcell --lattice hcp", "unknown lattice 'hcp'");
+  expect_error("unitcell --rho-max 0.5", "rho-max = 0.5 is outside the allowed range (0.523599, 1)");
+  expect_error("unitcell --rho-max 1.0", "outside the allowed range");
+  expect_error("unitcell --lattice fcc --rho-max 0.7", "(0.740480, 1)");
+  expect_error("unitcell --sigma0-MPa -5", "sigma0 = -5000000");
+  expect_error("unitcell --sigma0-MPa -5", "(0, inf) Pa");
+  expect_error("unitcell --m 0.5", "m = 0.5");
+  expect_error("unitcell --rho0 1.3", "--rho0 = 1.3 is outside the allowed range (0, 1)");
+  expect_error("unitcell --material custom --sigma0-MPa 100", "--material custom needs all of");
+  expect_error("unitcell --path custom --strain 1,0,0", "does not compress the cell");
+  expect_error("unitcell --path custom --strain 1,0", "must be three numbers");
+  expect_error("unitcell --h-convention delta/3", "h convention 'delta/3' is not one of");
+}
+
+TEST_CASE("densa unitcell rejects malformed coefficient files", "[cli]") {
+  const auto bad = scratch() / "bad_coeffs.json";
+  std::ofstream(bad) << R"({"coefficients": {"a1": 0.8, "a2": "x"}})";
+  expect_error("unitcell --coeffs " + bad.string(), "coefficients.a2 is missing or not a number");
+  expect_error("unitcell --coeffs /nonexistent/c.json", "cannot open the coefficients file");
+}
+
+TEST_CASE("densa without a subcommand or with --help", "[cli]") {
+  CHECK(run_densa("").status != 0);
+  const auto h = run_densa("unitcell --help");
+  CHECK(h.status == 0);
+  CHECK_THAT(h.output, Catch::Contains("--rho-max"));
+}
