@@ -73,28 +73,28 @@ int main(int argc, char** argv) {
                         laws::law_info(law).name, lattice_info(lat).name, path.name, td, tj, evals));
       }
 
-  // Accuracy against cost: relative deviation of the Harthong SC curve from a 1e-13 reference.
-  out("\n# Harthong, SC: quadrature tolerance against max relative stress error and time\n");
-  out(fmt::format("{:<10} {:<10} {:>14} {:>12} {:>10}\n", "path", "rel_tol", "max_rel_err",
-                  "double_us", "S_evals"));
+  // Accuracy against cost: the Harthong SC curve at rho 0.95 with few output points (long
+  // intervals) and a loose or tight quadrature tolerance, against a 1e-13 reference.
+  out("\n# Harthong, SC: output points and quadrature tolerance against the relative error of "
+      "szz at rho 0.95\n");
+  out(fmt::format("{:<10} {:>7} {:<8} {:>14} {:>12} {:>10}\n", "path", "points", "rel_tol",
+                  "rel_err_0.95", "double_us", "S_evals"));
   for (PathKind pk : {PathKind::isostatic, PathKind::die}) {
     UnitCellOptions ref_opt;
     ref_opt.rel_tol = 1e-13;
     LawOptions lo;
     const auto model = make_law_model(lo, lead);
-    const auto path = path_for(Lattice::sc, pk);
-    const auto ref = compact<double>(ref_opt, path, model);
-    for (double tol : {1e-3, 1e-5, 1e-7, 1e-9, 1e-10, 1e-11}) {
-      UnitCellOptions opt;
-      opt.rel_tol = tol;
-      UnitCellCurve<double> c;
-      const double t = median_us([&] { c = compact<double>(opt, path, model); }, 51);
-      double err = 0.0;
-      for (std::size_t i = 1; i < c.points.size(); ++i)
-        err = std::max(err, std::abs(c.points[i].stress[2] / ref.points[i].stress[2] - 1.0));
-      out(fmt::format("{:<10} {:<10.0e} {:>14.3e} {:>12.1f} {:>10}\n", path.name, tol, err, t,
-                      c.evaluations));
-    }
+    const double ref = compact<double>(ref_opt, path_for(Lattice::sc, pk), model).points.back().stress[2];
+    for (int points : {1, 5, 20, 200})
+      for (double tol : {1e-3, 1e-6, 1e-10}) {
+        UnitCellOptions opt;
+        opt.rel_tol = tol;
+        const auto path = path_for(Lattice::sc, pk, points);
+        UnitCellCurve<double> c;
+        const double t = median_us([&] { c = compact<double>(opt, path, model); }, 51);
+        out(fmt::format("{:<10} {:>7} {:<8.0e} {:>14.3e} {:>12.1f} {:>10}\n", path.name, points, tol,
+                        std::abs(c.points.back().stress[2] / ref - 1.0), t, c.evaluations));
+      }
   }
   const std::string file = fmt::format("{}/unitcell-{}.txt", dir, date);
   std::ofstream(file) << log;
