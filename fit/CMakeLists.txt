@@ -1,1 +1,4 @@
-# fit/: Ceres and NLopt refits of the Harthong coefficients (issue 4). Nothing is built here yet.
+# fit/: Ceres (autodiff through the unit cell) and NLopt refits of the Harthong coefficients.
+add_library(densa_fit STATIC reference_curve.cpp fit.cpp)
+target_link_libraries(densa_fit PUBLIC densa_unitcell densa_io PRIVATE Ceres::ceres NLopt::nlopt
+                      GSL::gsl fmt::fmt densa_warnings)

@@ -5,3 +5,8 @@ target_link_libraries(densa_tests PRIVATE densa_unitcell densa_io Catch2::Catch2
 target_compile_definitions(densa_tests PRIVATE DENSA_BIN="$<TARGET_FILE:densa>")
 add_dependencies(densa_tests densa)
 catch_discover_tests(densa_tests)
+
+add_executable(densa_fit_tests fit/test_fit.cpp)
+target_include_directories(densa_fit_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(densa_fit_tests PRIVATE densa_fit Ceres::ceres Catch2::Catch2WithMain densa_warnings)
+catch_discover_tests(densa_fit_tests)

@@ -39,7 +39,7 @@ struct UnitCellOptions {
   Lattice lattice = Lattice::sc;
   double radius = 0.15e-3;  // sphere radius R [m]; stresses do not depend on it
   double rel_tol = 1e-10;   // quadrature tolerance of the incremental law, relative to |F|
-  int max_depth = 40;       // interval halvings allowed below one output interval
+  int max_depth = 24;       // interval halvings allowed below one output interval
 
   void validate() const;
 };
@@ -157,7 +157,11 @@ struct HarthongIntegrator {
   }
   T adaptive(double a, double b, double scale, int depth) const {
     const auto [value, err] = rule(a, b);
-    if (depth >= opt.max_depth || err <= opt.rel_tol * (scale + std::abs(laws::scalar_of(value))))
+    // Relative to the force reached, with a floor of 1e-3 sigma0 R^2 so that a vanishing
+    // integral does not demand endless halving.
+    const double floor = 1e-3 * laws::scalar_of(p.sigma0) * g.radius * g.radius;
+    if (depth >= opt.max_depth ||
+        err <= opt.rel_tol * (scale + std::abs(laws::scalar_of(value)) + floor))
       return value;
     const double m = 0.5 * (a + b);
     return adaptive(a, m, scale, depth + 1) + adaptive(m, b, scale, depth + 1);

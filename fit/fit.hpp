@@ -1,0 +1,136 @@
+#pragma once
+// Refitting the Harthong law: coefficients that make the unit cell reproduce reference curves.
+//
+// Residual of point i of curve c (on the curve's own lattice and path, at its own densities):
+//   log residual      r = w_c log(s_pred / s_ref)          (default: scale-free, noise-additive)
+//   relative residual r = w_c (s_pred / s_ref - 1)
+// with s the axial stress szz, w_c = sqrt(curve weight / n_c) so every curve counts equally.
+// Points below the lattice's touching density, or with s_ref under stress_floor * max(s_ref),
+// are left out (their relative error is undefined).
+//
+// Parameters: per material  x = (a1, a2, a3, b1, b2, rho0);
+//             m-family      x = (k0 .. k9, rho0), the constants of the m-formulas
+//             a1 = k0 - k1/m, a2 = k2/(1 + k3/m) - k4, a3 = k5 (1 - k6/m), b1 = k7 (1 + k8/m),
+//             b2 = k9, fitted to curves of several m at once.
+// Any subset may be held fixed; bounds keep b > 0 and rho0 in (0.3, 0.99).
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dem/laws/harthong.hpp"
+#include "fit/reference_curve.hpp"
+
+namespace densa::fit {
+
+enum class FitMode { per_material, m_family };
+enum class Solver { ceres, nlopt, both };
+enum class ResidualKind { log_ratio, relative };
+enum class Loss { none, huber, cauchy };
+enum class GlobalAlgorithm { crs2, isres, direct };
+
+struct FitOptions {
+  FitMode mode = FitMode::per_material;
+  Solver solver = Solver::ceres;
+  ResidualKind residual = ResidualKind::log_ratio;
+  Loss loss = Loss::none;
+  double loss_scale = 0.05;           // in residual units (log or relative)
+  laws::HConvention h_convention = laws::HConvention::half_overlap;
+  double rho_cap = laws::kDefaultRhoCap;
+  std::vector<std::string> fixed;     // parameter names held at their start values
+  std::optional<std::vector<double>> start;  // default: the published values
+  std::optional<std::vector<double>> lower, upper;  // default: default_bounds()
+  double stress_floor = 0.01;         // leave out points below this fraction of the curve max
+  int multistart = 1;                 // Ceres: extra random starts inside the bounds
+  GlobalAlgorithm global = GlobalAlgorithm::crs2;
+  int global_evaluations = 3000;      // NLopt global stage budget
+  int local_evaluations = 20000;      // NLopt local polish (BOBYQA) budget
+  unsigned seed = 1;                  // every random choice (multistart, NLopt)
+  double confidence = 0.95;           // level of the reported intervals
+
+  void validate(std::size_t n_params) const;
+};
+
+const std::vector<std::string>& parameter_names(FitMode mode);
+std::vector<double> published_parameters(FitMode mode);
+void default_bounds(FitMode mode, std::vector<double>& lower, std::vector<double>& upper);
+
+// Coefficients for hardening exponent m from a parameter vector of size P (6: per material,
+// 11: m-family).
+template <int P, class T>
+laws::HarthongCoeffs<T> coeffs_from_parameters(const T* x, double m) {
+  static_assert(P == 6 || P == 11);
+  if constexpr (P == 6) {
+    return {x[0], x[1], x[2], x[3], x[4], x[5]};
+  } else {
+    laws::MFormula<T> f;
+    for (int i = 0; i < 10; ++i) f.k[i] = x[i];
+    return laws::HarthongCoeffs<T>::from_m(T(m), f, x[10]);
+  }
+}
+
+inline laws::HarthongCoeffs<double> coeffs_from_parameters(FitMode mode, const double* x, double m) {
+  return mode == FitMode::per_material ? coeffs_from_parameters<6>(x, m)
+                                       : coeffs_from_parameters<11>(x, m);
+}
+
+struct BandError {
+  std::string band;  // "rho<0.85", "0.85-0.95", "rho>0.95"
+  int count = 0;
+  double rms = 0.0, max = 0.0;  // relative stress error |s_pred/s_ref - 1|
+};
+
+struct CurveError {
+  std::string label;
+  int count = 0;
+  double rms = 0.0, max = 0.0;
+  std::vector<BandError> bands;
+};
+
+struct SolverRun {
+  std::string solver;   // "ceres", "nlopt crs2 + bobyqa"
+  std::vector<double> x;
+  double cost = 0.0;    // 1/2 sum r^2
+  long evaluations = 0; // objective (residual-vector) evaluations
+  double wall_seconds = 0.0;
+  std::string termination;
+  bool converged = false;
+};
+
+struct FitResult {
+  FitMode mode{};
+  std::vector<std::string> names;
+  std::vector<double> x;                  // the reported solution (best run)
+  std::vector<double> std_error;          // NaN where fixed or not identifiable
+  std::vector<double> ci_low, ci_high;    // confidence intervals (level: options.confidence)
+  std::vector<bool> fixed, identifiable;
+  std::vector<std::string> notes;         // identifiability and other warnings
+  std::vector<SolverRun> runs;            // one per solver (two with Solver::both)
+  int n_residuals = 0, n_free = 0;
+  double residual_sigma = 0.0;            // sqrt(2 cost / (n - p))
+  std::vector<CurveError> fitted_error, published_error;
+  std::vector<std::string> curve_labels;
+};
+
+// Fits; throws InputError for inconsistent data or options.
+FitResult fit(const std::vector<ReferenceCurve>& curves, const FitOptions& opt);
+
+// The objective 1/2 sum rho(r^2) at x and, when asked, its gradient by automatic
+// differentiation through the unit cell (what Ceres uses).
+double objective(const std::vector<ReferenceCurve>& curves, const FitOptions& opt,
+                 const std::vector<double>& x, std::vector<double>* gradient = nullptr);
+
+// Relative errors of the unit cell with coefficients for each curve's m.
+std::vector<CurveError> curve_errors(const std::vector<ReferenceCurve>& curves, FitMode mode,
+                                     const std::vector<double>& x, const FitOptions& opt);
+std::vector<CurveError> published_errors(const std::vector<ReferenceCurve>& curves,
+                                         const FitOptions& opt);
+
+// The unit-cell prediction of curve c's axial stress at its densities (Pa), for plots.
+std::vector<double> predict(const ReferenceCurve& c, const laws::HarthongCoeffs<double>& k,
+                            const FitOptions& opt);
+
+// Log relative error of x against a known truth, as Ceres scores itself on the NIST problems:
+// LRE = -log10(|x - truth| / |truth|), capped at 15.
+double log_relative_error(double x, double truth);
+
+}  // namespace densa::fit
