@@ -85,6 +85,7 @@ LawOptions resolve_law(const LawArgs& a) {
       throw InputError("--coeffs applies to --law harthong only");
     const auto f = io::read_coeffs_file(a.coeffs_file);
     o.coeffs = f.coeffs;
+    o.m_formula = f.m_formula;
     if (a.rho0) o.coeffs->rho0 = *a.rho0;
     if (a.h_convention && o.h_convention != f.h_convention)
       throw InputError(fmt::format("--h-convention {} contradicts {}, fitted with h = {}",

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   const densa::app::Context ctx{densa::io::command_line(argc, argv)};
   densa::app::register_unitcell(app, ctx);
+  densa::app::register_fit(app, ctx);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -29,6 +29,8 @@ struct LawOptions {
   laws::LawKind kind = laws::LawKind::harthong;
   // Harthong coefficients; when empty they come from the published m-formulas of the material.
   std::optional<laws::HarthongCoeffs<double>> coeffs;
+  // From an m-family coefficients file: coefficients follow the material's m (rho0 in coeffs).
+  std::optional<laws::MFormula<double>> m_formula;
   std::string coeffs_source = "published m-formulas (Harthong et al. 2009)";
   laws::HConvention h_convention = laws::HConvention::half_overlap;
   double rho0 = laws::kDefaultRho0;       // used with the m-formulas; a coeffs file has its own
@@ -50,6 +52,7 @@ struct LawOptions {
   }
 
   laws::HarthongCoeffs<double> harthong_coeffs(const Material& mat) const {
+    if (m_formula) return laws::HarthongCoeffs<double>::from_m(mat.m, *m_formula, coeffs->rho0);
     return coeffs ? *coeffs : laws::HarthongCoeffs<double>::from_m(mat.m, {}, rho0);
   }
 

@@ -6,7 +6,7 @@ target_compile_definitions(densa_tests PRIVATE DENSA_BIN="$<TARGET_FILE:densa>")
 add_dependencies(densa_tests densa)
 catch_discover_tests(densa_tests)
 
-add_executable(densa_fit_tests fit/test_fit.cpp)
+add_executable(densa_fit_tests fit/test_fit.cpp fit/test_reference_curve.cpp)
 target_include_directories(densa_fit_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(densa_fit_tests PRIVATE densa_fit Ceres::ceres Catch2::Catch2WithMain densa_warnings)
 catch_discover_tests(densa_fit_tests)

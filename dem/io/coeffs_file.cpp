@@ -27,23 +27,35 @@ CoeffsFile parse_coeffs_text(const std::string& text, const std::string& name) {
   if (j.contains("law") && j["law"] != "harthong")
     throw InputError(fmt::format("{}: law is '{}', only harthong coefficient files are read",
                                  name, j["law"].dump()));
-  if (!j.contains("coefficients") || !j["coefficients"].is_object())
-    throw InputError(fmt::format("{}: missing object 'coefficients' (a1, a2, a3, b1, b2, rho0)",
-                                 name));
-  const auto& c = j["coefficients"];
-  auto get = [&](const char* key) {
-    if (!c.contains(key) || !c[key].is_number())
-      throw InputError(fmt::format("{}: coefficients.{} is missing or not a number", name, key));
-    const double v = c[key].get<double>();
+  auto number = [&](const nlohmann::json& obj, const char* group, const std::string& key) {
+    if (!obj.contains(key) || !obj[key].is_number())
+      throw InputError(fmt::format("{}: {}.{} is missing or not a number", name, group, key));
+    const double v = obj[key].get<double>();
     if (!std::isfinite(v))
-      throw InputError(fmt::format("{}: coefficients.{} is not finite", name, key));
+      throw InputError(fmt::format("{}: {}.{} is not finite", name, group, key));
     return v;
   };
   CoeffsFile f;
-  f.coeffs = {get("a1"), get("a2"), get("a3"), get("b1"), get("b2"), get("rho0")};
+  if (j.contains("m_formula")) {
+    const auto& mf = j["m_formula"];
+    if (!mf.is_object())
+      throw InputError(fmt::format("{}: m_formula must be an object (k0..k9, rho0)", name));
+    laws::MFormula<double> formula;
+    for (int i = 0; i < 10; ++i) formula.k[i] = number(mf, "m_formula", fmt::format("k{}", i));
+    f.m_formula = formula;
+    f.coeffs.rho0 = number(mf, "m_formula", "rho0");
+  } else {
+    if (!j.contains("coefficients") || !j["coefficients"].is_object())
+      throw InputError(fmt::format("{}: missing object 'coefficients' (a1, a2, a3, b1, b2, rho0) "
+                                   "or 'm_formula'",
+                                   name));
+    const auto& c = j["coefficients"];
+    f.coeffs = {number(c, "coefficients", "a1"), number(c, "coefficients", "a2"),
+                number(c, "coefficients", "a3"), number(c, "coefficients", "b1"),
+                number(c, "coefficients", "b2"), number(c, "coefficients", "rho0")};
+  }
   if (!(f.coeffs.rho0 > 0.0 && f.coeffs.rho0 < 1.0))
-    throw InputError(fmt::format("{}: coefficients.rho0 = {} is outside (0, 1)", name,
-                                 f.coeffs.rho0));
+    throw InputError(fmt::format("{}: rho0 = {} is outside (0, 1)", name, f.coeffs.rho0));
   if (j.contains("h_convention"))
     f.h_convention = parse_h_convention(j["h_convention"].get<std::string>(), name);
   for (const auto& [k, v] : j.items())

@@ -2,8 +2,11 @@
 // Harthong coefficient files (JSON), written by `densa fit` and read by `--coeffs`:
 //   { "law": "harthong", "h_convention": "delta/2",
 //     "coefficients": { "a1": .., "a2": .., "a3": .., "b1": .., "b2": .., "rho0": .. },
+//   or, from an m-family fit, "m_formula": { "k0": .. "k9": .., "rho0": .. } (the coefficients
+//   then follow each material's m),
 //     ... provenance (tool, version, data, material, errors) ... }
 #include <map>
+#include <optional>
 #include <string>
 
 #include "dem/laws/harthong.hpp"
@@ -12,6 +15,8 @@ namespace densa::io {
 
 struct CoeffsFile {
   laws::HarthongCoeffs<double> coeffs{};
+  // Set by an m-family fit: the coefficients then follow each material's m (rho0 in coeffs).
+  std::optional<laws::MFormula<double>> m_formula;
   laws::HConvention h_convention = laws::HConvention::half_overlap;
   std::map<std::string, std::string> provenance;  // other top-level string fields
 };

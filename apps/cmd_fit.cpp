@@ -1,0 +1,127 @@
+// densa fit: refit the Harthong coefficients against reference curves.
+#include <cstdio>
+#include <filesystem>
+#include <fmt/format.h>
+#include <sstream>
+
+#include "apps/commands.hpp"
+#include "dem/error.hpp"
+#include "dem/io/coeffs_file.hpp"
+#include "dem/io/curve_file.hpp"
+#include "dem/io/provenance.hpp"
+#include "fit/fit.hpp"
+#include "fit/report.hpp"
+
+namespace densa::app {
+namespace {
+
+struct FitArgs {
+  std::vector<std::string> data;
+  std::string mode = "per-material";
+  std::string solver = "ceres";
+  std::string residual = "log";
+  std::string loss = "none";
+  double loss_scale = 0.05;
+  std::string h_convention = "delta/2";
+  std::string fix;
+  std::string global = "crs2";
+  int multistart = 1;
+  unsigned seed = 1;
+  double stress_floor = 0.01;
+  std::string out, plot, report;
+};
+
+template <class E>
+E pick(const std::string& option, const std::string& value,
+       std::initializer_list<std::pair<const char*, E>> table) {
+  std::string allowed;
+  for (const auto& [name, e] : table) {
+    if (value == name) return e;
+    allowed += (allowed.empty() ? "" : ", ") + std::string(name);
+  }
+  throw InputError(fmt::format("{}: unknown value '{}' (allowed: {})", option, value, allowed));
+}
+
+void run(const FitArgs& a, const Context& ctx) {
+  fit::FitOptions opt;
+  opt.mode = pick<fit::FitMode>("--fit", a.mode,
+                                {{"per-material", fit::FitMode::per_material},
+                                 {"m-family", fit::FitMode::m_family}});
+  opt.solver = pick<fit::Solver>("--solver", a.solver,
+                                 {{"ceres", fit::Solver::ceres}, {"nlopt", fit::Solver::nlopt},
+                                  {"both", fit::Solver::both}});
+  opt.residual = pick<fit::ResidualKind>("--residual", a.residual,
+                                         {{"log", fit::ResidualKind::log_ratio},
+                                          {"relative", fit::ResidualKind::relative}});
+  opt.loss = pick<fit::Loss>("--loss", a.loss,
+                             {{"none", fit::Loss::none}, {"huber", fit::Loss::huber},
+                              {"cauchy", fit::Loss::cauchy}});
+  opt.global = pick<fit::GlobalAlgorithm>("--global", a.global,
+                                          {{"crs2", fit::GlobalAlgorithm::crs2},
+                                           {"isres", fit::GlobalAlgorithm::isres},
+                                           {"direct", fit::GlobalAlgorithm::direct}});
+  opt.loss_scale = a.loss_scale;
+  opt.h_convention = io::parse_h_convention(a.h_convention, "--h-convention");
+  opt.multistart = a.multistart;
+  opt.seed = a.seed;
+  opt.stress_floor = a.stress_floor;
+  std::stringstream fs(a.fix);
+  for (std::string item; std::getline(fs, item, ',');)
+    if (!item.empty()) opt.fixed.push_back(item);
+
+  std::vector<fit::ReferenceCurve> curves;
+  for (const auto& f : a.data) curves.push_back(fit::read_reference_curve(f));
+  std::fprintf(stderr, "densa fit: %zu curves, %s fit, solver %s\n", curves.size(),
+               a.mode.c_str(), a.solver.c_str());
+  const auto r = fit::fit(curves, opt);
+  const auto prov = io::provenance("densa fit", ctx.command_line);
+  io::write_text_atomic(a.out, fit::coeffs_json(r, opt, curves, prov));
+  const std::string summary = fit::summary_text(r, opt, curves);
+  const std::string report = a.report.empty()
+                                 ? std::filesystem::path(a.out).replace_extension(".txt").string()
+                                 : a.report;
+  std::string header;
+  for (const auto& [k, v] : prov) header += fmt::format("# {}: {}\n", k, v);
+  io::write_text_atomic(report, header + summary);
+  std::fputs(summary.c_str(), stderr);
+  std::fprintf(stderr, "densa fit: coefficients -> %s, summary -> %s\n", a.out.c_str(),
+               report.c_str());
+  if (!a.plot.empty() && fit::plot_fit(a.plot, r, opt, curves))
+    std::fprintf(stderr, "densa fit: plot -> %s\n", a.plot.c_str());
+}
+
+}  // namespace
+
+void register_fit(CLI::App& app, const Context& ctx) {
+  auto* cmd = app.add_subcommand("fit", "Refit the Harthong coefficients against reference curves "
+                                        "(Ceres autodiff through the unit cell, NLopt global)");
+  auto a = std::make_shared<FitArgs>();
+  cmd->add_option("--data", a->data, "Reference curve files (curve format with material, "
+                                     "lattice, path, source metadata)")
+      ->required();
+  cmd->add_option("--fit", a->mode, "per-material (a1..b2, rho0) or m-family (k0..k9, rho0)")
+      ->capture_default_str();
+  cmd->add_option("--solver", a->solver, "ceres, nlopt or both")->capture_default_str();
+  cmd->add_option("--residual", a->residual, "log (log ratio) or relative")->capture_default_str();
+  cmd->add_option("--loss", a->loss, "none, huber or cauchy (robust, for experiments)")
+      ->capture_default_str();
+  cmd->add_option("--loss-scale", a->loss_scale, "Robust loss scale, in residual units")
+      ->capture_default_str();
+  cmd->add_option("--h-convention", a->h_convention, "delta/2 or delta: fixed for the fit")
+      ->capture_default_str();
+  cmd->add_option("--fix", a->fix, "Comma-separated parameters held at the published value");
+  cmd->add_option("--global", a->global, "NLopt global stage: crs2, isres, direct")
+      ->capture_default_str();
+  cmd->add_option("--multistart", a->multistart, "Ceres random restarts (in the bounds)")
+      ->capture_default_str();
+  cmd->add_option("--seed", a->seed, "Seed of every random choice")->capture_default_str();
+  cmd->add_option("--stress-floor", a->stress_floor,
+                  "Leave out points below this fraction of the curve's maximum stress")
+      ->capture_default_str();
+  cmd->add_option("--out", a->out, "Coefficients file (JSON)")->required();
+  cmd->add_option("--report", a->report, "Summary text (default: OUT with .txt)");
+  cmd->add_option("--plot", a->plot, "PNG overlaying references, published and fitted law");
+  cmd->callback([a, &ctx] { run(*a, ctx); });
+}
+
+}  // namespace densa::app
