@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   const densa::app::Context ctx{densa::io::command_line(argc, argv)};
   densa::app::register_unitcell(app, ctx);
   densa::app::register_fit(app, ctx);
+  densa::app::register_fe_reference(app, ctx);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

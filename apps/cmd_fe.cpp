@@ -1,0 +1,134 @@
+// densa fe-reference: reference curves from a finite-element unit cell (Gmsh + CalculiX).
+#include <algorithm>
+#include <cstdio>
+#include <fmt/format.h>
+
+#include "apps/commands.hpp"
+#include "apps/common_options.hpp"
+#include "dem/io/curve_file.hpp"
+#include "dem/io/plot.hpp"
+#include "unitcell/fe/fe_reference.hpp"
+
+namespace densa::app {
+namespace {
+
+struct FeArgs {
+  MaterialArgs material;
+  std::string path = "isostatic";
+  double rho_max = 0.97;
+  std::string mesh_size = "R/8";
+  std::string mesh_study;  // a second, coarser size: its difference is the uncertainty
+  std::string work_dir = "fe-work";
+  int threads = 2;
+  double max_increment = 0.01;
+  std::string out, plot;
+};
+
+double parse_mesh_size(const std::string& s) {
+  try {
+    if (s.rfind("R/", 0) == 0) return 1.0 / std::stod(s.substr(2));
+    std::size_t used = 0;
+    const double v = std::stod(s, &used);
+    if (used == s.size()) return v;
+  } catch (const std::exception&) {
+  }
+  throw InputError(fmt::format("--mesh-size '{}' must be 'R/N' or a fraction of R such as 0.125", s));
+}
+
+// Max relative difference of szz between two curves on their common density range above 0.6.
+std::pair<double, double> mesh_difference(const fe::FeResult& a, const fe::FeResult& b) {
+  double worst = 0.0, at = 0.0;
+  for (const auto& p : a.increments) {
+    if (p.rho < 0.6 || p.rho > b.increments.back().rho) continue;
+    for (std::size_t k = 1; k < b.increments.size(); ++k) {
+      const auto& q0 = b.increments[k - 1];
+      const auto& q1 = b.increments[k];
+      if (q0.rho <= p.rho && p.rho <= q1.rho) {
+        const double w = (p.rho - q0.rho) / (q1.rho - q0.rho);
+        const double s = q0.szz + w * (q1.szz - q0.szz);
+        const double d = std::abs(p.szz / s - 1.0);
+        if (d > worst) {
+          worst = d;
+          at = p.rho;
+        }
+        break;
+      }
+    }
+  }
+  return {worst, at};
+}
+
+void run(const FeArgs& a, const Context& ctx) {
+  fe::FeOptions o;
+  o.material = resolve_material(a.material);
+  if (a.path == "isostatic") {
+    o.path = unitcell::PathKind::isostatic;
+  } else if (a.path == "die") {
+    o.path = unitcell::PathKind::die;
+  } else {
+    throw InputError(fmt::format("--path: unknown path '{}' (allowed: isostatic, die)", a.path));
+  }
+  o.rho_max = a.rho_max;
+  o.mesh_fraction = parse_mesh_size(a.mesh_size);
+  o.work_dir = a.work_dir;
+  o.threads = a.threads;
+  o.max_increment = a.max_increment;
+  o.validate();
+  auto r = fe::run_fe_reference(o);
+  io::CurveFile f = fe::fe_curve(r, o, io::provenance("densa fe-reference", ctx.command_line));
+  const auto checks = fe::fe_checks(r, o);
+  std::fprintf(stderr, "densa fe-reference: converged to rho %.4f%s in %.0f s\n",
+               r.increments.back().rho, r.completed ? "" : (" (stopped: " + r.stop_reason + ")").c_str(),
+               r.wall_seconds);
+  std::fprintf(stderr, "densa fe-reference: check: F_FE / F_Storakers = %.3f at u/R = %.4f\n",
+               checks.storakers_ratio, checks.storakers_at);
+  if (o.path == unitcell::PathKind::isostatic)
+    std::fprintf(stderr, "densa fe-reference: check: the three face forces agree within %.2f %%\n",
+                 100 * checks.face_spread);
+  if (!a.mesh_study.empty()) {
+    fe::FeOptions coarse = o;
+    coarse.mesh_fraction = parse_mesh_size(a.mesh_study);
+    coarse.validate();
+    std::fprintf(stderr, "densa fe-reference: mesh study, second size %.4g R\n", coarse.mesh_fraction);
+    const auto rc = fe::run_fe_reference(coarse);
+    const auto [diff, at] = mesh_difference(r, rc);
+    f.meta.emplace_back("uncertainty_mesh",
+                        fmt::format("max |szz(size {:.4g} R) / szz(size {:.4g} R) - 1| = {:.4f} at "
+                                    "rho {:.4f} (rho > 0.6, common range)",
+                                    o.mesh_fraction, coarse.mesh_fraction, diff, at));
+    std::fprintf(stderr, "densa fe-reference: mesh uncertainty %.2f %% (at rho %.3f)\n", 100 * diff, at);
+  }
+  io::write_curve_file(a.out, f);
+  std::fprintf(stderr, "densa fe-reference: %zu points -> %s\n", f.rows.size(), a.out.c_str());
+  if (!a.plot.empty()) {
+    io::PlotSpec spec{fmt::format("FE unit cell, {}, {}", o.material.name, a.path),
+                      "relative density", "stress [MPa] (compression positive)", false, {}};
+    const auto rho = f.column("rho");
+    for (const char* c : {"sxx_MPa", "syy_MPa", "szz_MPa"}) spec.series.push_back({c, rho, f.column(c)});
+    io::plot(a.plot, spec);
+  }
+}
+
+}  // namespace
+
+void register_fe_reference(CLI::App& app, const Context& ctx) {
+  auto* cmd = app.add_subcommand("fe-reference",
+                                 "Reference curves from a finite-element unit cell (Gmsh + CalculiX)");
+  auto a = std::make_shared<FeArgs>();
+  add_material_options(cmd, a->material);
+  cmd->add_option("--path", a->path, "isostatic or die")->capture_default_str();
+  cmd->add_option("--rho-max", a->rho_max, "Target density, in (pi/6, 0.995)")->capture_default_str();
+  cmd->add_option("--mesh-size", a->mesh_size, "Element size: R/N or a fraction of R")->capture_default_str();
+  cmd->add_option("--mesh-study", a->mesh_study,
+                  "Also run this (coarser) size; the difference goes into the metadata");
+  cmd->add_option("--work-dir", a->work_dir, "Folder for meshes, decks and solver output (cache)")
+      ->capture_default_str();
+  cmd->add_option("--threads", a->threads, "CalculiX threads")->capture_default_str();
+  cmd->add_option("--max-increment", a->max_increment, "Largest increment, fraction of the step")
+      ->capture_default_str();
+  cmd->add_option("--out", a->out, "Reference curve CSV")->required();
+  cmd->add_option("--plot", a->plot, "PNG of the three stresses against density");
+  cmd->callback([a, &ctx] { run(*a, ctx); });
+}
+
+}  // namespace densa::app
