@@ -16,11 +16,11 @@ struct FeArgs {
   MaterialArgs material;
   std::string path = "isostatic";
   double rho_max = 0.97;
-  std::string mesh_size = "R/8";
+  std::string mesh_size = "R/6";
   std::string mesh_study;  // a second, coarser size: its difference is the uncertainty
   std::string work_dir = "fe-work";
   int threads = 2;
-  double max_increment = 0.01;
+  double max_increment = 0.0;  // 0: 0.02 isostatic, 0.005 closed die (die needs small steps)
   std::string out, plot;
 };
 
@@ -72,7 +72,8 @@ void run(const FeArgs& a, const Context& ctx) {
   o.mesh_fraction = parse_mesh_size(a.mesh_size);
   o.work_dir = a.work_dir;
   o.threads = a.threads;
-  o.max_increment = a.max_increment;
+  o.max_increment = a.max_increment > 0 ? a.max_increment
+                    : o.path == unitcell::PathKind::isostatic ? 0.02 : 0.005;
   o.validate();
   auto r = fe::run_fe_reference(o);
   io::CurveFile f = fe::fe_curve(r, o, io::provenance("densa fe-reference", ctx.command_line));
@@ -124,7 +125,7 @@ void register_fe_reference(CLI::App& app, const Context& ctx) {
   cmd->add_option("--work-dir", a->work_dir, "Folder for meshes, decks and solver output (cache)")
       ->capture_default_str();
   cmd->add_option("--threads", a->threads, "CalculiX threads")->capture_default_str();
-  cmd->add_option("--max-increment", a->max_increment, "Largest increment, fraction of the step")
+  cmd->add_option("--max-increment", a->max_increment, "Largest increment, fraction of the step (default 0.02 isostatic, 0.005 die)")
       ->capture_default_str();
   cmd->add_option("--out", a->out, "Reference curve CSV")->required();
   cmd->add_option("--plot", a->plot, "PNG of the three stresses against density");

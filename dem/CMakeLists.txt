@@ -13,3 +13,11 @@ add_library(densa_io STATIC io/curve_file.cpp io/material_db.cpp io/plot.cpp
 add_dependencies(densa_io densa_version)
 target_link_libraries(densa_io PUBLIC densa_model fmt::fmt PRIVATE tomlplusplus::tomlplusplus
                       nlohmann_json::nlohmann_json densa_warnings)
+
+# The one CGAL translation unit: power-Voronoi cells.
+add_library(densa_voronoi STATIC voronoi.cpp)
+target_link_libraries(densa_voronoi PUBLIC Eigen3::Eigen densa_laws PRIVATE CGAL::CGAL fmt::fmt)
+
+# The DEM engine: packings, contact detection, integration, measurement.
+add_library(densa_dem STATIC packing.cpp engine.cpp io/packing_file.cpp)
+target_link_libraries(densa_dem PUBLIC densa_model densa_io densa_voronoi fmt::fmt PRIVATE densa_warnings)

@@ -127,7 +127,7 @@ void FeOptions::validate() const {
 std::string FeOptions::cache_key() const {
   const std::string s = fmt::format(
       "{:.10g}|{:.10g}|{:.10g}|{:.10g}|{}|{:.10g}|{:.10g}|{:.10g}|{:.10g}|{:.10g}|{:.10g}|{:.10g}|"
-      "{:.10g}|{}|{:.10g}|v2",
+      "{:.10g}|{}|{:.10g}|v3",
       material.sigma0, material.m, material.young, material.poisson,
       path == unitcell::PathKind::isostatic ? "iso" : "die", rho_max, radius_mm, mesh_fraction,
       penalty_factor, block_factor, initial_increment, min_increment, max_increment,

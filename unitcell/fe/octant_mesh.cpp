@@ -50,8 +50,9 @@ OctantMesh mesh_octant(double radius, double mesh_size) {
     gmsh::model::occ::intersect({{3, sphere}}, {{3, box}}, out, map);
     gmsh::model::occ::synchronize();
     gmsh::option::setNumber("Mesh.MeshSizeMax", mesh_size);
-    gmsh::option::setNumber("Mesh.MeshSizeMin", 0.2 * mesh_size);
-    gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 12);
+    gmsh::option::setNumber("Mesh.MeshSizeMin", 0.5 * mesh_size);
+    gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
+    gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 0);
     gmsh::option::setNumber("Mesh.ElementOrder", 2);
     gmsh::option::setNumber("Mesh.Optimize", 1);
     gmsh::option::setNumber("Mesh.HighOrderOptimize", 1);

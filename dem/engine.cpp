@@ -1,0 +1,443 @@
+#include "dem/engine.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fmt/format.h>
+#include <numbers>
+
+#include "dem/error.hpp"
+#include "dem/voronoi.hpp"
+
+namespace densa::dem {
+namespace {
+
+// Per-contact history of the normal laws (one slot per law; a tangential law would add its own).
+struct ContactHistory {
+  laws::StorakersState<double> storakers;
+  laws::HarthongState<double> harthong;
+};
+
+struct Contact {
+  int i = 0, j = 0;                 // particles; j < 0: wall -(j + 1) in 0..5
+  std::array<int, 3> shift{0, 0, 0};  // periodic image of j: x_j + shift * L
+  ContactHistory history;
+  bool operator<(const Contact& o) const {
+    return std::tie(i, j, shift) < std::tie(o.i, o.j, o.shift);
+  }
+  bool same_pair(const Contact& o) const { return i == o.i && j == o.j && shift == o.shift; }
+};
+
+struct State {
+  std::vector<Eigen::Vector3d> x, v, f, x_build, x_tess;
+  std::vector<double> r, m, stiffness, rho_local, rho_tess;
+  double volume_tess = 0.0;  // box volume at the last tessellation
+  Eigen::Vector3d lo, hi;
+  std::array<bool, 3> periodic{};
+  bool is_periodic = false;
+  double strain_build = 0.0, strain_tess = 0.0;  // accumulated strain at the last build/tessellation
+  double strain = 0.0;                           // accumulated log strain of the loaded axes
+  std::vector<Contact> contacts;
+  double r_min = 0, r_max = 0, skin = 0;
+  long builds = 0, tessellations = 0;
+  double voronoi_seconds = 0.0;
+  std::array<double, 6> wall_force{};
+  std::array<double, 3> love_weber{};
+  int pair_contacts = 0;
+};
+
+Eigen::Vector3d size_of(const State& s) { return s.hi - s.lo; }
+
+// Candidate contacts within r_i + r_j + skin, and walls within r + skin; history carried over.
+void build_neighbours(State& s) {
+  std::vector<Contact> fresh;
+  const Eigen::Vector3d L = size_of(s);
+  const int n = static_cast<int>(s.x.size());
+  const double reach = 2 * s.r_max + s.skin;
+  std::array<int, 3> layers{0, 0, 0};
+  for (int a = 0; a < 3; ++a)
+    if (s.periodic[a]) layers[a] = static_cast<int>(std::ceil(reach / L[a]));
+  // Uniform grid of cells at least `reach` wide; small systems or cells fall back to all pairs.
+  std::array<int, 3> nc;
+  for (int a = 0; a < 3; ++a) nc[a] = std::max(1, static_cast<int>(L[a] / reach));
+  const bool grid = n > 64 && nc[0] >= 3 && nc[1] >= 3 && nc[2] >= 3;
+  auto try_pair = [&](int i, int j, const std::array<int, 3>& sh) {
+    if (i == j && std::make_tuple(sh[0], sh[1], sh[2]) <= std::make_tuple(0, 0, 0)) return;
+    const Eigen::Vector3d d = s.x[j] + Eigen::Vector3d(sh[0] * L[0], sh[1] * L[1], sh[2] * L[2]) - s.x[i];
+    if (d.norm() < s.r[i] + s.r[j] + s.skin) fresh.push_back({i, j, sh, {}});
+  };
+  if (!grid) {
+    for (int i = 0; i < n; ++i)
+      for (int j = i; j < n; ++j)
+        for (int a = -layers[0]; a <= layers[0]; ++a)
+          for (int b = -layers[1]; b <= layers[1]; ++b)
+            for (int c = -layers[2]; c <= layers[2]; ++c) try_pair(i, j, {a, b, c});
+  } else {
+    std::vector<std::vector<int>> cells(nc[0] * nc[1] * nc[2]);
+    auto cell_index = [&](const Eigen::Vector3d& p, int a) {
+      return std::clamp(static_cast<int>((p[a] - s.lo[a]) / L[a] * nc[a]), 0, nc[a] - 1);
+    };
+    for (int i = 0; i < n; ++i)
+      cells[(cell_index(s.x[i], 0) * nc[1] + cell_index(s.x[i], 1)) * nc[2] + cell_index(s.x[i], 2)]
+          .push_back(i);
+    for (int i = 0; i < n; ++i) {
+      const int ci[3] = {cell_index(s.x[i], 0), cell_index(s.x[i], 1), cell_index(s.x[i], 2)};
+      for (int da = -1; da <= 1; ++da)
+        for (int db = -1; db <= 1; ++db)
+          for (int dc = -1; dc <= 1; ++dc) {
+            int q[3] = {ci[0] + da, ci[1] + db, ci[2] + dc};
+            std::array<int, 3> sh{0, 0, 0};
+            bool skip = false;
+            for (int a = 0; a < 3; ++a) {
+              if (q[a] < 0) {
+                if (!s.periodic[a]) skip = true;
+                q[a] += nc[a];
+                sh[a] = -1;
+              } else if (q[a] >= nc[a]) {
+                if (!s.periodic[a]) skip = true;
+                q[a] -= nc[a];
+                sh[a] = 1;
+              }
+            }
+            if (skip) continue;
+            for (int j : cells[(q[0] * nc[1] + q[1]) * nc[2] + q[2]])
+              if (j > i || (j == i && sh != std::array<int, 3>{0, 0, 0})) try_pair(i, j, sh);
+          }
+    }
+  }
+  for (int i = 0; i < n; ++i)
+    for (int a = 0; a < 3; ++a) {
+      if (s.periodic[a]) continue;
+      if (s.x[i][a] - s.lo[a] < s.r[i] + s.skin) fresh.push_back({i, -(2 * a + 1), {0, 0, 0}, {}});
+      if (s.hi[a] - s.x[i][a] < s.r[i] + s.skin) fresh.push_back({i, -(2 * a + 2), {0, 0, 0}, {}});
+    }
+  std::sort(fresh.begin(), fresh.end());
+  // Carry the history of pairs that stay (both lists are sorted).
+  std::size_t k = 0;
+  for (auto& c : fresh) {
+    while (k < s.contacts.size() && s.contacts[k] < c) ++k;
+    if (k < s.contacts.size() && s.contacts[k].same_pair(c)) c.history = s.contacts[k].history;
+  }
+  s.contacts = std::move(fresh);
+  s.x_build = s.x;
+  s.strain_build = s.strain;
+  ++s.builds;
+}
+
+bool needs_rebuild(const State& s) {
+  double worst = 0.0;
+  for (std::size_t i = 0; i < s.x.size(); ++i) worst = std::max(worst, (s.x[i] - s.x_build[i]).norm());
+  // The loaded boundary moved by (strain since the build) x (box size) at most.
+  const double boundary = (s.strain - s.strain_build) * size_of(s).maxCoeff();
+  return 2 * worst + boundary > s.skin;
+}
+
+void tessellate(State& s) {
+  const auto t0 = std::chrono::steady_clock::now();
+  VoronoiBox box{s.lo, s.hi, s.periodic};
+  std::vector<Eigen::Vector3d> c = s.x;
+  for (auto& p : c)  // wrap periodic axes into the box
+    for (int a = 0; a < 3; ++a)
+      if (s.periodic[a]) p[a] = s.lo[a] + std::fmod(std::fmod(p[a] - s.lo[a], (s.hi - s.lo)[a]) + (s.hi - s.lo)[a], (s.hi - s.lo)[a]);
+  const auto res = power_cells(c, s.r, box);
+  for (std::size_t i = 0; i < s.x.size(); ++i)
+    s.rho_tess[i] = 4.0 / 3.0 * std::numbers::pi * s.r[i] * s.r[i] * s.r[i] / res.volume[i];
+  s.rho_local = s.rho_tess;
+  s.volume_tess = size_of(s).prod();
+  s.x_tess = s.x;
+  s.strain_tess = s.strain;
+  ++s.tessellations;
+  s.voronoi_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Contact forces for one law (chosen at compile time through the visitor).
+template <class P>
+void compute_forces(State& s, const P& params, double viscous, double dt, long step) {
+  const Eigen::Vector3d L = size_of(s);
+  for (auto& f : s.f) f.setZero();
+  std::fill(s.stiffness.begin(), s.stiffness.end(), 0.0);
+  s.wall_force.fill(0.0);
+  s.love_weber.fill(0.0);
+  s.pair_contacts = 0;
+  for (auto& c : s.contacts) {
+    const int i = c.i;
+    Eigen::Vector3d n;
+    double delta, r_star, rho, branch_len;
+    int axis = -1;
+    double sign = 0;
+    if (c.j >= 0) {
+      const Eigen::Vector3d d = s.x[c.j] + Eigen::Vector3d(c.shift[0] * L[0], c.shift[1] * L[1], c.shift[2] * L[2]) - s.x[i];
+      branch_len = d.norm();
+      delta = s.r[i] + s.r[c.j] - branch_len;
+      n = d / branch_len;
+      r_star = s.r[i] * s.r[c.j] / (s.r[i] + s.r[c.j]);
+      rho = 0.5 * (s.rho_local[i] + s.rho_local[c.j]);
+    } else {  // wall: mirror rule
+      const int w = -c.j - 1;
+      axis = w / 2;
+      const double gap = (w % 2 == 0) ? s.x[i][axis] - s.lo[axis] : s.hi[axis] - s.x[i][axis];
+      sign = (w % 2 == 0) ? -1.0 : 1.0;  // direction from the particle towards the wall
+      n = Eigen::Vector3d::Zero();
+      n[axis] = sign;
+      const auto g = laws::wall_geometry(s.r[i], gap);
+      delta = g.delta;
+      r_star = g.r_star;
+      rho = s.rho_local[i];
+      branch_len = gap;
+    }
+    double force = 0.0, k = 0.0;
+    if constexpr (std::is_same_v<P, laws::HertzParams<double>>) {
+      const auto o = laws::hertz(delta, r_star, params);
+      force = o.force;
+      k = o.critical_stiffness;
+    } else if constexpr (std::is_same_v<P, laws::StorakersParams<double>>) {
+      const auto o = laws::storakers(delta, r_star, params, c.history.storakers);
+      c.history.storakers = o.state;
+      force = o.force;
+      k = o.critical_stiffness;
+    } else {
+      const auto o = laws::harthong(delta, r_star, rho, params, c.history.harthong);
+      c.history.harthong = o.state;
+      force = o.force;
+      k = o.critical_stiffness;
+    }
+    if (force <= 0.0 && delta <= 0.0) continue;
+    if (delta > 0.9 * std::min(s.r[i], c.j >= 0 ? s.r[c.j] : s.r[i]) || !std::isfinite(force))
+      throw SimulationError(fmt::format(
+          "step {}: contact {}-{} has overlap delta/R = {:.3f} and force {:.3g} N (stiffness {:.3g} "
+          "N/m, dt {:.3g} s): the run is unstable; lower dt_safety or the strain per step",
+          step, i, c.j >= 0 ? std::to_string(c.j) : "wall" + std::to_string(-c.j - 1),
+          delta / s.r[i], force, k, dt));
+    if (viscous > 0 && c.j >= 0 && delta > 0) {  // viscous normal damping, fraction of critical
+      const double m_eff = s.m[i] * s.m[c.j] / (s.m[i] + s.m[c.j]);
+      const double vn = (s.v[c.j] - s.v[i]).dot(n);
+      force = std::max(0.0, force - 2.0 * viscous * std::sqrt(m_eff * k) * vn);
+    }
+    s.f[i] -= force * n;
+    s.stiffness[i] += k;
+    if (c.j >= 0) {
+      s.f[c.j] += force * n;
+      s.stiffness[c.j] += k;
+      for (int a = 0; a < 3; ++a) s.love_weber[a] += force * n[a] * n[a] * branch_len;
+      if (force > 0) ++s.pair_contacts;
+    } else {
+      s.wall_force[-c.j - 1] += force;
+      s.love_weber[axis] += force * branch_len;
+    }
+  }
+}
+
+}  // namespace
+
+void CompactionOptions::validate() const {
+  auto bad = [](const char* field, double v, const char* range) {
+    throw InputError(fmt::format("compaction option {} = {} is outside the allowed range {}", field,
+                                 v, range));
+  };
+  if (!(rho_max > 0 && rho_max < 1)) bad("rho_max", rho_max, "(0, 1)");
+  if (!(strain_per_step > 0 && strain_per_step < 1e-2)) bad("strain_per_step", strain_per_step, "(0, 0.01)");
+  if (!(dt_safety > 0 && dt_safety < 1.4)) bad("dt_safety", dt_safety, "(0, 1.4)");
+  if (!(fixed_dt >= 0)) bad("fixed_dt", fixed_dt, "[0, inf)");
+  if (!(local_damping >= 0 && local_damping < 1)) bad("local_damping", local_damping, "[0, 1)");
+  if (!(viscous_damping >= 0 && viscous_damping < 1)) bad("viscous_damping", viscous_damping, "[0, 1)");
+  if (!(mass_scale >= 1)) bad("mass_scale", mass_scale, "[1, inf)");
+  if (!(skin > 0 && skin <= 2)) bad("skin", skin, "(0, 2] (in smallest radii)");
+  if (!(voronoi_displacement > 0)) bad("voronoi_displacement", voronoi_displacement, "(0, inf)");
+  if (!(voronoi_volume > 0)) bad("voronoi_volume", voronoi_volume, "(0, inf)");
+  if (voronoi_every < 0) bad("voronoi_every", voronoi_every, "[0, inf)");
+  if (!(output_drho > 0 && output_drho < 0.5)) bad("output_drho", output_drho, "(0, 0.5)");
+  if (max_steps < 1) bad("max_steps", double(max_steps), "[1, inf)");
+}
+
+CompactionResult run_compaction(const Packing& packing, const Material& mat, const LawOptions& law,
+                                const CompactionOptions& opt) {
+  opt.validate();
+  mat.validate();
+  law.validate();
+  packing.validate();
+  const bool all_periodic = packing.periodic[0] && packing.periodic[1] && packing.periodic[2];
+  const bool all_walls = !packing.periodic[0] && !packing.periodic[1] && !packing.periodic[2];
+  if (!all_periodic && !all_walls)
+    throw InputError("compaction: the box must be periodic along all axes or walled on all sides");
+  if (!(opt.rho_max > packing.density()))
+    throw InputError(fmt::format("compaction: rho_max = {} must exceed the packing's density {:.4f}",
+                                 opt.rho_max, packing.density()));
+  State s;
+  s.x = packing.centres;
+  s.r = packing.radii;
+  s.lo = packing.lo;
+  s.hi = packing.hi;
+  s.periodic = packing.periodic;
+  s.is_periodic = all_periodic;
+  const int n = static_cast<int>(s.x.size());
+  s.v.assign(n, Eigen::Vector3d::Zero());
+  s.f.assign(n, Eigen::Vector3d::Zero());
+  s.stiffness.assign(n, 0.0);
+  s.rho_local.assign(n, packing.density());
+  s.rho_tess = s.rho_local;
+  s.volume_tess = (s.hi - s.lo).prod();
+  s.x_tess = s.x;
+  s.r_min = *std::min_element(s.r.begin(), s.r.end());
+  s.r_max = *std::max_element(s.r.begin(), s.r.end());
+  s.skin = opt.skin * s.r_min;
+  for (double r : s.r) s.m.push_back(opt.mass_scale * mat.density * 4.0 / 3.0 * std::numbers::pi * r * r * r);
+  const double m_min = *std::min_element(s.m.begin(), s.m.end());
+  const LawModel<double> model = make_law_model(law, mat);
+  const bool reads_rho = laws::law_info(law.kind).reads_local_density;
+  // Ceiling of the step before contacts stiffen: the critical stiffness of a contact at 1 % of
+  // the smallest radius.
+  double k_ref = 0.0;
+  std::visit([&](const auto& p) {
+    using P = std::decay_t<decltype(p)>;
+    const double d = 0.01 * s.r_min, rs = 0.5 * s.r_min;
+    if constexpr (std::is_same_v<P, laws::HertzParams<double>>) k_ref = laws::hertz(d, rs, p).critical_stiffness;
+    else if constexpr (std::is_same_v<P, laws::StorakersParams<double>>) k_ref = laws::storakers(d, rs, p, {}).critical_stiffness;
+    else k_ref = laws::harthong(d, rs, 0.5, p, {}).critical_stiffness;
+  }, model);
+  const double dt_ceiling = opt.dt_safety * std::sqrt(m_min / k_ref);
+  const double solid = packing.solid_volume();
+  const std::array<bool, 3> loaded = opt.loading == Loading::isostatic
+                                         ? std::array<bool, 3>{true, true, true}
+                                         : std::array<bool, 3>{false, false, true};
+  CompactionResult res;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto last_progress = t0;
+  build_neighbours(s);
+  double dt = opt.fixed_dt > 0 ? opt.fixed_dt : dt_ceiling;
+  double time = 0.0, wall_work = 0.0, next_output = packing.density();
+  long step = 0;
+  bool have_contact = false;
+  auto measure = [&](double density) {
+    Measurement m;
+    m.step = step;
+    m.time = time;
+    m.dt = dt;
+    m.density = density;
+    const Eigen::Vector3d L = size_of(s);
+    const double V = L.prod();
+    for (int a = 0; a < 3; ++a) m.love_weber[a] = s.love_weber[a] / V;
+    for (int w = 0; w < 6; ++w) {
+      const int a = w / 2;
+      m.wall_stress[w] = s.is_periodic ? 0.0 : s.wall_force[w] / (V / L[a]);
+    }
+    m.coordination = 2.0 * s.pair_contacts / n;
+    double ke = 0.0;
+    for (int i = 0; i < n; ++i) ke += 0.5 * s.m[i] * s.v[i].squaredNorm();
+    m.kinetic_energy = ke;
+    m.wall_work = wall_work;
+    const double p = (m.love_weber[0] + m.love_weber[1] + m.love_weber[2]) / 3;
+    const double rate = opt.strain_per_step / dt;
+    m.inertial_number = p > 0 ? rate * 2 * s.r_max * std::sqrt(mat.density * opt.mass_scale / p) : 0.0;
+    m.tessellations = s.tessellations;
+    m.neighbour_builds = s.builds;
+    m.max_rho_local = *std::max_element(s.rho_local.begin(), s.rho_local.end());
+    res.curve.push_back(m);
+  };
+  measure(packing.density());
+  while (true) {
+    const double density = solid / size_of(s).prod();
+    if (density >= opt.rho_max) {
+      res.reached_target = true;
+      measure(density);
+      break;
+    }
+    if (step >= opt.max_steps) {
+      res.stop_reason = fmt::format("max_steps = {} reached at density {:.4f}", opt.max_steps, density);
+      measure(density);
+      break;
+    }
+    // 1. neighbours
+    if (needs_rebuild(s)) build_neighbours(s);
+    // 2. local solid fraction: between tessellations the cells follow the box affinely
+    //    (rho_i scaled by V_tess / V), which is exact for homogeneous compaction; a new
+    //    tessellation is made when particles moved off the affine field by more than
+    //    voronoi_displacement R_min, or the box volume changed by voronoi_volume.
+    if (reads_rho && have_contact) {
+      bool refresh = s.tessellations == 0;
+      const double volume = size_of(s).prod();
+      if (opt.voronoi_every > 0) {
+        refresh = refresh || step % opt.voronoi_every == 0;
+      } else {
+        double moved = 0.0;
+        for (int i = 0; i < n; ++i) moved = std::max(moved, (s.x[i] - s.x_tess[i]).norm());
+        refresh = refresh || moved > opt.voronoi_displacement * s.r_min ||
+                  std::log(s.volume_tess / volume) > opt.voronoi_volume;
+      }
+      if (refresh) {
+        tessellate(s);
+      } else {
+        for (int i = 0; i < n; ++i) s.rho_local[i] = s.rho_tess[i] * s.volume_tess / volume;
+      }
+    }
+    // 3. forces
+    std::visit([&](const auto& p) { compute_forces(s, p, opt.viscous_damping, dt, step); }, model);
+    if (!have_contact)
+      for (double k : s.stiffness)
+        if (k > 0) have_contact = true;
+    // 4. integrate, then move the boundary
+    for (int i = 0; i < n; ++i) {
+      for (int a = 0; a < 3; ++a) {
+        double f = s.f[i][a];
+        if (opt.local_damping > 0 && s.v[i][a] != 0.0)
+          f -= opt.local_damping * std::abs(f) * (s.v[i][a] > 0 ? 1.0 : -1.0);
+        s.v[i][a] += f / s.m[i] * dt;
+      }
+      s.x[i] += s.v[i] * dt;
+      if (!s.x[i].allFinite())
+        throw SimulationError(fmt::format("step {}: particle {} has a non-finite position (dt {:.3g} s, "
+                                          "stiffness {:.3g} N/m)",
+                                          step, i, dt, s.stiffness[i]));
+    }
+    const double lambda = std::exp(-opt.strain_per_step);
+    for (int a = 0; a < 3; ++a) {
+      if (!loaded[a]) continue;
+      const double L = s.hi[a] - s.lo[a];
+      if (s.is_periodic) {
+        for (int i = 0; i < n; ++i) s.x[i][a] = s.lo[a] + (s.x[i][a] - s.lo[a]) * lambda;
+        for (int i = 0; i < n; ++i) s.x_build[i][a] = s.lo[a] + (s.x_build[i][a] - s.lo[a]) * lambda;
+        for (int i = 0; i < n; ++i) s.x_tess[i][a] = s.lo[a] + (s.x_tess[i][a] - s.lo[a]) * lambda;
+        s.hi[a] = s.lo[a] + L * lambda;
+        // Work of the boundary: stress x volume change.
+        wall_work += s.love_weber[a] * (1.0 - lambda);
+      } else {
+        const double move = 0.5 * L * (1.0 - lambda);
+        s.lo[a] += move;
+        s.hi[a] -= move;
+        wall_work += (s.wall_force[2 * a] + s.wall_force[2 * a + 1]) * move;
+      }
+    }
+    s.strain += opt.strain_per_step;
+    time += dt;
+    ++step;
+    // 5. adapt the step
+    if (opt.fixed_dt <= 0) {
+      double target = dt_ceiling;
+      for (int i = 0; i < n; ++i)
+        if (s.stiffness[i] > 0) target = std::min(target, opt.dt_safety * std::sqrt(s.m[i] / s.stiffness[i]));
+      dt = std::min(target, 1.1 * dt);
+    }
+    // 6. measure
+    const double d_now = solid / size_of(s).prod();
+    if (d_now >= next_output + opt.output_drho) {
+      measure(d_now);
+      next_output = d_now;
+    }
+    if (opt.progress_seconds > 0) {
+      const auto now = std::chrono::steady_clock::now();
+      if (std::chrono::duration<double>(now - last_progress).count() > opt.progress_seconds) {
+        std::fprintf(stderr, "densa compact: step %ld, density %.4f of %.4f, dt %.3g s, %.0f s\n", step,
+                     d_now, opt.rho_max, dt, std::chrono::duration<double>(now - t0).count());
+        last_progress = now;
+      }
+    }
+  }
+  res.steps = step;
+  res.tessellations = s.tessellations;
+  res.neighbour_builds = s.builds;
+  res.voronoi_seconds = s.voronoi_seconds;
+  res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+}  // namespace densa::dem

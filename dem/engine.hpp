@@ -1,0 +1,84 @@
+#pragma once
+// The DEM engine: quasi-static compaction of a sphere packing between rigid walls or in a
+// periodic cell, frictionless, with the three normal laws of dem/laws/.
+//
+// One step, in order (run_compaction):
+//   1. neighbour list: rebuilt only when a particle, the walls or the cell moved more than
+//      half the skin since the last build (pairs kept with their history);
+//   2. local solid fraction: power-Voronoi tessellation, only when the law reads it, only
+//      once contacts exist, and only when the refresh policy asks (non-affine displacement,
+//      volume change, or every k steps); in between the cells follow the box affinely;
+//   3. contact forces: geometry -> law kernel -> accumulate; walls by the mirror rule;
+//   4. integration: semi-implicit Euler (leapfrog velocity Verlet) with Cundall's local
+//      (non-viscous) damping and optional viscous damping and mass scaling; the walls move or
+//      the periodic cell shrinks (affine remap of the positions) by a fixed strain per step;
+//   5. the time step adapts to the largest contact stiffness: dt = safety sqrt(m_i / K_i),
+//      K_i the sum of the contacts' critical stiffnesses on particle i; stability checks
+//      (finite forces, overlaps below 0.9 R) stop the run with a diagnostic;
+//   6. measurement at density intervals: density, wall stresses, Love-Weber stress,
+//      coordination, inertial number, energies.
+// No rotation or tangential work: the scenes are frictionless (a tangential slot is left in
+// ContactHistory for a later law).
+#include <Eigen/Core>
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "dem/law_model.hpp"
+#include "dem/packing.hpp"
+
+namespace densa::dem {
+
+enum class Loading { isostatic, die };  // die: z compressed, x and y fixed
+
+struct CompactionOptions {
+  Loading loading = Loading::isostatic;
+  double rho_max = 0.95;            // stop at this relative density, in (initial, 1)
+  double strain_per_step = 2e-6;    // log strain of each loaded axis per step (sets I)
+  double dt_safety = 0.3;           // dt = safety * min_i sqrt(m_i / K_i), in (0, 1.4)
+  double fixed_dt = 0.0;            // > 0: use this step instead (tests of the stability check)
+  double local_damping = 0.7;       // Cundall's non-viscous damping, in [0, 1)
+  double viscous_damping = 0.0;     // fraction of critical, pair contacts, in [0, 1)
+  double mass_scale = 1.0;          // multiplies every mass (quasi-static runs), >= 1
+  double skin = 0.2;                // neighbour skin / smallest radius
+  double voronoi_displacement = 0.02;  // re-tessellate when a particle moved this x R_min off
+                                       // the affine field since the last tessellation
+  double voronoi_volume = 0.02;     // ... or the box volume changed by this (log) fraction;
+                                    // in between rho_i follows the box affinely
+  int voronoi_every = 0;            // > 0: re-tessellate every k steps instead
+  double output_drho = 0.005;       // a measurement every this much density
+  long max_steps = 50000000;
+  double progress_seconds = 5.0;    // progress line on stderr at most this often (0: silent)
+
+  void validate() const;
+};
+
+struct Measurement {
+  long step = 0;
+  double time = 0.0, dt = 0.0;
+  double density = 0.0;
+  std::array<double, 3> love_weber{};     // sxx, syy, szz [Pa], compression positive
+  std::array<double, 6> wall_stress{};    // xlo, xhi, ylo, yhi, zlo, zhi [Pa] (walls only)
+  double coordination = 0.0;              // particle-particle contacts per particle
+  double inertial_number = 0.0;           // strain rate * d * sqrt(rho_s / p)
+  double kinetic_energy = 0.0, wall_work = 0.0;  // [J]
+  long tessellations = 0, neighbour_builds = 0;
+  double max_rho_local = 0.0;
+};
+
+struct CompactionResult {
+  std::vector<Measurement> curve;
+  bool reached_target = false;
+  std::string stop_reason;
+  double wall_seconds = 0.0;
+  long steps = 0, tessellations = 0, neighbour_builds = 0;
+  double voronoi_seconds = 0.0;
+};
+
+// Runs the compaction of `packing` with `law` for `material`. Throws InputError for bad
+// options and SimulationError (contact, step, stiffness) when the run goes unstable.
+CompactionResult run_compaction(const Packing& packing, const Material& material,
+                                const LawOptions& law, const CompactionOptions& opt);
+
+}  // namespace densa::dem

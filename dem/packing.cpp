@@ -1,0 +1,207 @@
+#include "dem/packing.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <unordered_map>
+
+#include "dem/error.hpp"
+
+namespace densa::dem {
+namespace {
+
+// Pairs closer than their radii sum (with periodic images), by a uniform grid.
+template <class F>
+void for_close_pairs(const std::vector<Eigen::Vector3d>& x, const std::vector<double>& r,
+                     const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
+                     const std::array<bool, 3>& periodic, F&& f) {
+  const double rmax = *std::max_element(r.begin(), r.end());
+  const Eigen::Vector3d size = hi - lo;
+  std::array<int, 3> n;
+  for (int a = 0; a < 3; ++a) n[a] = std::max(1, static_cast<int>(size[a] / (2 * rmax)));
+  auto cell_of = [&](const Eigen::Vector3d& p, int a) {
+    return std::clamp(static_cast<int>((p[a] - lo[a]) / size[a] * n[a]), 0, n[a] - 1);
+  };
+  std::unordered_map<long, std::vector<int>> grid;
+  auto key = [&](int i, int j, int k) { return (static_cast<long>(i) * n[1] + j) * n[2] + k; };
+  for (std::size_t p = 0; p < x.size(); ++p)
+    grid[key(cell_of(x[p], 0), cell_of(x[p], 1), cell_of(x[p], 2))].push_back(static_cast<int>(p));
+  for (std::size_t p = 0; p < x.size(); ++p) {
+    const int c[3] = {cell_of(x[p], 0), cell_of(x[p], 1), cell_of(x[p], 2)};
+    std::vector<long>
+        keys;  // neighbour cells, each once (small periodic grids wrap onto themselves)
+    for (int di = -1; di <= 1; ++di)
+      for (int dj = -1; dj <= 1; ++dj)
+        for (int dk = -1; dk <= 1; ++dk) {
+          int q[3] = {c[0] + di, c[1] + dj, c[2] + dk};
+          bool skip = false;
+          for (int a = 0; a < 3; ++a) {
+            if (q[a] < 0 || q[a] >= n[a]) {
+              if (!periodic[a]) skip = true;
+              q[a] = (q[a] + n[a]) % n[a];
+            }
+          }
+          if (!skip) keys.push_back(key(q[0], q[1], q[2]));
+        }
+    std::sort(keys.begin(), keys.end());
+    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+    for (long kk : keys) {
+      {
+        const auto it = grid.find(kk);
+        if (it == grid.end()) continue;
+        for (int o : it->second) {
+          if (o <= static_cast<int>(p)) continue;
+          Eigen::Vector3d d = x[o] - x[p];
+          for (int a = 0; a < 3; ++a)
+            if (periodic[a]) d[a] -= size[a] * std::nearbyint(d[a] / size[a]);
+          const double dist = d.norm();
+          if (dist < r[p] + r[o]) f(static_cast<int>(p), o, d, dist);
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+
+double Packing::solid_volume() const {
+  double v = 0.0;
+  for (double r : radii) v += 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  return v;
+}
+
+double Packing::density() const {
+  return solid_volume() / (hi - lo).prod();
+}
+
+void Packing::validate(double tol) const {
+  if (centres.empty()) throw InputError("packing is empty: no particle");
+  if (centres.size() != radii.size())
+    throw InputError("packing: centres and radii differ in number");
+  const Eigen::Vector3d size = hi - lo;
+  if (!(size.minCoeff() > 0) || !size.allFinite())
+    throw InputError(
+        fmt::format("packing: box edges ({}, {}, {}) must be > 0", size.x(), size.y(), size.z()));
+  for (std::size_t i = 0; i < centres.size(); ++i) {
+    const double r = radii[i];
+    if (!(std::isfinite(r) && r > 0))
+      throw InputError(
+          fmt::format("packing: particle {} has radius {}: allowed range (0, inf)", i, r));
+    if (!centres[i].allFinite())
+      throw InputError(fmt::format("packing: particle {} has a non-finite centre", i));
+    for (int a = 0; a < 3; ++a) {
+      const double lo_ok = periodic[a] ? lo[a] : lo[a] + r * (1 - tol);
+      const double hi_ok = periodic[a] ? hi[a] : hi[a] - r * (1 - tol);
+      if (centres[i][a] < lo_ok - 1e-12 * size[a] || centres[i][a] > hi_ok + 1e-12 * size[a])
+        throw InputError(fmt::format(
+            "packing: particle {} (centre {:.6g} {:.6g} {:.6g}, radius "
+            "{:.6g}) is not inside the box [{:.6g}, {:.6g}] along axis {}",
+            i, centres[i].x(), centres[i].y(), centres[i].z(), r, lo[a], hi[a], "xyz"[a]));
+    }
+  }
+  for_close_pairs(
+      centres, radii, lo, hi, periodic, [&](int i, int j, const Eigen::Vector3d&, double d) {
+        const double overlap = radii[i] + radii[j] - d;
+        if (overlap > tol * std::min(radii[i], radii[j]))
+          throw InputError(
+              fmt::format("packing: particles {} and {} overlap by {:.3g} of the smaller "
+                          "radius (allowed: {})",
+                          i, j, overlap / std::min(radii[i], radii[j]), tol));
+      });
+}
+
+void PackOptions::validate() const {
+  if (count < 1 || count > 10000000)
+    throw InputError(fmt::format("pack: count = {} must be in [1, 1e7]", count));
+  if (!(radius > 0 && std::isfinite(radius)))
+    throw InputError(fmt::format("pack: radius = {} must be in (0, inf)", radius));
+  if (!(polydispersity >= 0 && polydispersity < 0.9))
+    throw InputError(fmt::format("pack: polydispersity = {} must be in [0, 0.9)", polydispersity));
+  if (!(density >= 0 && density < 0.6))
+    throw InputError(
+        fmt::format("pack: density = {} must be in (0, 0.6) (loose packings; 0 to "
+                    "give the box)",
+                    density));
+  if (!(box.minCoeff() > 0)) throw InputError("pack: box edges must be > 0");
+}
+
+Packing random_packing(const PackOptions& o) {
+  o.validate();
+  std::mt19937_64 rng(o.seed);
+  Packing p;
+  p.periodic = o.periodic;
+  p.seed = o.seed;
+  p.source = fmt::format("densa pack: {} spheres, radius {} m, polydispersity {}, seed {}", o.count,
+                         o.radius, o.polydispersity, o.seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int i = 0; i < o.count; ++i)
+    p.radii.push_back(o.radius * (1.0 + o.polydispersity * (2 * u(rng) - 1)));
+  Eigen::Vector3d box = o.box;
+  if (o.density > 0) {
+    double vs = 0;
+    for (double r : p.radii) vs += 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    box.setConstant(std::cbrt(vs / o.density));
+  }
+  p.lo.setZero();
+  p.hi = box;
+  const std::vector<double> full = p.radii;
+  auto clamp_inside = [&](Eigen::Vector3d& x, double r) {
+    for (int a = 0; a < 3; ++a) {
+      if (p.periodic[a]) {
+        x[a] -= box[a] * std::floor(x[a] / box[a]);
+      } else {
+        x[a] = std::clamp(x[a], r, box[a] - r);
+      }
+    }
+  };
+  for (int i = 0; i < o.count; ++i) {
+    Eigen::Vector3d x(u(rng) * box.x(), u(rng) * box.y(), u(rng) * box.z());
+    clamp_inside(x, full[i]);
+    p.centres.push_back(x);
+  }
+  // Grow the radii in stages, pushing overlapping pairs apart (each by half the overlap).
+  std::vector<double> r(full.size());
+  const int stages = 40;
+  for (int s = 1; s <= stages + 20; ++s) {
+    const double scale = std::min(1.0, 0.3 + 0.7 * s / stages);
+    for (std::size_t i = 0; i < r.size(); ++i) r[i] = full[i] * scale;
+    for (int sweep = 0; sweep < 200; ++sweep) {
+      double worst = 0.0;
+      std::vector<Eigen::Vector3d> push(p.centres.size(), Eigen::Vector3d::Zero());
+      for_close_pairs(p.centres, r, p.lo, p.hi, p.periodic,
+                      [&](int i, int j, const Eigen::Vector3d& d, double dist) {
+                        const double ov = r[i] + r[j] - dist;
+                        worst = std::max(worst, ov / std::min(r[i], r[j]));
+                        const Eigen::Vector3d n =
+                            dist > 0 ? Eigen::Vector3d(d / dist) : Eigen::Vector3d(1, 0, 0);
+                        push[i] -= 0.51 * ov * n;
+                        push[j] += 0.51 * ov * n;
+                      });
+      for (std::size_t i = 0; i < p.centres.size(); ++i) {
+        p.centres[i] += push[i];
+        clamp_inside(p.centres[i], r[i]);
+      }
+      if (worst < 1e-7) break;
+    }
+    if (scale == 1.0) {
+      double worst = 0.0;
+      for_close_pairs(p.centres, r, p.lo, p.hi, p.periodic,
+                      [&](int i, int j, const Eigen::Vector3d&, double d) {
+                        worst = std::max(worst, (r[i] + r[j] - d) / std::min(r[i], r[j]));
+                      });
+      if (worst < 1e-6) {
+        p.validate(1e-5);
+        return p;
+      }
+    }
+  }
+  throw SimulationError(
+      fmt::format("pack: could not place {} spheres at density {:.3f} without "
+                  "overlap (seed {}); lower the density",
+                  o.count, p.density(), o.seed));
+}
+
+}  // namespace densa::dem
