@@ -251,7 +251,7 @@ void CompactionOptions::validate() const {
 }
 
 CompactionResult run_compaction(const Packing& packing, const Material& mat, const LawOptions& law,
-                                const CompactionOptions& opt) {
+                                const CompactionOptions& opt, const RunHooks& hooks) {
   opt.validate();
   mat.validate();
   law.validate();
@@ -272,6 +272,11 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
   s.is_periodic = all_periodic;
   const int n = static_cast<int>(s.x.size());
   s.v.assign(n, Eigen::Vector3d::Zero());
+  if (!hooks.initial_velocity.empty()) {
+    if (hooks.initial_velocity.size() != s.x.size())
+      throw InputError("compaction: initial velocities do not match the particles");
+    s.v = hooks.initial_velocity;
+  }
   s.f.assign(n, Eigen::Vector3d::Zero());
   s.stiffness.assign(n, 0.0);
   s.rho_local.assign(n, packing.density());
@@ -416,6 +421,15 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
       for (int i = 0; i < n; ++i)
         if (s.stiffness[i] > 0) target = std::min(target, opt.dt_safety * std::sqrt(s.m[i] / s.stiffness[i]));
       dt = std::min(target, 1.1 * dt);
+    }
+    if (hooks.observer) {
+      int active = 0;
+      for (int i = 0; i < n; ++i) active += s.stiffness[i] > 0;
+      if (!hooks.observer(step, time, s.x, s.v, active)) {
+        res.stop_reason = "stopped by the observer";
+        measure(solid / size_of(s).prod());
+        break;
+      }
     }
     // 6. measure
     const double d_now = solid / size_of(s).prod();

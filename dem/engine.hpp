@@ -76,9 +76,19 @@ struct CompactionResult {
   double voronoi_seconds = 0.0;
 };
 
+// Optional hooks for tests and studies: initial velocities, and an observer called after every
+// step with the positions and velocities (return false to stop the run).
+struct RunHooks {
+  std::vector<Eigen::Vector3d> initial_velocity;
+  std::function<bool(long step, double time, const std::vector<Eigen::Vector3d>& x,
+                     const std::vector<Eigen::Vector3d>& v, int active_contacts)>
+      observer;
+};
+
 // Runs the compaction of `packing` with `law` for `material`. Throws InputError for bad
 // options and SimulationError (contact, step, stiffness) when the run goes unstable.
 CompactionResult run_compaction(const Packing& packing, const Material& material,
-                                const LawOptions& law, const CompactionOptions& opt);
+                                const LawOptions& law, const CompactionOptions& opt,
+                                const RunHooks& hooks = {});
 
 }  // namespace densa::dem

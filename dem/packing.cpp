@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <unordered_map>
 
@@ -128,9 +129,9 @@ void PackOptions::validate() const {
   if (!(box.minCoeff() > 0)) throw InputError("pack: box edges must be > 0");
 }
 
-Packing random_packing(const PackOptions& o) {
-  o.validate();
-  std::mt19937_64 rng(o.seed);
+namespace {
+std::optional<Packing> try_packing(const PackOptions& o, unsigned attempt) {
+  std::mt19937_64 rng(o.seed + 1000003ULL * attempt);
   Packing p;
   p.periodic = o.periodic;
   p.seed = o.seed;
@@ -164,27 +165,46 @@ Packing random_packing(const PackOptions& o) {
   }
   // Grow the radii in stages, pushing overlapping pairs apart (each by half the overlap).
   std::vector<double> r(full.size());
-  const int stages = 40;
-  for (int s = 1; s <= stages + 20; ++s) {
+  const int stages = 120;
+  for (int s = 1; s <= stages + 60; ++s) {
     const double scale = std::min(1.0, 0.3 + 0.7 * s / stages);
     for (std::size_t i = 0; i < r.size(); ++i) r[i] = full[i] * scale;
-    for (int sweep = 0; sweep < 200; ++sweep) {
+    for (int sweep = 0; sweep < 400; ++sweep) {
+      // Gauss-Seidel: each overlap is removed at once; a particle held by a wall leaves the
+      // whole correction to its partner.
       double worst = 0.0;
-      std::vector<Eigen::Vector3d> push(p.centres.size(), Eigen::Vector3d::Zero());
       for_close_pairs(p.centres, r, p.lo, p.hi, p.periodic,
-                      [&](int i, int j, const Eigen::Vector3d& d, double dist) {
+                      [&](int i, int j, const Eigen::Vector3d&, double) {
+                        Eigen::Vector3d d = p.centres[j] - p.centres[i];
+                        for (int a = 0; a < 3; ++a)
+                          if (p.periodic[a]) d[a] -= box[a] * std::nearbyint(d[a] / box[a]);
+                        const double dist = d.norm();
                         const double ov = r[i] + r[j] - dist;
+                        if (ov <= 0) return;
                         worst = std::max(worst, ov / std::min(r[i], r[j]));
-                        const Eigen::Vector3d n =
-                            dist > 0 ? Eigen::Vector3d(d / dist) : Eigen::Vector3d(1, 0, 0);
-                        push[i] -= 0.51 * ov * n;
-                        push[j] += 0.51 * ov * n;
+                        const Eigen::Vector3d n = dist > 0 ? Eigen::Vector3d(d / dist)
+                                                           : Eigen::Vector3d(1, 0, 0);
+                        const Eigen::Vector3d xi = p.centres[i], xj = p.centres[j];
+                        p.centres[i] -= 0.5 * 1.02 * ov * n;
+                        p.centres[j] += 0.5 * 1.02 * ov * n;
+                        clamp_inside(p.centres[i], r[i]);
+                        clamp_inside(p.centres[j], r[j]);
+                        // What a wall held back, the partner takes.
+                        const double moved = (p.centres[j] - xj).dot(n) - (p.centres[i] - xi).dot(n);
+                        const double rest = 1.02 * ov - moved;
+                        if (rest > 1e-3 * ov) {
+                          p.centres[i] -= 0.5 * rest * n;
+                          p.centres[j] += 0.5 * rest * n;
+                          clamp_inside(p.centres[i], r[i]);
+                          clamp_inside(p.centres[j], r[j]);
+                        }
                       });
-      for (std::size_t i = 0; i < p.centres.size(); ++i) {
-        p.centres[i] += push[i];
-        clamp_inside(p.centres[i], r[i]);
-      }
       if (worst < 1e-7) break;
+      if (sweep % 50 == 49)  // a small shake frees a jammed cluster
+        for (std::size_t i = 0; i < p.centres.size(); ++i) {
+          p.centres[i] += 0.01 * r[i] * Eigen::Vector3d(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
+          clamp_inside(p.centres[i], r[i]);
+        }
     }
     if (scale == 1.0) {
       double worst = 0.0;
@@ -194,10 +214,25 @@ Packing random_packing(const PackOptions& o) {
                       });
       if (worst < 1e-6) {
         p.validate(1e-5);
+        if (attempt > 0) p.source += fmt::format(" (attempt {})", attempt + 1);
         return p;
       }
     }
   }
+  return std::nullopt;
+}
+}  // namespace
+
+// Deterministic for a seed: failed attempts are retried with derived seeds, and the attempt
+// that succeeded is recorded in the packing's source.
+Packing random_packing(const PackOptions& o) {
+  o.validate();
+  for (unsigned attempt = 0; attempt < 8; ++attempt)
+    if (auto p = try_packing(o, attempt)) return *p;
+  Packing p;
+  p.radii.assign(o.count, o.radius);
+  p.hi = o.box;
+  if (o.density > 0) p.hi.setConstant(std::cbrt(p.solid_volume() / o.density));
   throw SimulationError(
       fmt::format("pack: could not place {} spheres at density {:.3f} without "
                   "overlap (seed {}); lower the density",

@@ -80,3 +80,113 @@ TEST_CASE("One sphere in a periodic cell or between six walls is the unit cell",
         }
       }
 }
+
+TEST_CASE("A 2x2x2 simple-cubic lattice gives the unit-cell curve", "[dem]") {
+  for (bool periodic : {true, false}) {
+    const auto r = run_compaction(lattice(2, periodic), lead, law_of(laws::LawKind::harthong),
+                                  quick(Loading::isostatic, 0.9));
+    const auto ref = unit_cell_szz(r, laws::LawKind::harthong, Loading::isostatic);
+    for (std::size_t i = 2; i < r.curve.size(); ++i) {
+      INFO((periodic ? "periodic" : "walls") << " rho " << r.curve[i].density);
+      CHECK(r.curve[i].love_weber[2] == Approx(ref[i]).epsilon(5e-3));
+    }
+  }
+}
+
+TEST_CASE("Two Hertz spheres collide head-on: energy conserved, Hertz contact time", "[dem]") {
+  // Centres 2.2 R apart in a big periodic box, approaching at v0 each; no damping.
+  Packing p;
+  p.centres = {{1e-3, 1e-3, 1e-3}, {1e-3 + 2.2 * R, 1e-3, 1e-3}};
+  p.radii = {R, R};
+  p.lo.setZero();
+  p.hi = Eigen::Vector3d::Constant(4e-3);
+  p.periodic = {true, true, true};
+  const double v0 = 0.05;
+  RunHooks hooks;
+  hooks.initial_velocity = {{v0, 0, 0}, {-v0, 0, 0}};
+  double t_in = -1, t_out = -1, ke_after = 0;
+  hooks.observer = [&](long, double t, const auto&, const auto& v, int active) {
+    if (active > 0 && t_in < 0) t_in = t;
+    if (active == 0 && t_in >= 0 && t_out < 0) {
+      t_out = t;
+      ke_after = v[0].squaredNorm() + v[1].squaredNorm();
+      return false;
+    }
+    return true;
+  };
+  CompactionOptions o;
+  o.rho_max = 0.9;
+  o.strain_per_step = 1e-15;  // no loading: a free collision
+  o.local_damping = 0.0;
+  o.dt_safety = 0.005;
+  o.progress_seconds = 0;
+  o.max_steps = 2000000;
+  run_compaction(p, lead, law_of(laws::LawKind::hertz), o, hooks);
+  REQUIRE(t_out > t_in);
+  CHECK(ke_after / (2 * v0 * v0) == Approx(1.0).epsilon(1e-4));
+  // Hertz: t_c = 2.8683 (m*^2 / (R* E*^2 v_rel))^(1/5), m* = m/2, v_rel = 2 v0.
+  const double m = lead.density * 4.0 / 3.0 * std::numbers::pi * R * R * R;
+  const double e_star = laws::effective_modulus(16e9, 0.44, 16e9, 0.44);
+  const double tc = 2.8683 * std::pow((m / 2) * (m / 2) / ((R / 2) * e_star * e_star * 2 * v0), 0.2);
+  CHECK(t_out - t_in == Approx(tc).epsilon(0.01));
+}
+
+TEST_CASE("Quasi-static compaction between walls: wall stresses equal Love-Weber", "[dem]") {
+  // The paper's set-up: 32 lead spheres, R = 0.15 mm, 1 mm box, six walls.
+  PackOptions po;
+  po.count = 32;
+  po.radius = R;
+  po.seed = 3;
+  const auto packing = random_packing(po);
+  REQUIRE(packing.density() == Approx(0.452).margin(0.001));
+  CompactionOptions o = quick(Loading::isostatic, 0.8);
+  o.strain_per_step = 2e-6;
+  const auto r = run_compaction(packing, lead, law_of(laws::LawKind::storakers), o);
+  REQUIRE(r.reached_target);
+  int checked = 0;
+  for (const auto& m : r.curve) {
+    const double p = (m.love_weber[0] + m.love_weber[1] + m.love_weber[2]) / 3;
+    if (m.density < 0.6 || p < 1e5) continue;
+    ++checked;
+    INFO("rho " << m.density);
+    for (int a = 0; a < 3; ++a) {
+      const double wall = 0.5 * (m.wall_stress[2 * a] + m.wall_stress[2 * a + 1]);
+      CHECK(wall == Approx(m.love_weber[a]).epsilon(0.02));
+    }
+    // Opposite walls carry the same stress (equilibrium of a quasi-static packing). The three
+    // axes differ by the fabric of 32 random spheres under equal strain (10-20 % here).
+    for (int a = 0; a < 3; ++a) CHECK(m.wall_stress[2 * a] == Approx(m.wall_stress[2 * a + 1]).epsilon(0.02));
+    CHECK(m.inertial_number < 1e-3);
+  }
+  CHECK(checked >= 5);
+}
+
+TEST_CASE("A time step above the critical one is caught with a diagnostic", "[dem]") {
+  CompactionOptions o = quick(Loading::isostatic, 0.9);
+  o.fixed_dt = 1e-5;  // about ten times sqrt(m/k) of these contacts
+  o.local_damping = 0.0;
+  PackOptions po;
+  po.seed = 5;
+  CHECK_THROWS_WITH(run_compaction(random_packing(po), lead, law_of(laws::LawKind::hertz), o),
+                    Catch::Contains("unstable") || Catch::Contains("non-finite"));
+}
+
+TEST_CASE("Packings are validated", "[dem]") {
+  Packing p = lattice(1, false);
+  CHECK_NOTHROW(p.validate());
+  p.radii[0] = -1;
+  CHECK_THROWS_WITH(p.validate(), Catch::Contains("radius -1"));
+  p = lattice(2, false);
+  p.centres[1] = p.centres[0] + Eigen::Vector3d(R, 0, 0);
+  CHECK_THROWS_WITH(p.validate(), Catch::Contains("overlap"));
+  p = lattice(1, false);
+  p.centres[0].x() = 5 * R;
+  CHECK_THROWS_WITH(p.validate(), Catch::Contains("not inside the box"));
+  p.centres.clear();
+  p.radii.clear();
+  CHECK_THROWS_WITH(p.validate(), Catch::Contains("empty"));
+  CompactionOptions o;
+  o.rho_max = 0.4;
+  CHECK_THROWS_WITH(run_compaction(lattice(1, true), lead, law_of(laws::LawKind::hertz), o),
+                    Catch::Contains("must exceed"));
+}

@@ -1,0 +1,63 @@
+// Power-Voronoi cells: lattices give cubes, random packings tile the box, two unequal spheres
+// match the radical-plane closed form.
+#include <catch2/catch.hpp>
+#include <random>
+
+#include "dem/error.hpp"
+#include "dem/packing.hpp"
+#include "dem/voronoi.hpp"
+
+using namespace densa;
+using namespace densa::dem;
+
+TEST_CASE("A 2x2x2 simple-cubic lattice has cubic cells of the lattice spacing", "[voronoi]") {
+  const double a = 0.3e-3;
+  std::vector<Eigen::Vector3d> c;
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j)
+      for (int k = 0; k < 2; ++k) c.emplace_back(a * (i + 0.5), a * (j + 0.5), a * (k + 0.5));
+  const std::vector<double> r(8, 0.15e-3);
+  for (bool periodic : {true, false}) {
+    const auto res = power_cells(c, r, {{0, 0, 0}, {2 * a, 2 * a, 2 * a}, {periodic, periodic, periodic}});
+    for (double v : res.volume) CHECK(v == Approx(a * a * a).epsilon(1e-10));
+  }
+}
+
+TEST_CASE("Cells of random packings tile the box to 1e-9", "[voronoi]") {
+  for (bool periodic : {true, false}) {
+    PackOptions o;
+    o.count = 300;
+    o.radius = 0.1e-3;
+    o.polydispersity = 0.4;
+    o.density = 0.4;
+    o.periodic = {periodic, periodic, periodic};
+    o.seed = 7;
+    const auto p = random_packing(o);
+    const auto res = power_cells(p.centres, p.radii, {p.lo, p.hi, p.periodic});
+    double sum = 0.0;
+    for (double v : res.volume) {
+      CHECK(v > 0.0);
+      sum += v;
+    }
+    CHECK(sum == Approx((p.hi - p.lo).prod()).epsilon(1e-9));
+  }
+}
+
+TEST_CASE("Two unequal spheres: cells bounded by the radical planes", "[voronoi]") {
+  // Periodic along x with two spheres: the radical plane of centres d apart with radii r1, r2
+  // lies t = (d^2 + r1^2 - r2^2) / (2 d) from the first centre.
+  const double L = 1.0, ly = 0.3, lz = 0.25, r1 = 0.2, r2 = 0.1, x1 = 0.2, x2 = 0.65;
+  const auto res = power_cells({{x1, 0.1, 0.1}, {x2, 0.1, 0.1}}, {r1, r2},
+                               {{0, 0, 0}, {L, ly, lz}, {true, true, true}});
+  auto t = [&](double d) { return (d * d + r1 * r1 - r2 * r2) / (2 * d); };
+  const double len1 = t(x2 - x1) + t(L - (x2 - x1));
+  CHECK(res.volume[0] == Approx(len1 * ly * lz).epsilon(1e-10));
+  CHECK(res.volume[1] == Approx((L - len1) * ly * lz).epsilon(1e-10));
+}
+
+TEST_CASE("A particle outside the box is refused", "[voronoi]") {
+  CHECK_THROWS_AS(power_cells({{0.5, 0.5, 0.5}, {1.5, 0.5, 0.5}}, {0.1, 0.1},
+                              {{0, 0, 0}, {1, 1, 1}, {false, false, false}}),
+                  SimulationError);
+  CHECK_THROWS_AS(power_cells({}, {}, {}), InputError);
+}
