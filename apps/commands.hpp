@@ -12,5 +12,6 @@ struct Context {
 void register_unitcell(CLI::App& app, const Context& ctx);
 void register_fit(CLI::App& app, const Context& ctx);
 void register_fe_reference(CLI::App& app, const Context& ctx);
+void register_dem(CLI::App& app, const Context& ctx);
 
 }  // namespace densa::app

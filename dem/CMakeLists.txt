@@ -19,5 +19,5 @@ add_library(densa_voronoi STATIC voronoi.cpp)
 target_link_libraries(densa_voronoi PUBLIC Eigen3::Eigen densa_laws PRIVATE CGAL::CGAL fmt::fmt)
 
 # The DEM engine: packings, contact detection, integration, measurement.
-add_library(densa_dem STATIC packing.cpp engine.cpp io/packing_file.cpp)
+add_library(densa_dem STATIC packing.cpp engine.cpp io/packing_file.cpp io/vtk.cpp)
 target_link_libraries(densa_dem PUBLIC densa_model densa_io densa_voronoi fmt::fmt PRIVATE densa_warnings)

@@ -33,6 +33,7 @@ struct State {
   std::vector<Eigen::Vector3d> x, v, f, x_build, x_tess;
   std::vector<double> r, m, stiffness, rho_local, rho_tess;
   double volume_tess = 0.0;  // box volume at the last tessellation
+  Eigen::Vector3d lo_tess, hi_tess;  // box at the last tessellation
   Eigen::Vector3d lo, hi;
   std::array<bool, 3> periodic{};
   bool is_periodic = false;
@@ -145,6 +146,8 @@ void tessellate(State& s) {
     s.rho_tess[i] = 4.0 / 3.0 * std::numbers::pi * s.r[i] * s.r[i] * s.r[i] / res.volume[i];
   s.rho_local = s.rho_tess;
   s.volume_tess = size_of(s).prod();
+  s.lo_tess = s.lo;
+  s.hi_tess = s.hi;
   s.x_tess = s.x;
   s.strain_tess = s.strain;
   ++s.tessellations;
@@ -203,7 +206,8 @@ void compute_forces(State& s, const P& params, double viscous, double dt, long s
       k = o.critical_stiffness;
     }
     if (force <= 0.0 && delta <= 0.0) continue;
-    if (delta > 0.9 * std::min(s.r[i], c.j >= 0 ? s.r[c.j] : s.r[i]) || !std::isfinite(force))
+    // Overlaps beyond 1.5 R (centres nearly crossing) only come from an unstable step.
+    if (delta > 1.5 * std::min(s.r[i], c.j >= 0 ? s.r[c.j] : s.r[i]) || !std::isfinite(force))
       throw SimulationError(fmt::format(
           "step {}: contact {}-{} has overlap delta/R = {:.3f} and force {:.3g} N (stiffness {:.3g} "
           "N/m, dt {:.3g} s): the run is unstable; lower dt_safety or the strain per step",
@@ -282,6 +286,8 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
   s.rho_local.assign(n, packing.density());
   s.rho_tess = s.rho_local;
   s.volume_tess = (s.hi - s.lo).prod();
+  s.lo_tess = s.lo;
+  s.hi_tess = s.hi;
   s.x_tess = s.x;
   s.r_min = *std::min_element(s.r.begin(), s.r.end());
   s.r_max = *std::max_element(s.r.begin(), s.r.end());
@@ -338,6 +344,7 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
     m.neighbour_builds = s.builds;
     m.max_rho_local = *std::max_element(s.rho_local.begin(), s.rho_local.end());
     res.curve.push_back(m);
+    if (hooks.on_measure) hooks.on_measure(m, s.x, s.r, s.rho_local);
   };
   measure(packing.density());
   while (true) {
@@ -364,8 +371,15 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
       if (opt.voronoi_every > 0) {
         refresh = refresh || step % opt.voronoi_every == 0;
       } else {
+        // Off the affine field of the box since the tessellation (the periodic remap already
+        // carries x_tess along; walls scale the box about its moving faces).
+        const Eigen::Vector3d scale = size_of(s).cwiseQuotient(s.hi_tess - s.lo_tess);
         double moved = 0.0;
-        for (int i = 0; i < n; ++i) moved = std::max(moved, (s.x[i] - s.x_tess[i]).norm());
+        for (int i = 0; i < n; ++i) {
+          const Eigen::Vector3d affine =
+              s.is_periodic ? s.x_tess[i] : Eigen::Vector3d(s.lo + (s.x_tess[i] - s.lo_tess).cwiseProduct(scale));
+          moved = std::max(moved, (s.x[i] - affine).norm());
+        }
         refresh = refresh || moved > opt.voronoi_displacement * s.r_min ||
                   std::log(s.volume_tess / volume) > opt.voronoi_volume;
       }

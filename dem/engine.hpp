@@ -14,7 +14,7 @@
 //      the periodic cell shrinks (affine remap of the positions) by a fixed strain per step;
 //   5. the time step adapts to the largest contact stiffness: dt = safety sqrt(m_i / K_i),
 //      K_i the sum of the contacts' critical stiffnesses on particle i; stability checks
-//      (finite forces, overlaps below 0.9 R) stop the run with a diagnostic;
+//      (finite forces, overlaps below 1.5 R) stop the run with a diagnostic;
 //   6. measurement at density intervals: density, wall stresses, Love-Weber stress,
 //      coordination, inertial number, energies.
 // No rotation or tangential work: the scenes are frictionless (a tangential slot is left in
@@ -83,6 +83,10 @@ struct RunHooks {
   std::function<bool(long step, double time, const std::vector<Eigen::Vector3d>& x,
                      const std::vector<Eigen::Vector3d>& v, int active_contacts)>
       observer;
+  // Called at every measurement with the particles (for VTK snapshots).
+  std::function<void(const Measurement& m, const std::vector<Eigen::Vector3d>& x,
+                     const std::vector<double>& radius, const std::vector<double>& rho_local)>
+      on_measure;
 };
 
 // Runs the compaction of `packing` with `law` for `material`. Throws InputError for bad

@@ -92,3 +92,41 @@ TEST_CASE("densa without a subcommand or with --help", "[cli]") {
   CHECK(h.status == 0);
   CHECK_THAT(h.output, Catch::Contains("--rho-max"));
 }
+
+TEST_CASE("densa pack, compact and voronoi run and reject bad input", "[cli][dem]") {
+  const auto dir = scratch();
+  const auto pack = (dir / "p8.txt").string();
+  auto r = run_densa("pack --count 8 --radius-mm 0.15 --density 0.3 --periodic --seed 4 --out " + pack);
+  INFO(r.output);
+  REQUIRE(r.status == 0);
+  const auto cells = (dir / "cells.csv").string();
+  r = run_densa("voronoi --packing " + pack + " --out " + cells);
+  REQUIRE(r.status == 0);
+  const auto vc = densa::io::read_curve_file(cells);
+  double sum = 0;
+  for (double v : vc.column("cell_volume_m3")) sum += v;
+  CHECK(sum == Approx(std::stod(*vc.find_meta("box_volume_m3"))).epsilon(1e-9));
+  const auto curve = (dir / "c8.csv").string();
+  r = run_densa("compact --packing " + pack + " --law storakers --rho-max 0.6 --strain-per-step 2e-5 --out " + curve);
+  INFO(r.output);
+  REQUIRE(r.status == 0);
+  const auto c = densa::io::read_curve_file(curve);
+  CHECK(c.column("rho").back() >= 0.6);
+  CHECK(c.find_meta("seed")->find("4") == 0);
+
+  auto bad_packing = [&](const std::string& text, const std::string& message) {
+    const auto f = (dir / "bad_packing.txt").string();
+    std::ofstream(f) << text;
+    expect_error("compact --packing " + f, message);
+  };
+  bad_packing("# box: 0 0 0 1 1 1\n", "empty packing");
+  bad_packing("# box: 0 0 0 1 1 1\n0.5 0.5 0.5 -0.1\n", "radius -0.1 must be in (0, inf)");
+  bad_packing("# box: 0 0 0 1 1 1\n0.5 0.5 0.5 0.2\n0.6 0.5 0.5 0.2\n", "overlap");
+  bad_packing("# box: 0 0 0 1 1 1\n1.5 0.5 0.5 0.2\n", "not inside the box");
+  bad_packing("# box: 0 0 0 1 1 1\n0.5 0.5 abc 0.2\n", "bad_packing.txt:2: expected four numbers");
+  expect_error("compact --packing " + pack + " --law coulomb", "unknown law 'coulomb'");
+  expect_error("compact --packing " + pack + " --boundary walls", "does not match");
+  expect_error("compact --packing " + pack + " --rho-max 0.2", "must exceed the packing's density");
+  expect_error("compact --packing /nonexistent.txt", "cannot open the packing file");
+  expect_error("pack --count 10 --density 0.7", "density = 0.7 must be in (0, 0.6)");
+}

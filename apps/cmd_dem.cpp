@@ -1,0 +1,233 @@
+// densa pack, densa compact, densa voronoi: the DEM engine from the command line.
+#include <cstdio>
+#include <filesystem>
+#include <fmt/format.h>
+#include <sstream>
+
+#include "apps/commands.hpp"
+#include "apps/common_options.hpp"
+#include "dem/engine.hpp"
+#include "dem/io/curve_file.hpp"
+#include "dem/io/packing_file.hpp"
+#include "dem/io/plot.hpp"
+#include "dem/io/vtk.hpp"
+#include "dem/voronoi.hpp"
+
+namespace densa::app {
+namespace {
+
+Eigen::Vector3d parse_triplet(const std::string& s, const char* option) {
+  Eigen::Vector3d v;
+  std::istringstream in(s);
+  char c1 = 0, c2 = 0;
+  if (!(in >> v.x() >> c1 >> v.y() >> c2 >> v.z()) || c1 != ',' || c2 != ',')
+    throw InputError(fmt::format("{} '{}' must be three numbers 'a,b,c'", option, s));
+  return v;
+}
+
+struct PackArgs {
+  int count = 32;
+  double radius_mm = 0.15, polydispersity = 0.0, density = 0.0;
+  std::string box_mm = "1,1,1";
+  bool periodic = false;
+  unsigned seed = 1;
+  std::string out;
+};
+
+void run_pack(const PackArgs& a, const Context& ctx) {
+  dem::PackOptions o;
+  o.count = a.count;
+  o.radius = a.radius_mm * 1e-3;
+  o.polydispersity = a.polydispersity;
+  o.density = a.density;
+  o.box = parse_triplet(a.box_mm, "--box-mm") * 1e-3;
+  o.periodic = {a.periodic, a.periodic, a.periodic};
+  o.seed = a.seed;
+  const auto p = dem::random_packing(o);
+  io::write_packing_file(a.out, p, io::provenance("densa pack", ctx.command_line));
+  std::fprintf(stderr, "densa pack: %zu spheres, density %.4f, %s, seed %u -> %s\n", p.centres.size(),
+               p.density(), a.periodic ? "periodic" : "walls", a.seed, a.out.c_str());
+}
+
+struct CompactArgs {
+  std::string packing;
+  MaterialArgs material;
+  LawArgs law;
+  std::string path = "isostatic";
+  std::string boundary;  // walls | periodic; must match the packing when given
+  double rho_max = 0.95;
+  double strain_per_step = 2e-6, dt_safety = 0.3, damping = 0.7, mass_scale = 1.0;
+  double voronoi_displacement = 0.02, voronoi_volume = 0.02;
+  int voronoi_every = 0;
+  double output_drho = 0.005;
+  std::string out, plot, vtk;
+};
+
+void run_compact(const CompactArgs& a, const Context& ctx) {
+  const dem::Packing packing = io::read_packing_file(a.packing);
+  const Material mat = resolve_material(a.material);
+  const LawOptions law = resolve_law(a.law);
+  dem::CompactionOptions o;
+  if (a.path == "isostatic") {
+    o.loading = dem::Loading::isostatic;
+  } else if (a.path == "die") {
+    o.loading = dem::Loading::die;
+  } else {
+    throw InputError(fmt::format("--path: unknown path '{}' (allowed: isostatic, die)", a.path));
+  }
+  const bool periodic = packing.periodic[0];
+  if (!a.boundary.empty() && a.boundary != "walls" && a.boundary != "periodic")
+    throw InputError(fmt::format("--boundary: unknown value '{}' (allowed: walls, periodic)", a.boundary));
+  if (!a.boundary.empty() && (a.boundary == "periodic") != periodic)
+    throw InputError(fmt::format("--boundary {} does not match {}, which is {} (make the packing "
+                                 "with or without --periodic)",
+                                 a.boundary, a.packing, periodic ? "periodic" : "walled"));
+  o.rho_max = a.rho_max;
+  o.strain_per_step = a.strain_per_step;
+  o.dt_safety = a.dt_safety;
+  o.local_damping = a.damping;
+  o.mass_scale = a.mass_scale;
+  o.voronoi_displacement = a.voronoi_displacement;
+  o.voronoi_volume = a.voronoi_volume;
+  o.voronoi_every = a.voronoi_every;
+  o.output_drho = a.output_drho;
+  o.validate();
+  dem::RunHooks hooks;
+  int snapshot = 0;
+  if (!a.vtk.empty()) {
+    std::filesystem::create_directories(a.vtk);
+    hooks.on_measure = [&](const dem::Measurement& m, const auto& x, const auto& r, const auto& rho) {
+      io::write_vtk_particles(fmt::format("{}/particles_{:04d}.vtk", a.vtk, snapshot++), x, r, rho,
+                              fmt::format("densa compact step {} density {:.4f}", m.step, m.density));
+    };
+  }
+  std::fprintf(stderr, "densa compact: %zu spheres, %s, %s, %s law, to rho %.3f\n",
+               packing.centres.size(), periodic ? "periodic" : "walls", a.path.c_str(),
+               a.law.law.c_str(), a.rho_max);
+  const auto r = dem::run_compaction(packing, mat, law, o, hooks);
+  io::CurveFile f;
+  f.meta = io::provenance("densa compact", ctx.command_line);
+  for (auto& kv : law.describe(mat)) f.meta.push_back(kv);
+  for (auto& kv : material_meta(mat)) f.meta.push_back(kv);
+  f.meta.emplace_back("packing", a.packing);
+  f.meta.emplace_back("packing_source", packing.source);
+  f.meta.emplace_back("seed", fmt::format("{} (of the packing; the run is deterministic)", packing.seed));
+  f.meta.emplace_back("particles", fmt::format("{}", packing.centres.size()));
+  f.meta.emplace_back("boundary", periodic ? "periodic" : "walls");
+  f.meta.emplace_back("path", a.path);
+  f.meta.emplace_back("options", fmt::format("strain_per_step={} dt_safety={} local_damping={} "
+                                             "mass_scale={} voronoi_displacement={} "
+                                             "voronoi_volume={} voronoi_every={}",
+                                             o.strain_per_step, o.dt_safety, o.local_damping,
+                                             o.mass_scale, o.voronoi_displacement,
+                                             o.voronoi_volume, o.voronoi_every));
+  f.meta.emplace_back("result", r.reached_target ? "reached rho_max" : "stopped: " + r.stop_reason);
+  f.meta.emplace_back("steps", fmt::format("{}", r.steps));
+  f.meta.emplace_back("tessellations", fmt::format("{} ({:.2f} s)", r.tessellations, r.voronoi_seconds));
+  f.meta.emplace_back("wall_seconds", fmt::format("{:.2f}", r.wall_seconds));
+  f.meta.emplace_back("stress_convention", "compression positive; s.. = Love-Weber, wall_.. = wall force / area");
+  f.columns = {"rho", "sxx_MPa", "syy_MPa", "szz_MPa", "p_MPa"};
+  if (!periodic)
+    for (const char* w : {"wall_xlo_MPa", "wall_xhi_MPa", "wall_ylo_MPa", "wall_yhi_MPa",
+                          "wall_zlo_MPa", "wall_zhi_MPa"})
+      f.columns.push_back(w);
+  for (const char* c : {"coordination", "inertial_number", "kinetic_J", "wall_work_J", "step",
+                        "time_s", "dt_s", "max_rho_local"})
+    f.columns.push_back(c);
+  for (const auto& m : r.curve) {
+    std::vector<double> row{m.density, m.love_weber[0] * 1e-6, m.love_weber[1] * 1e-6,
+                            m.love_weber[2] * 1e-6,
+                            (m.love_weber[0] + m.love_weber[1] + m.love_weber[2]) / 3 * 1e-6};
+    if (!periodic)
+      for (double w : m.wall_stress) row.push_back(w * 1e-6);
+    for (double v : {m.coordination, m.inertial_number, m.kinetic_energy, m.wall_work,
+                     double(m.step), m.time, m.dt, m.max_rho_local})
+      row.push_back(v);
+    f.rows.push_back(std::move(row));
+  }
+  io::write_curve_file(a.out, f);
+  std::fprintf(stderr, "densa compact: %s in %ld steps, %.1f s (%ld tessellations, %.2f s) -> %s\n",
+               r.reached_target ? "reached rho_max" : r.stop_reason.c_str(), r.steps, r.wall_seconds,
+               r.tessellations, r.voronoi_seconds, a.out.c_str());
+  if (!a.plot.empty()) {
+    io::PlotSpec spec{fmt::format("DEM {} compaction, {} spheres, {}, {} law", a.path,
+                                  packing.centres.size(), mat.name, a.law.law),
+                      "relative density", "stress [MPa] (compression positive)", false, {}};
+    const auto rho = f.column("rho");
+    for (const char* c : {"sxx_MPa", "syy_MPa", "szz_MPa"}) spec.series.push_back({c, rho, f.column(c)});
+    io::plot(a.plot, spec);
+  }
+}
+
+struct VoronoiArgs {
+  std::string packing, out;
+};
+
+void run_voronoi(const VoronoiArgs& a, const Context& ctx) {
+  const auto p = io::read_packing_file(a.packing);
+  const auto res = dem::power_cells(p.centres, p.radii, {p.lo, p.hi, p.periodic});
+  io::CurveFile f;
+  f.meta = io::provenance("densa voronoi", ctx.command_line);
+  f.meta.emplace_back("packing", a.packing);
+  f.meta.emplace_back("tessellation", "power (radical) Voronoi, weights R^2, CGAL regular triangulation");
+  f.meta.emplace_back("box_volume_m3", fmt::format("{:.10g}", (p.hi - p.lo).prod()));
+  f.meta.emplace_back("cells_sum_m3", fmt::format("{:.10g}", res.total));
+  f.columns = {"particle", "x_m", "y_m", "z_m", "r_m", "cell_volume_m3", "rho_local"};
+  for (std::size_t i = 0; i < p.centres.size(); ++i)
+    f.rows.push_back({double(i), p.centres[i].x(), p.centres[i].y(), p.centres[i].z(), p.radii[i],
+                      res.volume[i],
+                      4.0 / 3.0 * M_PI * p.radii[i] * p.radii[i] * p.radii[i] / res.volume[i]});
+  io::write_curve_file(a.out, f);
+  std::fprintf(stderr, "densa voronoi: %zu cells, sum / box = %.12f -> %s\n", p.centres.size(),
+               res.total / (p.hi - p.lo).prod(), a.out.c_str());
+}
+
+}  // namespace
+
+void register_dem(CLI::App& app, const Context& ctx) {
+  {
+    auto* cmd = app.add_subcommand("pack", "Random loose packing (x y z r text, YADE-compatible)");
+    auto a = std::make_shared<PackArgs>();
+    cmd->add_option("--count", a->count, "Number of spheres")->capture_default_str();
+    cmd->add_option("--radius-mm", a->radius_mm, "Mean radius [mm]")->capture_default_str();
+    cmd->add_option("--polydispersity", a->polydispersity, "Radii uniform in r (1 +- p)")->capture_default_str();
+    cmd->add_option("--density", a->density, "Target density (cube box); 0: use --box-mm")->capture_default_str();
+    cmd->add_option("--box-mm", a->box_mm, "Box edges 'x,y,z' [mm]")->capture_default_str();
+    cmd->add_flag("--periodic", a->periodic, "Periodic along all axes (default: six walls)");
+    cmd->add_option("--seed", a->seed, "Seed of the random placement")->capture_default_str();
+    cmd->add_option("--out", a->out, "Packing file")->required();
+    cmd->callback([a, &ctx] { run_pack(*a, ctx); });
+  }
+  {
+    auto* cmd = app.add_subcommand("compact", "DEM compaction of a packing (walls or periodic)");
+    auto a = std::make_shared<CompactArgs>();
+    cmd->add_option("--packing", a->packing, "Packing file (densa pack or YADE text)")->required();
+    add_material_options(cmd, a->material);
+    add_law_options(cmd, a->law);
+    cmd->add_option("--path", a->path, "isostatic or die (z)")->capture_default_str();
+    cmd->add_option("--boundary", a->boundary, "walls or periodic (checked against the packing)");
+    cmd->add_option("--rho-max", a->rho_max, "Final density")->capture_default_str();
+    cmd->add_option("--strain-per-step", a->strain_per_step, "Log strain per step of a loaded axis")->capture_default_str();
+    cmd->add_option("--dt-safety", a->dt_safety, "Fraction of sqrt(m/K) used as step")->capture_default_str();
+    cmd->add_option("--damping", a->damping, "Cundall local damping")->capture_default_str();
+    cmd->add_option("--mass-scale", a->mass_scale, "Mass scaling factor")->capture_default_str();
+    cmd->add_option("--voronoi-displacement", a->voronoi_displacement,
+                    "Re-tessellate when a particle moved this x R_min off the affine field")->capture_default_str();
+    cmd->add_option("--voronoi-volume", a->voronoi_volume, "... or the box volume changed by this")->capture_default_str();
+    cmd->add_option("--voronoi-every", a->voronoi_every, "Re-tessellate every k steps instead (0: off)")->capture_default_str();
+    cmd->add_option("--output-drho", a->output_drho, "A curve point every this much density")->capture_default_str();
+    cmd->add_option("--out", a->out, "Curve CSV")->required();
+    cmd->add_option("--plot", a->plot, "PNG of the stresses");
+    cmd->add_option("--vtk", a->vtk, "Folder for VTK particle snapshots (one per curve point)");
+    cmd->callback([a, &ctx] { run_compact(*a, ctx); });
+  }
+  {
+    auto* cmd = app.add_subcommand("voronoi", "Power-Voronoi cell volumes and local solid fractions");
+    auto a = std::make_shared<VoronoiArgs>();
+    cmd->add_option("--packing", a->packing, "Packing file")->required();
+    cmd->add_option("--out", a->out, "Cells CSV")->required();
+    cmd->callback([a, &ctx] { run_voronoi(*a, ctx); });
+  }
+}
+
+}  // namespace densa::app
