@@ -55,6 +55,28 @@ void build_neighbours(State& s) {
   std::vector<Contact> fresh;
   const Eigen::Vector3d L = size_of(s);
   const int n = static_cast<int>(s.x.size());
+  // Wrap periodic positions into the box (the grid needs it), and keep the contacts' image
+  // shifts consistent so their history survives: x_i + w_i L changes shift s to s + w_i - w_j.
+  if (s.is_periodic) {
+    std::vector<std::array<int, 3>> w(n, {0, 0, 0});
+    bool any = false;
+    for (int i = 0; i < n; ++i)
+      for (int a = 0; a < 3; ++a) {
+        const int k = -static_cast<int>(std::floor((s.x[i][a] - s.lo[a]) / L[a]));
+        if (k != 0) {
+          w[i][a] = k;
+          s.x[i][a] += k * L[a];
+          s.x_tess[i][a] += k * L[a];
+          any = true;
+        }
+      }
+    if (any) {
+      for (auto& c : s.contacts)
+        if (c.j >= 0)
+          for (int a = 0; a < 3; ++a) c.shift[a] += w[c.i][a] - w[c.j][a];
+      std::sort(s.contacts.begin(), s.contacts.end());
+    }
+  }
   const double reach = 2 * s.r_max + s.skin;
   std::array<int, 3> layers{0, 0, 0};
   for (int a = 0; a < 3; ++a)
