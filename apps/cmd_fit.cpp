@@ -25,7 +25,7 @@ struct FitArgs {
   std::string h_convention = "delta/2";
   std::string fix;
   std::string global = "crs2";
-  int multistart = 1;
+  int multistart = 4;
   unsigned seed = 1;
   double stress_floor = 0.01;
   std::string out, plot, report;

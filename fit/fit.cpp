@@ -529,6 +529,12 @@ FitResult fit(const std::vector<ReferenceCurve>& curves, const FitOptions& opt) 
                                       which, sv(0) / sv(sv.size() - 1)));
     }
   }
+  for (int i : free)
+    if (res.x[i] <= lo[i] + 1e-9 * std::max(1.0, std::abs(lo[i])) ||
+        res.x[i] >= hi[i] - 1e-9 * std::max(1.0, std::abs(hi[i])))
+      res.notes.push_back(fmt::format("{} = {:.6g} is at its bound [{}, {}]: its interval ignores "
+                                      "the bound",
+                                      names[i], res.x[i], lo[i], hi[i]));
   std::vector<int> hold = constant;
   for (int i : free)
     if (!res.identifiable[i]) hold.push_back(i);

@@ -122,8 +122,10 @@ std::string summary_text(const FitResult& r, const FitOptions& opt,
     double maxrel = 0.0;
     for (std::size_t i = 0; i < r.x.size(); ++i)
       maxrel = std::max(maxrel, std::abs(r.runs[0].x[i] - r.runs[1].x[i]) /
-                                    std::max(std::abs(r.runs[1].x[i]), 1e-12));
-    s += fmt::format("ceres and nlopt solutions differ by at most {:.2e} (relative)\n", maxrel);
+                                    std::max(std::abs(r.runs[1].x[i]), 1.0));
+    s += fmt::format("ceres and nlopt solutions differ by at most {:.2e} (relative, or absolute "
+                     "below 1); costs {:.6e} and {:.6e}\n",
+                     maxrel, r.runs[0].cost, r.runs[1].cost);
   }
   for (const auto& n : r.notes) s += "note: " + n + "\n";
   return s;
