@@ -60,7 +60,9 @@ struct CompactArgs {
   double voronoi_displacement = 0.02, voronoi_volume = 0.02;
   int voronoi_every = 0;
   double output_drho = 0.005;
-  std::string out, plot, vtk;
+  std::string out, plot, vtk, checkpoint;
+  double checkpoint_seconds = 60.0;
+  bool resume = false;
 };
 
 void run_compact(const CompactArgs& a, const Context& ctx) {
@@ -91,6 +93,9 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
   o.voronoi_volume = a.voronoi_volume;
   o.voronoi_every = a.voronoi_every;
   o.output_drho = a.output_drho;
+  o.checkpoint = a.checkpoint;
+  o.checkpoint_seconds = a.checkpoint_seconds;
+  o.resume = a.resume;
   o.validate();
   dem::RunHooks hooks;
   int snapshot = 0;
@@ -122,7 +127,10 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
                                              o.mass_scale, o.voronoi_displacement,
                                              o.voronoi_volume, o.voronoi_every));
   f.meta.emplace_back("result", r.reached_target ? "reached rho_max" : "stopped: " + r.stop_reason);
-  f.meta.emplace_back("steps", fmt::format("{}", r.steps));
+  f.meta.emplace_back("steps", fmt::format("{}{}", r.steps,
+                                           r.resumed_from_step >= 0
+                                               ? fmt::format(" (resumed at step {})", r.resumed_from_step)
+                                               : std::string()));
   f.meta.emplace_back("tessellations", fmt::format("{} ({:.2f} s)", r.tessellations, r.voronoi_seconds));
   f.meta.emplace_back("wall_seconds", fmt::format("{:.2f}", r.wall_seconds));
   f.meta.emplace_back("stress_convention", "compression positive; s.. = Love-Weber, wall_.. = wall force / area");
@@ -219,6 +227,10 @@ void register_dem(CLI::App& app, const Context& ctx) {
     cmd->add_option("--out", a->out, "Curve CSV")->required();
     cmd->add_option("--plot", a->plot, "PNG of the stresses");
     cmd->add_option("--vtk", a->vtk, "Folder for VTK particle snapshots (one per curve point)");
+    cmd->add_option("--checkpoint", a->checkpoint, "Checkpoint file, written periodically and at the end");
+    cmd->add_option("--checkpoint-seconds", a->checkpoint_seconds, "Wall time between checkpoints")
+        ->capture_default_str();
+    cmd->add_flag("--resume", a->resume, "Continue from --checkpoint (same inputs) when it exists");
     cmd->callback([a, &ctx] { run_compact(*a, ctx); });
   }
   {

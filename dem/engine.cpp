@@ -5,9 +5,14 @@
 #include <cmath>
 #include <cstdio>
 #include <fmt/format.h>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <numbers>
+#include <sstream>
 
 #include "dem/error.hpp"
+#include "dem/io/curve_file.hpp"
 #include "dem/voronoi.hpp"
 
 namespace densa::dem {
@@ -254,6 +259,72 @@ void compute_forces(State& s, const P& params, double viscous, double dt, long s
   }
 }
 
+// Checkpoints: the whole state in a binary file (written to .part and renamed), keyed by a
+// hash of every input so that a resume with other inputs is refused.
+struct Writer {
+  std::string buf;
+  template <class T>
+  void put(const T& v) {
+    if constexpr (std::is_same_v<T, Eigen::Vector3d>) {
+      for (int a = 0; a < 3; ++a) put(v[a]);
+    } else {
+      static_assert(std::is_trivially_copyable_v<T>);
+      buf.append(reinterpret_cast<const char*>(&v), sizeof v);
+    }
+  }
+  template <class T>
+  void put_vec(const std::vector<T>& v) {
+    put(v.size());
+    for (const auto& e : v) put(e);
+  }
+};
+
+struct Reader {
+  const std::string& buf;
+  std::size_t pos = 0;
+  std::string file;
+  template <class T>
+  T get() {
+    if constexpr (std::is_same_v<T, Eigen::Vector3d>) {
+      const double x = get<double>(), y = get<double>(), z = get<double>();
+      return {x, y, z};
+    } else {
+      T v;
+      if (pos + sizeof v > buf.size()) throw InputError(file + ": truncated checkpoint");
+      std::memcpy(static_cast<void*>(&v), buf.data() + pos, sizeof v);
+      pos += sizeof v;
+      return v;
+    }
+  }
+  template <class T>
+  std::vector<T> get_vec() {
+    const auto n = get<std::size_t>();
+    if (n > buf.size()) throw InputError(file + ": corrupt checkpoint");
+    std::vector<T> v(n);
+    for (auto& e : v) e = get<T>();
+    return v;
+  }
+};
+
+std::uint64_t input_hash(const Packing& p, const Material& m, const LawOptions& law,
+                         const CompactionOptions& o) {
+  std::uint64_t h = 1469598103934665603ULL;
+  auto mix = [&](const void* data, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(data);
+    for (std::size_t k = 0; k < n; ++k) h = (h ^ b[k]) * 1099511628211ULL;
+  };
+  for (const auto& c : p.centres) mix(c.data(), 3 * sizeof(double));
+  mix(p.radii.data(), p.radii.size() * sizeof(double));
+  const std::string text = fmt::format(
+      "{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}", m.sigma0, m.m, m.young, m.poisson,
+      m.density, int(law.kind), int(law.h_convention), law.rho_cap,
+      law.coeffs ? law.coeffs->a3 + law.coeffs->rho0 : law.rho0, int(o.loading), o.rho_max,
+      o.strain_per_step, o.dt_safety, o.local_damping, o.viscous_damping, o.mass_scale, o.skin,
+      o.voronoi_displacement + o.voronoi_volume + o.voronoi_every);
+  mix(text.data(), text.size());
+  return h;
+}
+
 }  // namespace
 
 void CompactionOptions::validate() const {
@@ -274,6 +345,8 @@ void CompactionOptions::validate() const {
   if (voronoi_every < 0) bad("voronoi_every", voronoi_every, "[0, inf)");
   if (!(output_drho > 0 && output_drho < 0.5)) bad("output_drho", output_drho, "(0, 0.5)");
   if (max_steps < 1) bad("max_steps", double(max_steps), "[1, inf)");
+  if (!(checkpoint_seconds > 0)) bad("checkpoint_seconds", checkpoint_seconds, "(0, inf)");
+  if (resume && checkpoint.empty()) throw InputError("compaction: resume needs a checkpoint file");
 }
 
 CompactionResult run_compaction(const Packing& packing, const Material& mat, const LawOptions& law,
@@ -368,8 +441,77 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
     res.curve.push_back(m);
     if (hooks.on_measure) hooks.on_measure(m, s.x, s.r, s.rho_local);
   };
-  measure(packing.density());
+  const std::uint64_t key = input_hash(packing, mat, law, opt);
+  auto save_checkpoint = [&] {
+    Writer w;
+    w.buf = "DENSACK1";
+    w.put(key);
+    for (double v : {time, dt, wall_work, next_output, s.strain, s.strain_build, s.strain_tess,
+                     s.volume_tess, s.voronoi_seconds})
+      w.put(v);
+    w.put(step);
+    w.put(s.builds);
+    w.put(s.tessellations);
+    w.put(static_cast<int>(have_contact));
+    w.put(s.lo);
+    w.put(s.hi);
+    w.put(s.lo_tess);
+    w.put(s.hi_tess);
+    w.put_vec(s.x);
+    w.put_vec(s.v);
+    w.put_vec(s.x_tess);
+    w.put_vec(s.x_build);
+    w.put_vec(s.rho_tess);
+    w.put_vec(s.rho_local);
+    w.put_vec(s.contacts);
+    w.put_vec(res.curve);
+    io::write_text_atomic(opt.checkpoint, w.buf);
+  };
+  if (opt.resume && std::filesystem::exists(opt.checkpoint)) {
+    std::ifstream in(opt.checkpoint, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    const std::string buf = ss.str();
+    if (buf.compare(0, 8, "DENSACK1") != 0)
+      throw InputError(opt.checkpoint + ": not a densa checkpoint");
+    Reader rd{buf, 8, opt.checkpoint};
+    if (rd.get<std::uint64_t>() != key)
+      throw InputError(opt.checkpoint + ": checkpoint of a run with other inputs (packing, "
+                                        "material, law or options differ); remove it or use "
+                                        "the same inputs");
+    for (double* v : {&time, &dt, &wall_work, &next_output, &s.strain, &s.strain_build,
+                      &s.strain_tess, &s.volume_tess, &s.voronoi_seconds})
+      *v = rd.get<double>();
+    step = rd.get<long>();
+    s.builds = rd.get<long>();
+    s.tessellations = rd.get<long>();
+    have_contact = rd.get<int>() != 0;
+    s.lo = rd.get<Eigen::Vector3d>();
+    s.hi = rd.get<Eigen::Vector3d>();
+    s.lo_tess = rd.get<Eigen::Vector3d>();
+    s.hi_tess = rd.get<Eigen::Vector3d>();
+    s.x = rd.get_vec<Eigen::Vector3d>();
+    s.v = rd.get_vec<Eigen::Vector3d>();
+    s.x_tess = rd.get_vec<Eigen::Vector3d>();
+    s.x_build = rd.get_vec<Eigen::Vector3d>();
+    s.rho_tess = rd.get_vec<double>();
+    s.rho_local = rd.get_vec<double>();
+    s.contacts = rd.get_vec<Contact>();
+    res.curve = rd.get_vec<Measurement>();
+    res.resumed_from_step = step;
+    if (opt.progress_seconds > 0)
+      std::fprintf(stderr, "densa compact: resumed from %s at step %ld\n", opt.checkpoint.c_str(), step);
+  } else {
+    measure(packing.density());
+  }
+  auto last_checkpoint = std::chrono::steady_clock::now();
   while (true) {
+    if (!opt.checkpoint.empty() &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint).count() >
+            opt.checkpoint_seconds) {
+      save_checkpoint();
+      last_checkpoint = std::chrono::steady_clock::now();
+    }
     const double density = solid / size_of(s).prod();
     if (density >= opt.rho_max) {
       res.reached_target = true;
@@ -482,6 +624,7 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
       }
     }
   }
+  if (!opt.checkpoint.empty()) save_checkpoint();  // a stopped run continues from here
   res.steps = step;
   res.tessellations = s.tessellations;
   res.neighbour_builds = s.builds;

@@ -50,6 +50,9 @@ struct CompactionOptions {
   double output_drho = 0.005;       // a measurement every this much density
   long max_steps = 50000000;
   double progress_seconds = 5.0;    // progress line on stderr at most this often (0: silent)
+  std::string checkpoint;           // file to checkpoint to (empty: none)
+  double checkpoint_seconds = 60.0; // wall time between checkpoints
+  bool resume = false;              // continue from `checkpoint` when it exists (same inputs)
 
   void validate() const;
 };
@@ -69,6 +72,7 @@ struct Measurement {
 
 struct CompactionResult {
   std::vector<Measurement> curve;
+  long resumed_from_step = -1;  // >= 0 when the run continued a checkpoint
   bool reached_target = false;
   std::string stop_reason;
   double wall_seconds = 0.0;

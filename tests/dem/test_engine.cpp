@@ -2,6 +2,7 @@
 // collision, quasi-static wall stress against Love-Weber, bad input.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 
 #include "dem/engine.hpp"
@@ -189,4 +190,31 @@ TEST_CASE("Packings are validated", "[dem]") {
   o.rho_max = 0.4;
   CHECK_THROWS_WITH(run_compaction(lattice(1, true), lead, law_of(laws::LawKind::hertz), o),
                     Catch::Contains("must exceed"));
+}
+
+TEST_CASE("A run stopped by its step budget resumes from its checkpoint to the same curve", "[dem]") {
+  PackOptions po;
+  po.count = 32;
+  po.radius = R;
+  po.seed = 2;
+  const auto packing = random_packing(po);
+  CompactionOptions o = quick(Loading::isostatic, 0.7);
+  const auto whole = run_compaction(packing, lead, law_of(laws::LawKind::harthong), o);
+  o.checkpoint = (std::filesystem::temp_directory_path() / "densa_test_checkpoint.bin").string();
+  std::filesystem::remove(o.checkpoint);
+  o.max_steps = whole.steps / 2;
+  const auto first = run_compaction(packing, lead, law_of(laws::LawKind::harthong), o);
+  REQUIRE_FALSE(first.reached_target);
+  o.max_steps = 50000000;
+  o.resume = true;
+  const auto second = run_compaction(packing, lead, law_of(laws::LawKind::harthong), o);
+  CHECK(second.resumed_from_step == whole.steps / 2);
+  REQUIRE(second.reached_target);
+  CHECK(second.steps == whole.steps);
+  CHECK(second.curve.back().density == whole.curve.back().density);
+  CHECK(second.curve.back().love_weber[2] == Approx(whole.curve.back().love_weber[2]).epsilon(1e-12));
+  // Other inputs are refused.
+  o.rho_max = 0.72;
+  CHECK_THROWS_WITH(run_compaction(packing, lead, law_of(laws::LawKind::harthong), o),
+                    Catch::Contains("other inputs"));
 }
