@@ -13,5 +13,6 @@ void register_unitcell(CLI::App& app, const Context& ctx);
 void register_fit(CLI::App& app, const Context& ctx);
 void register_fe_reference(CLI::App& app, const Context& ctx);
 void register_dem(CLI::App& app, const Context& ctx);
+void register_validate(CLI::App& app, const Context& ctx);
 
 }  // namespace densa::app

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   densa::app::register_fit(app, ctx);
   densa::app::register_fe_reference(app, ctx);
   densa::app::register_dem(app, ctx);
+  densa::app::register_validate(app, ctx);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
