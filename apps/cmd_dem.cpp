@@ -57,7 +57,7 @@ struct CompactArgs {
   std::string boundary;  // walls | periodic; must match the packing when given
   double rho_max = 0.95;
   double strain_per_step = 2e-6, dt_safety = 0.3, damping = 0.7, mass_scale = 1.0;
-  double voronoi_displacement = 0.02, voronoi_volume = 0.02;
+  double voronoi_displacement = 0.1, voronoi_volume = 0.02;
   int voronoi_every = 0;
   double output_drho = 0.005;
   std::string out, plot, vtk, checkpoint;

@@ -20,6 +20,7 @@ struct FeArgs {
   std::string mesh_study;  // a second, coarser size: its difference is the uncertainty
   std::string work_dir = "fe-work";
   int threads = 2;
+  int retries = 1;
   double max_increment = 0.0;  // 0: 0.02 isostatic, 0.005 closed die (die needs small steps)
   std::string out, plot;
 };
@@ -76,7 +77,22 @@ void run(const FeArgs& a, const Context& ctx) {
                     : o.path == unitcell::PathKind::isostatic ? 0.02 : 0.005;
   o.validate();
   auto r = fe::run_fe_reference(o);
+  // A run that stops well before the last pores close is retried with increments four times
+  // smaller (the contact at the cell's edges is the usual cause); both are recorded.
+  std::string retry_note;
+  for (int k = 0; k < a.retries && r.increments.back().rho < std::min(0.95, o.rho_max - 1e-6); ++k) {
+    std::fprintf(stderr, "densa fe-reference: stopped at rho %.4f; retrying with smaller increments\n",
+                 r.increments.back().rho);
+    retry_note += fmt::format("{}first try with max increment {} stopped at rho {:.4f} ({}); ",
+                              retry_note.empty() ? "" : "; ", o.max_increment, r.increments.back().rho,
+                              r.stop_reason);
+    o.max_increment /= 4;
+    o.initial_increment = std::min(o.initial_increment, o.max_increment);
+    o.validate();
+    r = fe::run_fe_reference(o);
+  }
   io::CurveFile f = fe::fe_curve(r, o, io::provenance("densa fe-reference", ctx.command_line));
+  if (!retry_note.empty()) f.meta.emplace_back("retries", retry_note);
   const auto checks = fe::fe_checks(r, o);
   std::fprintf(stderr, "densa fe-reference: converged to rho %.4f%s in %.0f s\n",
                r.increments.back().rho, r.completed ? "" : (" (stopped: " + r.stop_reason + ")").c_str(),
@@ -126,6 +142,9 @@ void register_fe_reference(CLI::App& app, const Context& ctx) {
       ->capture_default_str();
   cmd->add_option("--threads", a->threads, "CalculiX threads")->capture_default_str();
   cmd->add_option("--max-increment", a->max_increment, "Largest increment, fraction of the step (default 0.02 isostatic, 0.005 die)")
+      ->capture_default_str();
+  cmd->add_option("--retries", a->retries, "Retries with 4x smaller increments when a run stops "
+                                           "before rho 0.95")
       ->capture_default_str();
   cmd->add_option("--out", a->out, "Reference curve CSV")->required();
   cmd->add_option("--plot", a->plot, "PNG of the three stresses against density");

@@ -42,7 +42,7 @@ struct CompactionOptions {
   double viscous_damping = 0.0;     // fraction of critical, pair contacts, in [0, 1)
   double mass_scale = 1.0;          // multiplies every mass (quasi-static runs), >= 1
   double skin = 0.2;                // neighbour skin / smallest radius
-  double voronoi_displacement = 0.02;  // re-tessellate when a particle moved this x R_min off
+  double voronoi_displacement = 0.1;   // re-tessellate when a particle moved this x R_min off
                                        // the affine field since the last tessellation
   double voronoi_volume = 0.02;     // ... or the box volume changed by this (log) fraction;
                                     // in between rho_i follows the box affinely

@@ -168,7 +168,10 @@ std::optional<Packing> try_packing(const PackOptions& o, unsigned attempt) {
   const int stages = 120;
   for (int s = 1; s <= stages + 60; ++s) {
     const double scale = std::min(1.0, 0.3 + 0.7 * s / stages);
-    for (std::size_t i = 0; i < r.size(); ++i) r[i] = full[i] * scale;
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      r[i] = full[i] * scale;
+      clamp_inside(p.centres[i], r[i]);  // a grown sphere must stay inside the walls
+    }
     for (int sweep = 0; sweep < 400; ++sweep) {
       // Gauss-Seidel: each overlap is removed at once; a particle held by a wall leaves the
       // whole correction to its partner.
