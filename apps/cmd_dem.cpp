@@ -139,8 +139,8 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
     for (const char* w : {"wall_xlo_MPa", "wall_xhi_MPa", "wall_ylo_MPa", "wall_yhi_MPa",
                           "wall_zlo_MPa", "wall_zhi_MPa"})
       f.columns.push_back(w);
-  for (const char* c : {"coordination", "inertial_number", "kinetic_J", "wall_work_J", "step",
-                        "time_s", "dt_s", "max_rho_local"})
+  for (const char* c : {"coordination", "inertial_number", "kinetic_J", "wall_work_J",
+                        "contact_work_J", "damping_work_J", "step", "time_s", "dt_s", "max_rho_local"})
     f.columns.push_back(c);
   for (const auto& m : r.curve) {
     std::vector<double> row{m.density, m.love_weber[0] * 1e-6, m.love_weber[1] * 1e-6,
@@ -149,7 +149,7 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
     if (!periodic)
       for (double w : m.wall_stress) row.push_back(w * 1e-6);
     for (double v : {m.coordination, m.inertial_number, m.kinetic_energy, m.wall_work,
-                     double(m.step), m.time, m.dt, m.max_rho_local})
+                     m.contact_work, m.damping_work, double(m.step), m.time, m.dt, m.max_rho_local})
       row.push_back(v);
     f.rows.push_back(std::move(row));
   }

@@ -22,6 +22,8 @@ namespace {
 struct ContactHistory {
   laws::StorakersState<double> storakers;
   laws::HarthongState<double> harthong;
+  double last_delta = 0.0, last_force = 0.0;  // for the contact work (trapezoid in delta)
+  bool seen = false;
 };
 
 struct Contact {
@@ -50,6 +52,7 @@ struct State {
   double voronoi_seconds = 0.0;
   std::array<double, 6> wall_force{};
   std::array<double, 3> love_weber{};
+  double contact_work = 0.0, damping_work = 0.0;  // energy bookkeeping [J]
   int pair_contacts = 0;
 };
 
@@ -232,6 +235,14 @@ void compute_forces(State& s, const P& params, double viscous, double dt, long s
       force = o.force;
       k = o.critical_stiffness;
     }
+    // Work done on the contact (stored elastically or dissipated plastically), trapezoid in
+    // delta; a wall contact is half of its mirror pair (delta = 2 delta_w).
+    if (c.history.seen)
+      s.contact_work += (c.j >= 0 ? 0.5 : 0.25) * (force + c.history.last_force) *
+                        (delta - c.history.last_delta);
+    c.history.seen = true;
+    c.history.last_delta = delta;
+    c.history.last_force = force;
     if (force <= 0.0 && delta <= 0.0) continue;
     // Overlaps beyond 1.5 R (centres nearly crossing) only come from an unstable step.
     if (delta > 1.5 * std::min(s.r[i], c.j >= 0 ? s.r[c.j] : s.r[i]) || !std::isfinite(force))
@@ -432,6 +443,8 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
     for (int i = 0; i < n; ++i) ke += 0.5 * s.m[i] * s.v[i].squaredNorm();
     m.kinetic_energy = ke;
     m.wall_work = wall_work;
+    m.contact_work = s.contact_work;
+    m.damping_work = s.damping_work;
     const double p = (m.love_weber[0] + m.love_weber[1] + m.love_weber[2]) / 3;
     const double rate = opt.strain_per_step / dt;
     m.inertial_number = p > 0 ? rate * 2 * s.r_max * std::sqrt(mat.density * opt.mass_scale / p) : 0.0;
@@ -562,9 +575,12 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
     for (int i = 0; i < n; ++i) {
       for (int a = 0; a < 3; ++a) {
         double f = s.f[i][a];
+        double damp = 0.0;
         if (opt.local_damping > 0 && s.v[i][a] != 0.0)
-          f -= opt.local_damping * std::abs(f) * (s.v[i][a] > 0 ? 1.0 : -1.0);
-        s.v[i][a] += f / s.m[i] * dt;
+          damp = opt.local_damping * std::abs(f) * (s.v[i][a] > 0 ? 1.0 : -1.0);
+        const double v_old = s.v[i][a];
+        s.v[i][a] += (f - damp) / s.m[i] * dt;
+        s.damping_work += damp * 0.5 * (v_old + s.v[i][a]) * dt;
       }
       s.x[i] += s.v[i] * dt;
       if (!s.x[i].allFinite())

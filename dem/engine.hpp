@@ -66,6 +66,9 @@ struct Measurement {
   double coordination = 0.0;              // particle-particle contacts per particle
   double inertial_number = 0.0;           // strain rate * d * sqrt(rho_s / p)
   double kinetic_energy = 0.0, wall_work = 0.0;  // [J]
+  // Energy bookkeeping: boundary work = kinetic + contact work (stored elastically and
+  // dissipated plastically by the law) + local-damping dissipation, to discretisation error.
+  double contact_work = 0.0, damping_work = 0.0;  // [J]
   long tessellations = 0, neighbour_builds = 0;
   double max_rho_local = 0.0;
 };

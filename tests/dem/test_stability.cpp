@@ -82,3 +82,30 @@ TEST_CASE("Extreme inputs run correctly or stop with a diagnostic", "[dem][stabi
     runs_or_stops_cleanly(random_packing(po), material(20.5e6, 4.17), 0.9);
   }
 }
+
+TEST_CASE("Energy bookkeeping closes: boundary work = kinetic + contact work + damping", "[dem][energy]") {
+  // Stated tolerance: 1 % of the boundary work (the boundary and contact work are each
+  // integrated with first- or second-order rules over about 1e5 steps).
+  for (bool periodic : {false, true})
+    for (auto k : {laws::LawKind::storakers, laws::LawKind::harthong}) {
+      PackOptions po;
+      po.count = periodic ? 64 : 32;
+      po.radius = 0.15e-3;
+      po.periodic = {periodic, periodic, periodic};
+      if (periodic) po.density = 0.45;
+      po.seed = 6;
+      LawOptions law;
+      law.kind = k;
+      CompactionOptions o;
+      o.rho_max = 0.85;
+      o.strain_per_step = 1e-5;
+      o.progress_seconds = 0;
+      const auto r = run_compaction(random_packing(po), material(20.5e6, 4.17), law, o);
+      const auto& m = r.curve.back();
+      INFO((periodic ? "periodic " : "walls ") << laws::law_info(k).name << ": boundary " << m.wall_work
+                                              << " contact " << m.contact_work << " damping "
+                                              << m.damping_work << " kinetic " << m.kinetic_energy);
+      REQUIRE(m.wall_work > 0);
+      CHECK(m.kinetic_energy + m.contact_work + m.damping_work == Approx(m.wall_work).epsilon(0.01));
+    }
+}
