@@ -70,13 +70,7 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
   const Material mat = resolve_material(a.material);
   const LawOptions law = resolve_law(a.law);
   dem::CompactionOptions o;
-  if (a.path == "isostatic") {
-    o.loading = dem::Loading::isostatic;
-  } else if (a.path == "die") {
-    o.loading = dem::Loading::die;
-  } else {
-    throw InputError(fmt::format("--path: unknown path '{}' (allowed: isostatic, die)", a.path));
-  }
+  o.loading = parse_two_path(a.path) == TwoPath::isostatic ? dem::Loading::isostatic : dem::Loading::die;
   const bool periodic = packing.periodic[0];
   if (!a.boundary.empty() && a.boundary != "walls" && a.boundary != "periodic")
     throw InputError(fmt::format("--boundary: unknown value '{}' (allowed: walls, periodic)", a.boundary));

@@ -62,13 +62,8 @@ std::pair<double, double> mesh_difference(const fe::FeResult& a, const fe::FeRes
 void run(const FeArgs& a, const Context& ctx) {
   fe::FeOptions o;
   o.material = resolve_material(a.material);
-  if (a.path == "isostatic") {
-    o.path = unitcell::PathKind::isostatic;
-  } else if (a.path == "die") {
-    o.path = unitcell::PathKind::die;
-  } else {
-    throw InputError(fmt::format("--path: unknown path '{}' (allowed: isostatic, die)", a.path));
-  }
+  o.path = parse_two_path(a.path) == TwoPath::isostatic ? unitcell::PathKind::isostatic
+                                                         : unitcell::PathKind::die;
   o.rho_max = a.rho_max;
   o.mesh_fraction = parse_mesh_size(a.mesh_size);
   o.work_dir = a.work_dir;

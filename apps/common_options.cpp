@@ -108,3 +108,13 @@ io::Meta material_meta(const Material& m) {
 }
 
 }  // namespace densa::app
+
+namespace densa::app {
+
+TwoPath parse_two_path(const std::string& value) {
+  if (value == "isostatic") return TwoPath::isostatic;
+  if (value == "die") return TwoPath::die;
+  throw InputError(fmt::format("--path: unknown path '{}' (allowed: isostatic, die)", value));
+}
+
+}  // namespace densa::app

@@ -34,4 +34,8 @@ LawOptions resolve_law(const LawArgs& a);
 
 io::Meta material_meta(const Material& m);
 
+// "isostatic" or "die", for the tools that know only those two paths (FE, DEM).
+enum class TwoPath { isostatic, die };
+TwoPath parse_two_path(const std::string& value);
+
 }  // namespace densa::app

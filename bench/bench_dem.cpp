@@ -12,7 +12,7 @@
 #include <string>
 
 #include "dem/engine.hpp"
-#include "dem/io/provenance.hpp"
+#include "bench/bench_log.hpp"
 #include "dem/voronoi.hpp"
 
 using namespace densa;
@@ -31,18 +31,9 @@ long peak_kib() {
 int main(int argc, char** argv) {
   const std::string dir = argc > 1 ? argv[1] : "bench/logs";
   const int n_max = argc > 2 ? std::atoi(argv[2]) : 16000;
-  std::string log;
-  auto out = [&](const std::string& s) {
-    std::fputs(s.c_str(), stdout);
-    std::fflush(stdout);
-    log += s;
-  };
-  char date[32];
-  const std::time_t t = std::time(nullptr);
-  std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&t));
-  out(fmt::format("# bench_dem, densa {}, {}; copper Hertz, frictionless, periodic isotropic "
-                  "compaction from rho 0.45, one thread; seed 1\n",
-                  io::version_string(), date));
+  bench::BenchLog log("bench_dem", "copper Hertz, frictionless, periodic isotropic compaction "
+                                    "from rho 0.45, one thread; seed 1");
+  auto out = [&](const std::string& s) { log.out(s); };
   out(fmt::format("{:>7} {:>10} {:>14} {:>14} {:>8} {:>14} {:>14} {:>12} {:>10}\n", "N", "band",
                   "part-steps/s", "contact-st/s", "Z", "tess_ms", "tess/run_%", "peak_MiB", "B/part"));
   const Material copper{"copper", 500e6, 3.33, 120e9, 0.34, 8960, "bench"};
@@ -90,7 +81,5 @@ int main(int argc, char** argv) {
   }
   out("# tess/run_%: one tessellation against 2000 steps of the run (a refresh every 2000 steps)\n");
   out("# 2 threads: not measured, the force loop is single-threaded in this version\n");
-  const std::string file = fmt::format("{}/dem-{}.txt", dir, date);
-  std::ofstream(file) << log;
-  std::printf("written %s\n", file.c_str());
+  log.write(dir, "dem");
 }

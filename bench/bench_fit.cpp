@@ -8,7 +8,7 @@
 #include <fmt/format.h>
 #include <fstream>
 
-#include "dem/io/provenance.hpp"
+#include "bench/bench_log.hpp"
 #include "fit/fit.hpp"
 
 using namespace densa;
@@ -17,16 +17,8 @@ namespace fs = std::filesystem;
 int main(int argc, char** argv) {
   const std::string dir = argc > 1 ? argv[1] : "bench/logs";
   const std::string data = argc > 2 ? argv[2] : "datasets/fe";
-  std::string log;
-  auto out = [&](const std::string& s) {
-    std::fputs(s.c_str(), stdout);
-    std::fflush(stdout);
-    log += s;
-  };
-  char date[32];
-  const std::time_t t = std::time(nullptr);
-  std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&t));
-  out(fmt::format("# bench_fit, densa {}, {}; one thread, seed 1\n", io::version_string(), date));
+  bench::BenchLog log("bench_fit", "one thread, seed 1");
+  auto out = [&](const std::string& s) { log.out(s); };
   out(fmt::format("{:<28} {:<40} {:>10} {:>12} {:>12} {:>10}\n", "problem", "solver", "wall_s",
                   "curve_evals", "cost", "max_rms"));
   auto report = [&](const std::string& name, const fit::FitResult& r) {
@@ -54,7 +46,5 @@ int main(int argc, char** argv) {
   o.mode = fit::FitMode::m_family;
   o.solver = fit::Solver::both;
   report(fmt::format("m-family ({} curves)", all.size()), fit::fit(all, o));
-  const std::string file = fmt::format("{}/fit-{}.txt", dir, date);
-  std::ofstream(file) << log;
-  std::printf("written %s\n", file.c_str());
+  log.write(dir, "fit");
 }

@@ -15,7 +15,7 @@
 
 #include "dem/engine.hpp"
 #include "dem/io/plot.hpp"
-#include "dem/io/provenance.hpp"
+#include "bench/bench_log.hpp"
 
 using namespace densa;
 
@@ -54,17 +54,8 @@ double deviation(const Curve& c, const Curve& ref) {
 
 int main(int argc, char** argv) {
   const std::string dir = argc > 1 ? argv[1] : "bench/logs";
-  std::string log;
-  auto out = [&](const std::string& s) {
-    std::fputs(s.c_str(), stdout);
-    std::fflush(stdout);
-    log += s;
-  };
-  char date[32];
-  const std::time_t t = std::time(nullptr);
-  std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&t));
-  out(fmt::format("# bench_runtime_error, densa {}, {}; 32 lead spheres, walls, Harthong, seed 1\n",
-                  io::version_string(), date));
+  bench::BenchLog log("bench_runtime_error", "32 lead spheres, walls, Harthong, seed 1");
+  auto out = [&](const std::string& s) { log.out(s); };
   out(fmt::format("{:<10} {:<28} {:>10} {:>10} {:>8} {:>12}\n", "path", "setting", "seconds", "steps",
                   "tess", "max_dev"));
   dem::PackOptions po;
@@ -116,8 +107,6 @@ int main(int argc, char** argv) {
     }
     spec.series.push_back(ser);
   }
-  const std::string file = fmt::format("{}/runtime-error-{}.txt", dir, date);
-  std::ofstream(file) << log;
-  io::plot(fmt::format("{}/runtime-error-{}.png", dir, date), spec);
-  std::printf("written %s\n", file.c_str());
+  log.write(dir, "runtime-error");
+  io::plot(fmt::format("{}/runtime-error-{}.png", dir, log.date()), spec);
 }

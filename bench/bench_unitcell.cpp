@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "dem/io/provenance.hpp"
+#include "bench/bench_log.hpp"
 #include "unitcell/unit_cell.hpp"
 
 using namespace densa;
@@ -39,17 +39,9 @@ StrainPath path_for(Lattice lat, PathKind k, int points = 200) {
 
 int main(int argc, char** argv) {
   const std::string dir = argc > 1 ? argv[1] : "bench/logs";
-  std::string log;
-  auto out = [&](const std::string& s) {
-    std::fputs(s.c_str(), stdout);
-    log += s;
-  };
-  char date[32];
-  const std::time_t now = std::time(nullptr);
-  std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&now));
-  out(fmt::format("# bench_unitcell, densa {}, {}\n# one curve = 200 points to rho 0.95, lead; "
-                  "median of repeated runs, one thread\n",
-                  io::version_string(), date));
+  bench::BenchLog log("bench_unitcell",
+                      "one curve = 200 points to rho 0.95, lead; median of repeated runs, one thread");
+  auto out = [&](const std::string& s) { log.out(s); };
   out(fmt::format("{:<10} {:<4} {:<10} {:>12} {:>12} {:>10}\n", "law", "lat", "path", "double_us",
                   "jet6_us", "S_evals"));
   for (auto law : {laws::LawKind::hertz, laws::LawKind::storakers, laws::LawKind::harthong})
@@ -96,8 +88,6 @@ int main(int argc, char** argv) {
                         std::abs(c.points.back().stress[2] / ref - 1.0), t, c.evaluations));
       }
   }
-  const std::string file = fmt::format("{}/unitcell-{}.txt", dir, date);
-  std::ofstream(file) << log;
-  std::printf("written %s\n", file.c_str());
+  log.write(dir, "unitcell");
   return 0;
 }
