@@ -56,6 +56,7 @@ struct CompactArgs {
   std::string path = "isostatic";
   std::string boundary;  // walls | periodic; must match the packing when given
   double rho_max = 0.95;
+  double stress_max_mpa = 0.0;
   double strain_per_step = 2e-6, dt_safety = 0.3, damping = 0.7, mass_scale = 1.0;
   double voronoi_displacement = 0.1, voronoi_volume = 0.02;
   int voronoi_every = 0;
@@ -79,6 +80,7 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
                                  "with or without --periodic)",
                                  a.boundary, a.packing, periodic ? "periodic" : "walled"));
   o.rho_max = a.rho_max;
+  o.stress_max = a.stress_max_mpa * 1e6;
   o.strain_per_step = a.strain_per_step;
   o.dt_safety = a.dt_safety;
   o.local_damping = a.damping;
@@ -209,6 +211,8 @@ void register_dem(CLI::App& app, const Context& ctx) {
     cmd->add_option("--path", a->path, "isostatic or die (z)")->capture_default_str();
     cmd->add_option("--boundary", a->boundary, "walls or periodic (checked against the packing)");
     cmd->add_option("--rho-max", a->rho_max, "Final density")->capture_default_str();
+    cmd->add_option("--stress-max-MPa", a->stress_max_mpa, "Or stop at this mean stress (0: off)")
+        ->capture_default_str();
     cmd->add_option("--strain-per-step", a->strain_per_step, "Log strain per step of a loaded axis")->capture_default_str();
     cmd->add_option("--dt-safety", a->dt_safety, "Fraction of sqrt(m/K) used as step")->capture_default_str();
     cmd->add_option("--damping", a->damping, "Cundall local damping")->capture_default_str();

@@ -347,6 +347,7 @@ void CompactionOptions::validate() const {
   if (!(strain_per_step > 0 && strain_per_step < 1e-2)) bad("strain_per_step", strain_per_step, "(0, 0.01)");
   if (!(dt_safety > 0 && dt_safety < 1.4)) bad("dt_safety", dt_safety, "(0, 1.4)");
   if (!(fixed_dt >= 0)) bad("fixed_dt", fixed_dt, "[0, inf)");
+  if (!(stress_max >= 0)) bad("stress_max", stress_max, "[0, inf) Pa");
   if (!(local_damping >= 0 && local_damping < 1)) bad("local_damping", local_damping, "[0, 1)");
   if (!(viscous_damping >= 0 && viscous_damping < 1)) bad("viscous_damping", viscous_damping, "[0, 1)");
   if (!(mass_scale >= 1)) bad("mass_scale", mass_scale, "[1, inf)");
@@ -528,6 +529,13 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
     const double density = solid / size_of(s).prod();
     if (density >= opt.rho_max) {
       res.reached_target = true;
+      measure(density);
+      break;
+    }
+    if (opt.stress_max > 0 &&
+        (s.love_weber[0] + s.love_weber[1] + s.love_weber[2]) / (3.0 * size_of(s).prod()) >= opt.stress_max) {
+      res.reached_target = true;
+      res.stop_reason = fmt::format("mean stress reached {:.4g} Pa at density {:.4f}", opt.stress_max, density);
       measure(density);
       break;
     }

@@ -35,6 +35,7 @@ enum class Loading { isostatic, die };  // die: z compressed, x and y fixed
 struct CompactionOptions {
   Loading loading = Loading::isostatic;
   double rho_max = 0.95;            // stop at this relative density, in (initial, 1)
+  double stress_max = 0.0;          // ... or when the mean stress reaches this [Pa] (0: off)
   double strain_per_step = 2e-6;    // log strain of each loaded axis per step (sets I)
   double dt_safety = 0.3;           // dt = safety * min_i sqrt(m_i / K_i), in (0, 1.4)
   double fixed_dt = 0.0;            // > 0: use this step instead (tests of the stability check)

@@ -218,3 +218,15 @@ TEST_CASE("A run stopped by its step budget resumes from its checkpoint to the s
   CHECK_THROWS_WITH(run_compaction(packing, lead, law_of(laws::LawKind::harthong), o),
                     Catch::Contains("other inputs"));
 }
+
+TEST_CASE("A compaction can stop at a target mean stress", "[dem]") {
+  CompactionOptions o = quick(Loading::isostatic, 0.95);
+  o.stress_max = 5e6;
+  const auto r = run_compaction(lattice(1, true), lead, law_of(laws::LawKind::storakers), o);
+  REQUIRE(r.reached_target);
+  const auto& m = r.curve.back();
+  const double p = (m.love_weber[0] + m.love_weber[1] + m.love_weber[2]) / 3;
+  CHECK(p >= 5e6);
+  CHECK(p < 5.2e6);  // one step past the target at most
+  CHECK(m.density < 0.95);
+}
