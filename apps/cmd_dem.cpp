@@ -61,6 +61,7 @@ struct CompactArgs {
   double voronoi_displacement = 0.1, voronoi_volume = 0.02;
   int voronoi_every = 0;
   double output_drho = 0.005;
+  int threads = 1;
   std::string out, plot, vtk, checkpoint;
   double checkpoint_seconds = 60.0;
   bool resume = false;
@@ -89,6 +90,7 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
   o.voronoi_volume = a.voronoi_volume;
   o.voronoi_every = a.voronoi_every;
   o.output_drho = a.output_drho;
+  o.threads = a.threads;
   o.checkpoint = a.checkpoint;
   o.checkpoint_seconds = a.checkpoint_seconds;
   o.resume = a.resume;
@@ -222,6 +224,7 @@ void register_dem(CLI::App& app, const Context& ctx) {
     cmd->add_option("--voronoi-volume", a->voronoi_volume, "... or the box volume changed by this")->capture_default_str();
     cmd->add_option("--voronoi-every", a->voronoi_every, "Re-tessellate every k steps instead (0: off)")->capture_default_str();
     cmd->add_option("--output-drho", a->output_drho, "A curve point every this much density")->capture_default_str();
+    cmd->add_option("--threads", a->threads, "Threads of the force pass")->capture_default_str();
     cmd->add_option("--out", a->out, "Curve CSV")->required();
     cmd->add_option("--plot", a->plot, "PNG of the stresses");
     cmd->add_option("--vtk", a->vtk, "Folder for VTK particle snapshots (one per curve point)");

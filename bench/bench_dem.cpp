@@ -2,17 +2,17 @@
 // dense, frictionless Hertz, periodic isotropic compaction, one thread; the cost of one
 // power-Voronoi tessellation against N; peak memory. Writes bench/logs/dem-DATE.txt.
 // Usage: bench_dem [log folder] [largest N]
+#include <fmt/format.h>
 #include <sys/resource.h>
 
 #include <chrono>
 #include <cstdio>
 #include <ctime>
-#include <fmt/format.h>
 #include <fstream>
 #include <string>
 
-#include "dem/engine.hpp"
 #include "bench/bench_log.hpp"
+#include "dem/engine.hpp"
 #include "dem/voronoi.hpp"
 
 using namespace densa;
@@ -31,11 +31,13 @@ long peak_kib() {
 int main(int argc, char** argv) {
   const std::string dir = argc > 1 ? argv[1] : "bench/logs";
   const int n_max = argc > 2 ? std::atoi(argv[2]) : 16000;
-  bench::BenchLog log("bench_dem", "copper Hertz, frictionless, periodic isotropic compaction "
-                                    "from rho 0.45, one thread; seed 1");
+  bench::BenchLog log("bench_dem",
+                      "copper Hertz, frictionless, periodic isotropic compaction "
+                      "from rho 0.45, one thread; seed 1");
   auto out = [&](const std::string& s) { log.out(s); };
-  out(fmt::format("{:>7} {:>10} {:>14} {:>14} {:>8} {:>14} {:>14} {:>12} {:>10}\n", "N", "band",
-                  "part-steps/s", "contact-st/s", "Z", "tess_ms", "tess/run_%", "peak_MiB", "B/part"));
+  out(fmt::format("{:>7} {:>3} {:>10} {:>14} {:>14} {:>8} {:>14} {:>14} {:>12} {:>10}\n", "N",
+                  "thr", "band", "part-steps/s", "contact-st/s", "Z", "tess_ms", "tess/run_%",
+                  "peak_MiB", "B/part"));
   const Material copper{"copper", 500e6, 3.33, 120e9, 0.34, 8960, "bench"};
   for (int n = 1000; n <= n_max; n *= 4) {
     dem::PackOptions po;
@@ -48,38 +50,44 @@ int main(int argc, char** argv) {
     const double t0 = now();
     dem::power_cells(packing.centres, packing.radii, {packing.lo, packing.hi, packing.periodic});
     const double tess_ms = (now() - t0) * 1e3;
-    dem::CompactionOptions o;
-    o.rho_max = 0.72;
-    o.strain_per_step = 5e-5;
-    o.output_drho = 0.05;
-    o.progress_seconds = 0;
-    LawOptions law;
-    law.kind = laws::LawKind::hertz;
-    std::vector<std::pair<double, long>> marks;  // (wall time, step) at each measurement
-    std::vector<double> coord, dens;
-    dem::RunHooks hooks;
-    hooks.on_measure = [&](const dem::Measurement& m, const auto&, const auto&, const auto&) {
-      marks.emplace_back(now(), m.step);
-      coord.push_back(m.coordination);
-      dens.push_back(m.density);
-    };
-    const double t1 = now();
-    dem::run_compaction(packing, copper, law, o, hooks);
-    const double run = now() - t1;
-    for (std::size_t k = 1; k < marks.size(); ++k) {
-      const bool loose = k == 1, dense = k + 1 == marks.size();
-      if (!loose && !dense) continue;
-      const double dt = marks[k].first - marks[k - 1].first;
-      const double steps = double(marks[k].second - marks[k - 1].second);
-      const double z = 0.5 * (coord[k] + coord[k - 1]);
-      out(fmt::format("{:>7} {:>10} {:>14.3e} {:>14.3e} {:>8.2f} {:>14.1f} {:>14.2f} {:>12.1f} {:>10.0f}\n", n,
-                      fmt::format("{:.2f}-{:.2f}", dens[k - 1], dens[k]), n * steps / dt,
-                      0.5 * z * n * steps / dt, z, tess_ms,
-                      100 * tess_ms * 1e-3 / (run / double(marks.back().second) * 2000),
-                      double(peak_kib()) / 1024.0, double(peak_kib()) * 1024.0 / n));
+    for (int threads : {1, 2}) {
+      dem::CompactionOptions o;
+      o.threads = threads;
+      o.rho_max = 0.72;
+      o.strain_per_step = 5e-5;
+      o.output_drho = 0.05;
+      o.progress_seconds = 0;
+      LawOptions law;
+      law.kind = laws::LawKind::hertz;
+      std::vector<std::pair<double, long>> marks;  // (wall time, step) at each measurement
+      std::vector<double> coord, dens;
+      dem::RunHooks hooks;
+      hooks.on_measure = [&](const dem::Measurement& m, const auto&, const auto&, const auto&) {
+        marks.emplace_back(now(), m.step);
+        coord.push_back(m.coordination);
+        dens.push_back(m.density);
+      };
+      const double t1 = now();
+      dem::run_compaction(packing, copper, law, o, hooks);
+      const double run = now() - t1;
+      for (std::size_t k = 1; k < marks.size(); ++k) {
+        const bool loose = k == 1, dense = k + 1 == marks.size();
+        if (!loose && !dense) continue;
+        const double dt = marks[k].first - marks[k - 1].first;
+        const double steps = double(marks[k].second - marks[k - 1].second);
+        const double z = 0.5 * (coord[k] + coord[k - 1]);
+        out(
+            fmt::format("{:>7} {:>3} {:>10} {:>14.3e} {:>14.3e} {:>8.2f} {:>14.1f} {:>14.2f} "
+                        "{:>12.1f} {:>10.0f}\n",
+                        n, threads, fmt::format("{:.2f}-{:.2f}", dens[k - 1], dens[k]),
+                        n * steps / dt, 0.5 * z * n * steps / dt, z, tess_ms,
+                        100 * tess_ms * 1e-3 / (run / double(marks.back().second) * 2000),
+                        double(peak_kib()) / 1024.0, double(peak_kib()) * 1024.0 / n));
+      }
     }
   }
-  out("# tess/run_%: one tessellation against 2000 steps of the run (a refresh every 2000 steps)\n");
-  out("# 2 threads: not measured, the force loop is single-threaded in this version\n");
+  out("# tess/run_%: one tessellation against 2000 steps of the run (a refresh every 2000 "
+      "steps)\n");
+  out("# thr: threads of the force pass (the integration and neighbour passes stay serial)\n");
   log.write(dir, "dem");
 }

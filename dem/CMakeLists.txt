@@ -20,4 +20,5 @@ target_link_libraries(densa_voronoi PUBLIC Eigen3::Eigen densa_laws PRIVATE CGAL
 
 # The DEM engine: packings, contact detection, integration, measurement.
 add_library(densa_dem STATIC packing.cpp engine.cpp io/packing_file.cpp io/vtk.cpp)
-target_link_libraries(densa_dem PUBLIC densa_model densa_io densa_voronoi fmt::fmt PRIVATE densa_warnings)
+find_package(OpenMP REQUIRED)
+target_link_libraries(densa_dem PUBLIC densa_model densa_io densa_voronoi fmt::fmt PRIVATE OpenMP::OpenMP_CXX densa_warnings)

@@ -184,21 +184,35 @@ void tessellate(State& s) {
   s.voronoi_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// Contact forces for one law (chosen at compile time through the visitor).
+// What the force pass accumulates; one per thread when the pass is split.
+struct ForceSums {
+  std::vector<Eigen::Vector3d> f;
+  std::vector<double> stiffness;
+  std::array<double, 6> wall_force{};
+  std::array<double, 3> love_weber{};
+  double contact_work = 0.0;
+  int pair_contacts = 0;
+  void reset(std::size_t n) {
+    f.assign(n, Eigen::Vector3d::Zero());
+    stiffness.assign(n, 0.0);
+    wall_force.fill(0.0);
+    love_weber.fill(0.0);
+    contact_work = 0.0;
+    pair_contacts = 0;
+  }
+};
+
+// Contact forces of contacts [begin, end) for one law (chosen at compile time).
 template <class P>
-void compute_forces(State& s, const P& params, double viscous, double dt, long step) {
+void force_range(State& s, const P& params, double viscous, double dt, long step,
+                 std::size_t begin, std::size_t end, ForceSums& acc) {
   const Eigen::Vector3d L = size_of(s);
-  for (auto& f : s.f) f.setZero();
-  std::fill(s.stiffness.begin(), s.stiffness.end(), 0.0);
-  s.wall_force.fill(0.0);
-  s.love_weber.fill(0.0);
-  s.pair_contacts = 0;
-  for (auto& c : s.contacts) {
+  for (std::size_t ci = begin; ci < end; ++ci) {
+    auto& c = s.contacts[ci];
     const int i = c.i;
     Eigen::Vector3d n;
     double delta, r_star, rho, branch_len;
     int axis = -1;
-    double sign = 0;
     if (c.j >= 0) {
       const Eigen::Vector3d d = s.x[c.j] + Eigen::Vector3d(c.shift[0] * L[0], c.shift[1] * L[1], c.shift[2] * L[2]) - s.x[i];
       branch_len = d.norm();
@@ -210,9 +224,8 @@ void compute_forces(State& s, const P& params, double viscous, double dt, long s
       const int w = -c.j - 1;
       axis = w / 2;
       const double gap = (w % 2 == 0) ? s.x[i][axis] - s.lo[axis] : s.hi[axis] - s.x[i][axis];
-      sign = (w % 2 == 0) ? -1.0 : 1.0;  // direction from the particle towards the wall
       n = Eigen::Vector3d::Zero();
-      n[axis] = sign;
+      n[axis] = (w % 2 == 0) ? -1.0 : 1.0;  // from the particle towards the wall
       const auto g = laws::wall_geometry(s.r[i], gap);
       delta = g.delta;
       r_star = g.r_star;
@@ -238,8 +251,8 @@ void compute_forces(State& s, const P& params, double viscous, double dt, long s
     // Work done on the contact (stored elastically or dissipated plastically), trapezoid in
     // delta; a wall contact is half of its mirror pair (delta = 2 delta_w).
     if (c.history.seen)
-      s.contact_work += (c.j >= 0 ? 0.5 : 0.25) * (force + c.history.last_force) *
-                        (delta - c.history.last_delta);
+      acc.contact_work += (c.j >= 0 ? 0.5 : 0.25) * (force + c.history.last_force) *
+                          (delta - c.history.last_delta);
     c.history.seen = true;
     c.history.last_delta = delta;
     c.history.last_force = force;
@@ -256,18 +269,58 @@ void compute_forces(State& s, const P& params, double viscous, double dt, long s
       const double vn = (s.v[c.j] - s.v[i]).dot(n);
       force = std::max(0.0, force - 2.0 * viscous * std::sqrt(m_eff * k) * vn);
     }
-    s.f[i] -= force * n;
-    s.stiffness[i] += k;
+    acc.f[i] -= force * n;
+    acc.stiffness[i] += k;
     if (c.j >= 0) {
-      s.f[c.j] += force * n;
-      s.stiffness[c.j] += k;
-      for (int a = 0; a < 3; ++a) s.love_weber[a] += force * n[a] * n[a] * branch_len;
-      if (force > 0) ++s.pair_contacts;
+      acc.f[c.j] += force * n;
+      acc.stiffness[c.j] += k;
+      for (int a = 0; a < 3; ++a) acc.love_weber[a] += force * n[a] * n[a] * branch_len;
+      if (force > 0) ++acc.pair_contacts;
     } else {
-      s.wall_force[-c.j - 1] += force;
-      s.love_weber[axis] += force * branch_len;
+      acc.wall_force[-c.j - 1] += force;
+      acc.love_weber[axis] += force * branch_len;
     }
   }
+}
+
+// The force pass: contacts split into contiguous ranges, one per thread, each summing into its
+// own buffer; the buffers are added in thread order, so a run is deterministic for a given
+// thread count.
+template <class P>
+void compute_forces(State& s, const P& params, double viscous, double dt, long step, int threads,
+                    std::vector<ForceSums>& sums) {
+  const std::size_t n = s.x.size(), nc = s.contacts.size();
+  const int t_count = std::max(1, std::min<int>(threads, static_cast<int>(nc / 256) + 1));
+  sums.resize(t_count);
+  std::vector<std::string> errors(t_count);
+#pragma omp parallel for num_threads(t_count) schedule(static, 1)
+  for (int t = 0; t < t_count; ++t) {
+    sums[t].reset(n);
+    try {
+      force_range(s, params, viscous, dt, step, nc * t / t_count, nc * (t + 1) / t_count, sums[t]);
+    } catch (const std::exception& e) {
+      errors[t] = e.what();
+    }
+  }
+  for (const auto& e : errors)
+    if (!e.empty()) throw SimulationError(e);
+  ForceSums& total = sums[0];
+  for (int t = 1; t < t_count; ++t) {
+    for (std::size_t i = 0; i < n; ++i) {
+      total.f[i] += sums[t].f[i];
+      total.stiffness[i] += sums[t].stiffness[i];
+    }
+    for (int w = 0; w < 6; ++w) total.wall_force[w] += sums[t].wall_force[w];
+    for (int a = 0; a < 3; ++a) total.love_weber[a] += sums[t].love_weber[a];
+    total.contact_work += sums[t].contact_work;
+    total.pair_contacts += sums[t].pair_contacts;
+  }
+  s.f.swap(total.f);
+  s.stiffness.swap(total.stiffness);
+  s.wall_force = total.wall_force;
+  s.love_weber = total.love_weber;
+  s.contact_work += total.contact_work;
+  s.pair_contacts = total.pair_contacts;
 }
 
 // Checkpoints: the whole state in a binary file (written to .part and renamed), keyed by a
@@ -348,6 +401,7 @@ void CompactionOptions::validate() const {
   if (!(dt_safety > 0 && dt_safety < 1.4)) bad("dt_safety", dt_safety, "(0, 1.4)");
   if (!(fixed_dt >= 0)) bad("fixed_dt", fixed_dt, "[0, inf)");
   if (!(stress_max >= 0)) bad("stress_max", stress_max, "[0, inf) Pa");
+  if (threads < 1 || threads > 256) bad("threads", threads, "[1, 256]");
   if (!(local_damping >= 0 && local_damping < 1)) bad("local_damping", local_damping, "[0, 1)");
   if (!(viscous_damping >= 0 && viscous_damping < 1)) bad("viscous_damping", viscous_damping, "[0, 1)");
   if (!(mass_scale >= 1)) bad("mass_scale", mass_scale, "[1, inf)");
@@ -519,6 +573,7 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
     measure(packing.density());
   }
   auto last_checkpoint = std::chrono::steady_clock::now();
+  std::vector<ForceSums> force_sums;
   while (true) {
     if (!opt.checkpoint.empty() &&
         std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint).count() >
@@ -575,7 +630,7 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
       }
     }
     // 3. forces
-    std::visit([&](const auto& p) { compute_forces(s, p, opt.viscous_damping, dt, step); }, model);
+    std::visit([&](const auto& p) { compute_forces(s, p, opt.viscous_damping, dt, step, opt.threads, force_sums); }, model);
     if (!have_contact)
       for (double k : s.stiffness)
         if (k > 0) have_contact = true;

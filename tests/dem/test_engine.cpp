@@ -230,3 +230,27 @@ TEST_CASE("A compaction can stop at a target mean stress", "[dem]") {
   CHECK(p < 5.2e6);  // one step past the target at most
   CHECK(m.density < 0.95);
 }
+
+TEST_CASE("The force pass on two threads gives the one-thread result", "[dem]") {
+  // A random periodic packing compacted for a few hundred steps: the two runs differ only by
+  // the order of floating-point sums, which a short run keeps small (a long run of a granular
+  // packing amplifies it chaotically, so no long run is compared).
+  PackOptions po;
+  po.count = 400;
+  po.radius = 0.1e-3;
+  po.density = 0.55;
+  po.periodic = {true, true, true};
+  po.seed = 9;
+  const auto p = random_packing(po);
+  double lw[2][3];
+  for (int threads : {1, 2}) {
+    CompactionOptions o = quick(Loading::isostatic, 0.95);
+    o.threads = threads;
+    o.strain_per_step = 1e-4;
+    o.max_steps = 600;
+    const auto r = run_compaction(p, lead, law_of(laws::LawKind::hertz), o);
+    REQUIRE(r.curve.back().coordination > 2.0);
+    for (int a = 0; a < 3; ++a) lw[threads - 1][a] = r.curve.back().love_weber[a];
+  }
+  for (int a = 0; a < 3; ++a) CHECK(lw[1][a] == Approx(lw[0][a]).epsilon(1e-8));
+}
