@@ -31,6 +31,7 @@ struct ValidateArgs {
   int count = 32;
   double radius_mm = 0.15;
   double box_mm = 1.0;
+  int large = 0;  // > 0: also an isostatic periodic packing of this many spheres
   double rho_max = 0.95;
   double strain_per_step = 2e-6;
   std::string out = "out/validate";
@@ -173,17 +174,26 @@ void run(const ValidateArgs& a, const Context& ctx) {
   }
 
   // 3. A lattice packing against the exact unit cell.
-  md += "## 3. Lattice check: a periodic 3x3x3 simple-cubic packing, fitted law, isostatic\n\n";
-  {
+  md += "## 3. Lattice packings against the exact unit cell (fitted law, periodic, isostatic)\n\n"
+        "| lattice | spheres | steps | max deviation of szz from the unit cell | up to rho |\n"
+        "|---|---|---|---|---|\n";
+  for (unitcell::Lattice lat : {unitcell::Lattice::sc, unitcell::Lattice::bcc, unitcell::Lattice::fcc}) {
+    const auto& info = unitcell::lattice_info(lat);
+    const double r = a.radius_mm * 1e-3, edge = info.edge_over_radius * r;
+    const int cells = lat == unitcell::Lattice::sc ? 3 : 2;
+    // Conventional cubic cells with the lattice's basis (half-integer offsets in units of edge).
+    std::vector<Eigen::Vector3d> basis{{0, 0, 0}};
+    if (lat == unitcell::Lattice::bcc) basis.push_back({0.5, 0.5, 0.5});
+    if (lat == unitcell::Lattice::fcc) basis.insert(basis.end(), {{0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}});
     dem::Packing p;
-    const double r = a.radius_mm * 1e-3, s = 2 * r;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        for (int k = 0; k < 3; ++k) {
-          p.centres.emplace_back(s * (i + 0.5), s * (j + 0.5), s * (k + 0.5));
-          p.radii.push_back(r);
-        }
-    p.hi = Eigen::Vector3d::Constant(3 * s);
+    for (int i = 0; i < cells; ++i)
+      for (int j = 0; j < cells; ++j)
+        for (int k = 0; k < cells; ++k)
+          for (const auto& b : basis) {
+            p.centres.push_back(edge * (Eigen::Vector3d(i + 0.25, j + 0.25, k + 0.25) + b));
+            p.radii.push_back(r);
+          }
+    p.hi = Eigen::Vector3d::Constant(cells * edge);
     p.periodic = {true, true, true};
     dem::CompactionOptions o;
     o.rho_max = a.rho_max;
@@ -191,20 +201,57 @@ void run(const ValidateArgs& a, const Context& ctx) {
     o.progress_seconds = 0;
     const auto res = dem::run_compaction(p, mat, cases[2].law, o);
     unitcell::StrainPath path{"isostatic", {}};
-    double prev = M_PI / 6;
+    double prev = info.touching_density();
     for (std::size_t i = 1; i < res.curve.size(); ++i) {
       path.segments.push_back({{-1, -1, -1}, unitcell::length_to_density({-1, -1, -1}, prev, res.curve[i].density), 1});
       prev = res.curve[i].density;
     }
     unitcell::UnitCellOptions uo;
     uo.radius = r;
+    uo.lattice = lat;
     const auto uc = unitcell::compact<double>(uo, path, make_law_model(cases[2].law, mat));
     double worst = 0;
     for (std::size_t i = 2; i < res.curve.size(); ++i)
       worst = std::max(worst, std::abs(res.curve[i].love_weber[2] / uc.points[i].stress[2] - 1));
-    md += fmt::format("27 spheres, {} steps: the DEM stress differs from the exact unit cell by at most "
-                      "{:.3f} % up to rho {:.3f}.\n\n",
-                      res.steps, 100 * worst, res.curve.back().density);
+    md += fmt::format("| {} | {} | {} | {:.3f} % | {:.3f} |\n", info.name, p.centres.size(), res.steps,
+                      100 * worst, res.curve.back().density);
+  }
+  md += "\nA simple-cubic packing of frictionless spheres has no shear stiffness: round-off grows "
+        "into a buckling of the lattice (seen near rho 0.77), after which the DEM leaves the "
+        "unit cell by design. BCC and FCC are stable and follow it. The one-sphere and 2x2x2 SC "
+        "cells are checked in the test suite, where symmetry holds them.\n\n";
+  if (a.large > 0) {
+    md += fmt::format("## 3b. {} spheres, periodic, isostatic, seed 1\n\n| law | rho 0.8 | rho 0.85 | "
+                      "rho 0.9 | rho 0.95 | steps | s |\n|---|---|---|---|---|---|---|\n",
+                      a.large);
+    dem::PackOptions po;
+    po.count = a.large;
+    po.radius = a.radius_mm * 1e-3;
+    po.density = 0.45;
+    po.periodic = {true, true, true};
+    const auto packing = dem::random_packing(po);
+    io::PlotSpec spec{fmt::format("{}: {} periodic spheres, isostatic", mat.name, a.large), "relative density",
+                      "mean stress p [MPa]", false, {}};
+    for (const auto& lc : cases) {
+      dem::CompactionOptions o;
+      o.rho_max = a.rho_max;
+      o.strain_per_step = 1e-5;
+      o.threads = 2;
+      o.progress_seconds = 30;
+      const auto r = dem::run_compaction(packing, mat, lc.law, o);
+      std::vector<double> rho, p;
+      for (const auto& m : r.curve) {
+        rho.push_back(m.density);
+        p.push_back((m.love_weber[0] + m.love_weber[1] + m.love_weber[2]) / 3e6);
+      }
+      spec.series.push_back({lc.name, rho, p, "lines lw 2"});
+      md += "| " + lc.name + " |";
+      for (double at : {0.8, 0.85, 0.9, 0.95}) md += " " + cell(interp(rho, p, at)) + " |";
+      md += fmt::format(" {} | {:.0f} |\n", r.steps, r.wall_seconds);
+      std::fprintf(stderr, "densa validate: %d spheres %s: %.0f s\n", a.large, lc.name.c_str(), r.wall_seconds);
+    }
+    io::plot((fs::path(a.out) / "dem_large.png").string(), spec);
+    md += "\n![large](dem_large.png)\n\n";
   }
   md += "## 4. Known limits\n\n- In closed die no pairwise law loads the lateral faces of the cubic "
         "cell (the FE sphere does); in random packings lateral stress comes from contact "
@@ -228,6 +275,8 @@ void register_validate(CLI::App& app, const Context& ctx) {
   cmd->add_option("--radius-mm", a->radius_mm, "Sphere radius [mm]")->capture_default_str();
   cmd->add_option("--box-mm", a->box_mm, "Cubic box edge [mm]")->capture_default_str();
   cmd->add_option("--rho-max", a->rho_max, "Final density")->capture_default_str();
+  cmd->add_option("--large", a->large, "Also a periodic isostatic packing of this many spheres (e.g. 4000)")
+      ->capture_default_str();
   cmd->add_option("--strain-per-step", a->strain_per_step, "DEM log strain per step")->capture_default_str();
   cmd->add_option("--out", a->out, "Report folder")->capture_default_str();
   cmd->callback([a, &ctx] { run(*a, ctx); });
