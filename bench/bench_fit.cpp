@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
   bench::BenchLog log("bench_fit", "one thread, seed 1");
   auto out = [&](const std::string& s) { log.out(s); };
   out(fmt::format("{:<28} {:<40} {:>10} {:>12} {:>12} {:>10}\n", "problem", "solver", "wall_s",
-                  "curve_evals", "cost", "max_rms"));
+                  "curve_evals", "cost", "best_max_rms"));
   auto report = [&](const std::string& name, const fit::FitResult& r) {
     double worst = 0;
     for (const auto& e : r.fitted_error) worst = std::max(worst, e.rms);

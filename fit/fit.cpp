@@ -173,6 +173,9 @@ SolverRun run_ceres(const std::vector<Prepared>& prep, const FitOptions& opt,
     ceres::Solver::Summary sum;
     ceres::Solve(so, cp.problem.get(), &sum);
     best.evaluations += cp.evaluations;
+    // A start where the law cannot be evaluated (a random start can give negative stresses)
+    // ends in FAILURE with cost -1: it never wins.
+    if (sum.termination_type == ceres::FAILURE || !(sum.final_cost >= 0.0)) continue;
     if (sum.final_cost < best.cost) {
       best.x = cp.x;
       best.cost = sum.final_cost;
@@ -181,6 +184,9 @@ SolverRun run_ceres(const std::vector<Prepared>& prep, const FitOptions& opt,
     }
   }
   best.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!std::isfinite(best.cost))
+    throw SimulationError("fit: every Ceres start failed to evaluate the unit cell (check the "
+                          "start values and bounds)");
   return best;
 }
 

@@ -152,3 +152,21 @@ TEST_CASE("Fit rejects inconsistent input", "[fit]") {
   CHECK_THROWS_WITH(fit::fit({curves[0]}, opt), Catch::Contains("3 values for 6 parameters"));
   CHECK_THROWS_AS(fit::fit({}, {}), InputError);
 }
+
+TEST_CASE("Ceres multistart ignores random starts the law cannot evaluate", "[fit]") {
+  // Random starts inside the bounds can make the stress non-positive, where the log residual is
+  // undefined: Ceres then fails with cost -1, which must never be taken as the best run.
+  const auto truth = lead_truth();
+  const std::vector<ReferenceCurve> curves{
+      synthetic_curve(4.17, PathKind::isostatic, truth, 0.97, 30),
+      synthetic_curve(4.17, PathKind::die, truth, 0.97, 30)};
+  FitOptions opt;
+  opt.multistart = 12;
+  opt.seed = 3;
+  // Bounds that let a1 and a2 go negative make many random starts fail.
+  opt.lower = std::vector<double>{-10, -50, 0, 1e-3, 1e-3, 0.3};
+  const auto r = fit::fit(curves, opt);
+  CHECK(r.runs[0].cost >= 0.0);
+  CHECK(r.n_residuals == 60);
+  CHECK(r.fitted_error[0].rms < 1e-4);
+}
