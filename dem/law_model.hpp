@@ -88,7 +88,7 @@ LawModel<T> make_law_model(const LawOptions& opt, const Material& mat,
     case laws::LawKind::hertz:
       return laws::HertzParams<T>{e_star};
     case laws::LawKind::storakers:
-      return laws::StorakersParams<T>{T(mat.sigma0), T(mat.m), e_star};
+      return laws::with_cache(laws::StorakersParams<T>{T(mat.sigma0), T(mat.m), e_star});
     case laws::LawKind::harthong:
       break;
   }

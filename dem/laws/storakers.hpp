@@ -28,6 +28,10 @@ struct StorakersParams {
   T sigma0;  // hardening stress [Pa]
   T m;       // hardening exponent (sigma = sigma0 eps^(1/m)), m >= 1
   T e_star;  // effective modulus for the elastic unloading branch [Pa]
+  // K(m) and c^2(m), cached by with_cache() so the hot loop does not recompute their powers;
+  // zero means "compute on the fly".
+  T prefactor{0.0};
+  T c2{0.0};
 };
 
 template <class T>
@@ -54,6 +58,32 @@ T storakers_prefactor(const T& m) {
   const T inv_m = T(1.0) / m;
   return T(kPi) * pow(T(2.0), T(1.0) - T(1.5) * inv_m) * pow(T(3.0), T(1.0) - inv_m) *
          pow(storakers_c2(m), T(1.0) + T(0.5) * inv_m);
+}
+
+// The parameters with K(m) and c^2(m) filled in.
+template <class T>
+StorakersParams<T> with_cache(StorakersParams<T> p) {
+  p.prefactor = storakers_prefactor(p.m);
+  p.c2 = storakers_c2(p.m);
+  return p;
+}
+
+template <class T>
+T cached_prefactor(const StorakersParams<T>& p) {
+  return scalar_of(p.prefactor) > 0.0 ? p.prefactor : storakers_prefactor(p.m);
+}
+template <class T>
+T cached_c2(const StorakersParams<T>& p) {
+  return scalar_of(p.c2) > 0.0 ? p.c2 : storakers_c2(p.m);
+}
+
+// F = K sigma0 R*^(1 - 1/(2m)) delta^(1 + 1/(2m)) with K given.
+template <class T>
+T storakers_force_k(const T& delta, const T& r_star, const StorakersParams<T>& p, const T& k) {
+  using std::pow;
+  if (!(scalar_of(delta) > 0.0)) return T(0.0);
+  const T half_inv_m = T(0.5) / p.m;
+  return k * p.sigma0 * pow(r_star, T(1.0) - half_inv_m) * pow(delta, T(1.0) + half_inv_m);
 }
 
 // Loading-curve force F(delta); zero for delta <= 0.
@@ -84,8 +114,9 @@ struct StorakersUnloading {
 template <class T>
 StorakersUnloading<T> storakers_unloading(const T& delta_max, const T& r_star,
                                           const StorakersParams<T>& p) {
-  const T f_max = storakers_loading_force(delta_max, r_star, p.sigma0, p.m);
-  const T a_max = storakers_contact_radius(delta_max, r_star, p.m);
+  using std::sqrt;
+  const T f_max = storakers_force_k(delta_max, r_star, p, cached_prefactor(p));
+  const T a_max = sqrt(T(2.0) * cached_c2(p) * r_star * delta_max);
   T delta_e = T(3.0) * f_max / (T(4.0) * p.e_star * a_max);
   if (scalar_of(delta_e) > scalar_of(delta_max)) delta_e = delta_max;
   return {f_max, delta_e};
@@ -108,9 +139,9 @@ StorakersOutput<T> storakers(const T& delta, const T& r_star, const StorakersPar
   if (scalar_of(delta) >= scalar_of(state.delta_max)) {  // on the loading curve
     out.state.delta_max = delta;
     if (!(scalar_of(delta) > 0.0)) return out;
-    out.force = storakers_loading_force(delta, r_star, p.sigma0, p.m);
+    out.force = storakers_force_k(delta, r_star, p, cached_prefactor(p));
     out.stiffness = (T(1.0) + T(0.5) / p.m) * out.force / delta;
-    const T elastic = T(2.0) * p.e_star * storakers_contact_radius(delta, r_star, p.m);
+    const T elastic = T(2.0) * p.e_star * sqrt(T(2.0) * cached_c2(p) * r_star * delta);
     out.critical_stiffness = scalar_of(elastic) > scalar_of(out.stiffness) ? elastic : out.stiffness;
     return out;
   }

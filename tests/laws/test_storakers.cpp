@@ -88,3 +88,16 @@ TEST_CASE("Storakers unloading is elastic, keeps the plastic overlap, reloads to
   CHECK(further.force == Approx(storakers_loading_force(1.5 * dmax, rs, lead.sigma0, lead.m)));
   CHECK(further.state.delta_max == 1.5 * dmax);
 }
+
+TEST_CASE("Storakers with cached K(m) and c^2(m) equals the uncached kernel", "[laws][storakers]") {
+  const auto cached = with_cache(lead);
+  CHECK(cached.prefactor == Approx(storakers_prefactor(4.17)));
+  for (double d : {1e-7, 3e-6, 1e-5}) {
+    const auto a = storakers(d, 7.5e-5, lead, {}), b = storakers(d, 7.5e-5, cached, {});
+    CHECK(a.force == Approx(b.force).epsilon(1e-14));
+    CHECK(a.critical_stiffness == Approx(b.critical_stiffness).epsilon(1e-14));
+    const StorakersState<double> loaded{1e-5};
+    CHECK(storakers(0.9 * 1e-5, 7.5e-5, lead, loaded).force ==
+          Approx(storakers(0.9 * 1e-5, 7.5e-5, cached, loaded).force).epsilon(1e-14));
+  }
+}
