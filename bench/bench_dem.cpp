@@ -1,5 +1,5 @@
 // Benchmark: DEM throughput (particle-steps and contact-steps per second) against N, loose and
-// dense, frictionless Hertz, periodic isotropic compaction, one thread; the cost of one
+// dense, frictionless Hertz, periodic isotropic compaction, 1 and 2 threads; the cost of one
 // power-Voronoi tessellation against N; peak memory. Writes bench/logs/dem-DATE.txt.
 // Usage: bench_dem [log folder] [largest N]
 #include <fmt/format.h>
@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
   const int n_max = argc > 2 ? std::atoi(argv[2]) : 16000;
   bench::BenchLog log("bench_dem",
                       "copper Hertz, frictionless, periodic isotropic compaction "
-                      "from rho 0.45, one thread; seed 1");
+                      "from rho 0.45, 1 and 2 threads; seed 1");
   auto out = [&](const std::string& s) { log.out(s); };
   out(fmt::format("{:>7} {:>3} {:>10} {:>14} {:>14} {:>8} {:>14} {:>14} {:>12} {:>10}\n", "N",
                   "thr", "band", "part-steps/s", "contact-st/s", "Z", "tess_ms", "tess/run_%",
