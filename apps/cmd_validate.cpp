@@ -200,12 +200,10 @@ void run(const ValidateArgs& a, const Context& ctx) {
     o.strain_per_step = 2e-5;
     o.progress_seconds = 0;
     const auto res = dem::run_compaction(p, mat, cases[2].law, o);
-    unitcell::StrainPath path{"isostatic", {}};
-    double prev = info.touching_density();
-    for (std::size_t i = 1; i < res.curve.size(); ++i) {
-      path.segments.push_back({{-1, -1, -1}, unitcell::length_to_density({-1, -1, -1}, prev, res.curve[i].density), 1});
-      prev = res.curve[i].density;
-    }
+    std::vector<double> densities;
+    for (std::size_t i = 1; i < res.curve.size(); ++i) densities.push_back(res.curve[i].density);
+    const auto path = unitcell::path_through_densities("isostatic", {-1, -1, -1},
+                                                       info.touching_density(), densities);
     unitcell::UnitCellOptions uo;
     uo.radius = r;
     uo.lattice = lat;

@@ -44,12 +44,10 @@ Prepared prepare(const ReferenceCurve& c, const FitOptions& opt, bool all_points
                                  c.file, rho_start, opt.stress_floor));
   const Eigen::Vector3d d = c.path == unitcell::PathKind::isostatic ? Eigen::Vector3d(-1, -1, -1)
                                                                    : Eigen::Vector3d(0, 0, -1);
-  p.path.name = c.path == unitcell::PathKind::isostatic ? "isostatic" : "die";
-  double prev = rho_start;
-  for (int i : p.used) {
-    p.path.segments.push_back({d, unitcell::length_to_density(d, prev, c.rho[i]), 1});
-    prev = c.rho[i];
-  }
+  std::vector<double> densities;
+  for (int i : p.used) densities.push_back(c.rho[i]);
+  p.path = unitcell::path_through_densities(
+      c.path == unitcell::PathKind::isostatic ? "isostatic" : "die", d, rho_start, densities);
   p.weight = std::sqrt(c.weight / static_cast<double>(p.used.size()));
   p.e_star = laws::effective_modulus(c.material.young, c.material.poisson, c.material.young,
                                      c.material.poisson);

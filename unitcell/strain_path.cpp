@@ -44,6 +44,17 @@ double length_to_density(const Eigen::Vector3d& d, double rho_start, double rho_
   return std::log(rho_end / rho_start) / volumetric;
 }
 
+StrainPath path_through_densities(const std::string& name, const Eigen::Vector3d& d,
+                                  double rho_start, const std::vector<double>& densities) {
+  StrainPath p{name, {}};
+  double prev = rho_start;
+  for (double rho : densities) {
+    p.segments.push_back({d, length_to_density(d, prev, rho), 1});
+    prev = rho;
+  }
+  return p;
+}
+
 StrainPath monotone_path(PathKind kind, double rho_start, double rho_max, int points,
                          const Eigen::Vector3d& custom_direction) {
   if (!(std::isfinite(rho_max) && rho_max > rho_start && rho_max < 1.0))

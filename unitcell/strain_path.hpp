@@ -31,6 +31,11 @@ std::string path_names();  // "isostatic, die, custom"
 // Log-strain length that takes the density from rho_start to rho_end along direction d.
 double length_to_density(const Eigen::Vector3d& d, double rho_start, double rho_end);
 
+// A path along direction d from rho_start through the given increasing densities, one output
+// point at each (how the fit and the DEM comparisons evaluate the unit cell at given rho).
+StrainPath path_through_densities(const std::string& name, const Eigen::Vector3d& d,
+                                  double rho_start, const std::vector<double>& densities);
+
 // A single monotone segment from rho_start to rho_max (rho_max in (rho_start, 1)).
 StrainPath monotone_path(PathKind kind, double rho_start, double rho_max, int points,
                          const Eigen::Vector3d& custom_direction = {-1.0, -1.0, -1.0});

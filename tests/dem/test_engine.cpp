@@ -39,14 +39,11 @@ Packing lattice(int cells, bool periodic) {
 
 // The exact unit cell at the DEM's measured densities: szz [Pa].
 std::vector<double> unit_cell_szz(const CompactionResult& r, laws::LawKind k, Loading load) {
-  unitcell::StrainPath path{"dem", {}};
   const Eigen::Vector3d d = load == Loading::isostatic ? Eigen::Vector3d(-1, -1, -1)
                                                        : Eigen::Vector3d(0, 0, -1);
-  double prev = std::numbers::pi / 6;
-  for (std::size_t i = 1; i < r.curve.size(); ++i) {
-    path.segments.push_back({d, unitcell::length_to_density(d, prev, r.curve[i].density), 1});
-    prev = r.curve[i].density;
-  }
+  std::vector<double> densities;
+  for (std::size_t i = 1; i < r.curve.size(); ++i) densities.push_back(r.curve[i].density);
+  const auto path = unitcell::path_through_densities("dem", d, std::numbers::pi / 6, densities);
   unitcell::UnitCellOptions uo;
   uo.radius = R;
   const auto c = unitcell::compact<double>(uo, path, make_law_model(law_of(k), lead));
