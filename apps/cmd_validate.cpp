@@ -214,10 +214,11 @@ void run(const ValidateArgs& a, const Context& ctx) {
     md += fmt::format("| {} | {} | {} | {:.3f} % | {:.3f} |\n", info.name, p.centres.size(), res.steps,
                       100 * worst, res.curve.back().density);
   }
-  md += "\nA simple-cubic packing of frictionless spheres has no shear stiffness: round-off grows "
-        "into a buckling of the lattice (seen near rho 0.77), after which the DEM leaves the "
-        "unit cell by design. BCC and FCC are stable and follow it. The one-sphere and 2x2x2 SC "
-        "cells are checked in the test suite, where symmetry holds them.\n\n";
+  md += "\nA lattice of frictionless spheres is held only by its symmetry: a simple-cubic one has "
+        "no shear stiffness at all, and round-off grows into a buckling (seen near rho 0.77), "
+        "after which the DEM leaves the unit cell; a deviation above about 1 % means the lattice "
+        "rearranged, not that the contact law differs. The one-sphere and 2x2x2 cells, where "
+        "symmetry holds, match the unit cell within 0.5 % in the test suite.\n\n";
   if (a.large > 0) {
     md += fmt::format("## 3b. {} spheres, periodic, isostatic, seed 1\n\n| law | rho 0.8 | rho 0.85 | "
                       "rho 0.9 | rho 0.95 | steps | s |\n|---|---|---|---|---|---|---|\n",
