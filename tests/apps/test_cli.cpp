@@ -130,3 +130,11 @@ TEST_CASE("densa pack, compact and voronoi run and reject bad input", "[cli][dem
   expect_error("compact --packing /nonexistent.txt", "cannot open the packing file");
   expect_error("pack --count 10 --density 0.7", "density = 0.7 must be in (0, 0.6)");
 }
+
+TEST_CASE("densa fe-reference rejects bad input before running the solver", "[cli][fe]") {
+  expect_error("fe-reference --path shear", "unknown path 'shear' (allowed: isostatic, die)");
+  expect_error("fe-reference --m 0", "m = 0");
+  expect_error("fe-reference --rho-max 0.999", "outside the allowed range");
+  expect_error("fe-reference --rho-max 0.5", "outside the allowed range");
+  expect_error("fe-reference --mesh-size R/x", "--mesh-size 'R/x' must be 'R/N'");
+}
