@@ -1,5 +1,6 @@
 // densa fe-reference: reference curves from a finite-element unit cell (Gmsh + CalculiX).
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fmt/format.h>
 
@@ -38,22 +39,18 @@ double parse_mesh_size(const std::string& s) {
 
 // Max relative difference of szz between two curves on their common density range above 0.6.
 std::pair<double, double> mesh_difference(const fe::FeResult& a, const fe::FeResult& b) {
+  std::vector<double> rho, szz;
+  for (const auto& q : b.increments) {
+    rho.push_back(q.rho);
+    szz.push_back(q.szz);
+  }
   double worst = 0.0, at = 0.0;
   for (const auto& p : a.increments) {
-    if (p.rho < 0.6 || p.rho > b.increments.back().rho) continue;
-    for (std::size_t k = 1; k < b.increments.size(); ++k) {
-      const auto& q0 = b.increments[k - 1];
-      const auto& q1 = b.increments[k];
-      if (q0.rho <= p.rho && p.rho <= q1.rho) {
-        const double w = (p.rho - q0.rho) / (q1.rho - q0.rho);
-        const double s = q0.szz + w * (q1.szz - q0.szz);
-        const double d = std::abs(p.szz / s - 1.0);
-        if (d > worst) {
-          worst = d;
-          at = p.rho;
-        }
-        break;
-      }
+    if (p.rho < 0.6) continue;
+    const double s = interpolate(rho, szz, p.rho);  // NaN beyond b's range: skipped
+    if (std::isfinite(s) && std::abs(p.szz / s - 1.0) > worst) {
+      worst = std::abs(p.szz / s - 1.0);
+      at = p.rho;
     }
   }
   return {worst, at};

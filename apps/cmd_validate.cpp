@@ -42,15 +42,6 @@ struct LawCase {
   LawOptions law;
 };
 
-double interp(const std::vector<double>& x, const std::vector<double>& y, double at) {
-  for (std::size_t k = 1; k < x.size(); ++k)
-    if (x[k - 1] <= at && at <= x[k]) {
-      const double w = (at - x[k - 1]) / (x[k] - x[k - 1]);
-      return y[k - 1] + w * (y[k] - y[k - 1]);
-    }
-  return NAN;
-}
-
 std::string cell(double v) { return std::isfinite(v) ? fmt::format("{:.2f}", v) : "-"; }
 
 void run(const ValidateArgs& a, const Context& ctx) {
@@ -106,7 +97,7 @@ void run(const ValidateArgs& a, const Context& ctx) {
     md += " steps | s |\n|---|";
     for (std::size_t k = 0; k < at.size(); ++k) md += "---|";
     md += "---|---|\n| FE unit cell |";
-    for (double r : at) md += " " + cell(interp(ref.rho, ref_mpa, r)) + " |";
+    for (double r : at) md += " " + cell(interpolate(ref.rho, ref_mpa, r)) + " |";
     md += " | |\n";
     for (const auto& lc : cases) {
       std::vector<std::vector<double>> values(at.size());
@@ -146,7 +137,7 @@ void run(const ValidateArgs& a, const Context& ctx) {
           szz.push_back(wall);
         }
         io::write_curve_file((fs::path(a.out) / fmt::format("dem_{}_{}_seed{}.csv", path, lc.name, seed)).string(), f);
-        for (std::size_t k = 0; k < at.size(); ++k) values[k].push_back(interp(rho, szz, at[k]));
+        for (std::size_t k = 0; k < at.size(); ++k) values[k].push_back(interpolate(rho, szz, at[k]));
         spec.series.push_back({seed == 1 ? lc.name : "", rho, szz,
                                fmt::format("lines lw {} lc {}", seed == 1 ? 2 : 1,
                                            lc.name == "storakers" ? 1 : lc.name == "harthong-published" ? 2 : 3)});
@@ -245,7 +236,7 @@ void run(const ValidateArgs& a, const Context& ctx) {
       }
       spec.series.push_back({lc.name, rho, p, "lines lw 2"});
       md += "| " + lc.name + " |";
-      for (double at : {0.8, 0.85, 0.9, 0.95}) md += " " + cell(interp(rho, p, at)) + " |";
+      for (double at : {0.8, 0.85, 0.9, 0.95}) md += " " + cell(interpolate(rho, p, at)) + " |";
       md += fmt::format(" {} | {:.0f} |\n", r.steps, r.wall_seconds);
       std::fprintf(stderr, "densa validate: %d spheres %s: %.0f s\n", a.large, lc.name.c_str(), r.wall_seconds);
     }

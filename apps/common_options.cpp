@@ -1,5 +1,6 @@
 #include "apps/common_options.hpp"
 
+#include <cmath>
 #include <fmt/format.h>
 
 #include "dem/io/coeffs_file.hpp"
@@ -110,6 +111,12 @@ io::Meta material_meta(const Material& m) {
 }  // namespace densa::app
 
 namespace densa::app {
+
+double interpolate(const std::vector<double>& x, const std::vector<double>& y, double at) {
+  for (std::size_t k = 1; k < x.size(); ++k)
+    if (x[k - 1] <= at && at <= x[k]) return y[k - 1] + (at - x[k - 1]) / (x[k] - x[k - 1]) * (y[k] - y[k - 1]);
+  return NAN;
+}
 
 TwoPath parse_two_path(const std::string& value) {
   if (value == "isostatic") return TwoPath::isostatic;

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "dem/io/provenance.hpp"
 #include "dem/law_model.hpp"
@@ -33,6 +34,9 @@ Material resolve_material(const MaterialArgs& a);
 LawOptions resolve_law(const LawArgs& a);
 
 io::Meta material_meta(const Material& m);
+
+// Linear interpolation of y(x) at `at` for increasing x; NaN outside the range.
+double interpolate(const std::vector<double>& x, const std::vector<double>& y, double at);
 
 // "isostatic" or "die", for the tools that know only those two paths (FE, DEM).
 enum class TwoPath { isostatic, die };

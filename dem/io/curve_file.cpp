@@ -31,15 +31,6 @@ std::vector<std::string> split_commas(const std::string& line) {
 
 }  // namespace
 
-void CurveFile::set_meta(const std::string& key, const std::string& value) {
-  for (auto& kv : meta)
-    if (kv.first == key) {
-      kv.second = value;
-      return;
-    }
-  meta.emplace_back(key, value);
-}
-
 std::optional<std::string> CurveFile::find_meta(const std::string& key) const {
   for (const auto& kv : meta)
     if (kv.first == key) return kv.second;

@@ -18,7 +18,6 @@ struct CurveFile {
   std::vector<std::string> columns;
   std::vector<std::vector<double>> rows;  // rows[i][j] = value of column j at row i
 
-  void set_meta(const std::string& key, const std::string& value);  // replaces or appends
   std::optional<std::string> find_meta(const std::string& key) const;
   std::optional<int> find_column(const std::string& name) const;
   // Column by name; throws InputError naming `where` and the columns present when missing.

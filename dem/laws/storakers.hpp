@@ -96,14 +96,6 @@ T storakers_loading_force(const T& delta, const T& r_star, const T& sigma0, cons
          pow(delta, T(1.0) + half_inv_m);
 }
 
-// Contact radius on the loading curve, a = sqrt(2 c^2 R* delta).
-template <class T>
-T storakers_contact_radius(const T& delta, const T& r_star, const T& m) {
-  using std::sqrt;
-  if (!(scalar_of(delta) > 0.0)) return T(0.0);
-  return sqrt(T(2.0) * storakers_c2(m) * r_star * delta);
-}
-
 // The elastic branch left by loading to delta_max: its peak force and elastic recovery.
 template <class T>
 struct StorakersUnloading {

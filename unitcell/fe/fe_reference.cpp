@@ -94,12 +94,6 @@ void write_ids(std::string& s, const std::vector<int>& ids) {
 
 }  // namespace
 
-double FeOptions::max_density() const {
-  // Isostatic: the cell may shrink to the sphere's volume. Die: L_z -> 0 is unbounded, but
-  // rho < 1 bounds it the same way.
-  return 1.0;
-}
-
 void FeOptions::validate() const {
   material.validate();
   if (path != unitcell::PathKind::isostatic && path != unitcell::PathKind::die)

@@ -36,7 +36,6 @@ struct FeOptions {
   std::string ccx = "ccx";
 
   void validate() const;  // names the field and the allowed range
-  double max_density() const;  // what the path allows (isostatic < 1, die: Lz > 0)
   std::string cache_key() const;  // hash of every input that changes the result
 };
 
