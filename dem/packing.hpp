@@ -35,7 +35,8 @@ struct PackOptions {
 };
 
 // Random loose packing: random centres, radii grown from a fraction to full size while
-// pairwise overlaps are relaxed away (a few hundred sweeps); no overlap left above 1e-6 R.
+// pairwise overlaps are relaxed away (Gauss-Seidel sweeps over a cell grid, O(N) each; loose
+// at intermediate sizes, to 1e-7 R at full size); no overlap left above 1e-6 R.
 // Throws SimulationError when the target cannot be reached without overlaps.
 Packing random_packing(const PackOptions& opt);
 
