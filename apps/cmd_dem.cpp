@@ -224,7 +224,7 @@ void register_dem(CLI::App& app, const Context& ctx) {
     cmd->add_option("--voronoi-volume", a->voronoi_volume, "... or the box volume changed by this")->capture_default_str();
     cmd->add_option("--voronoi-every", a->voronoi_every, "Re-tessellate every k steps instead (0: off)")->capture_default_str();
     cmd->add_option("--output-drho", a->output_drho, "A curve point every this much density")->capture_default_str();
-    cmd->add_option("--threads", a->threads, "Threads of the force pass")->capture_default_str();
+    cmd->add_option("--threads", a->threads, "OpenMP threads (force, integration, neighbour and Voronoi-check passes)")->capture_default_str();
     cmd->add_option("--out", a->out, "Curve CSV")->required();
     cmd->add_option("--plot", a->plot, "PNG of the stresses");
     cmd->add_option("--vtk", a->vtk, "Folder for VTK particle snapshots (one per curve point)");

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
@@ -54,9 +55,28 @@ struct State {
   std::array<double, 3> love_weber{};
   double contact_work = 0.0, damping_work = 0.0;  // energy bookkeeping [J]
   int pair_contacts = 0;
+  int threads = 1;  // of every per-particle and per-contact pass
 };
 
 Eigen::Vector3d size_of(const State& s) { return s.hi - s.lo; }
+
+// Runs f(t, begin, end) on `threads` contiguous chunks of [0, n), one per thread; partial
+// results kept per chunk and combined in chunk order keep a run deterministic for a thread
+// count. One thread (or a small n) calls f directly, with no OpenMP overhead.
+template <class F>
+void for_chunks(int threads, std::size_t n, F&& f) {
+  const int t_count = std::max(1, std::min<int>(threads, static_cast<int>(n / 512) + 1));
+  if (t_count == 1) {
+    f(0, std::size_t{0}, n);
+    return;
+  }
+#pragma omp parallel for num_threads(t_count) schedule(static, 1)
+  for (int t = 0; t < t_count; ++t) f(t, n * t / t_count, n * (t + 1) / t_count);
+}
+
+int chunk_count(int threads, std::size_t n) {
+  return std::max(1, std::min<int>(threads, static_cast<int>(n / 512) + 1));
+}
 
 // Candidate contacts within r_i + r_j + skin, and walls within r + skin; history carried over.
 void build_neighbours(State& s) {
@@ -105,37 +125,62 @@ void build_neighbours(State& s) {
           for (int b = -layers[1]; b <= layers[1]; ++b)
             for (int c = -layers[2]; c <= layers[2]; ++c) try_pair(i, j, {a, b, c});
   } else {
-    std::vector<std::vector<int>> cells(nc[0] * nc[1] * nc[2]);
+    // Cells as one array sorted by cell (counting sort); the candidate search runs in chunks
+    // of particles, each into its own list, joined in chunk order.
+    const int cells = nc[0] * nc[1] * nc[2];
     auto cell_index = [&](const Eigen::Vector3d& p, int a) {
       return std::clamp(static_cast<int>((p[a] - s.lo[a]) / L[a] * nc[a]), 0, nc[a] - 1);
     };
-    for (int i = 0; i < n; ++i)
-      cells[(cell_index(s.x[i], 0) * nc[1] + cell_index(s.x[i], 1)) * nc[2] + cell_index(s.x[i], 2)]
-          .push_back(i);
+    std::vector<int> cell(n), start(cells + 1, 0), order(n);
     for (int i = 0; i < n; ++i) {
-      const int ci[3] = {cell_index(s.x[i], 0), cell_index(s.x[i], 1), cell_index(s.x[i], 2)};
-      for (int da = -1; da <= 1; ++da)
-        for (int db = -1; db <= 1; ++db)
-          for (int dc = -1; dc <= 1; ++dc) {
-            int q[3] = {ci[0] + da, ci[1] + db, ci[2] + dc};
-            std::array<int, 3> sh{0, 0, 0};
-            bool skip = false;
-            for (int a = 0; a < 3; ++a) {
-              if (q[a] < 0) {
-                if (!s.periodic[a]) skip = true;
-                q[a] += nc[a];
-                sh[a] = -1;
-              } else if (q[a] >= nc[a]) {
-                if (!s.periodic[a]) skip = true;
-                q[a] -= nc[a];
-                sh[a] = 1;
+      cell[i] = (cell_index(s.x[i], 0) * nc[1] + cell_index(s.x[i], 1)) * nc[2] + cell_index(s.x[i], 2);
+      ++start[cell[i] + 1];
+    }
+    for (int c = 0; c < cells; ++c) start[c + 1] += start[c];
+    {
+      std::vector<int> fill(start.begin(), start.end() - 1);
+      for (int i = 0; i < n; ++i) order[fill[cell[i]]++] = i;
+    }
+    std::vector<std::vector<Contact>> part(chunk_count(s.threads, n));
+    for_chunks(s.threads, n, [&](int t, std::size_t b, std::size_t e) {
+      auto& out = part[t];
+      for (int i = static_cast<int>(b); i < static_cast<int>(e); ++i) {
+        const int c = cell[i];
+        const int ci[3] = {c / (nc[1] * nc[2]), (c / nc[2]) % nc[1], c % nc[2]};
+        for (int da = -1; da <= 1; ++da)
+          for (int db = -1; db <= 1; ++db)
+            for (int dc = -1; dc <= 1; ++dc) {
+              int q[3] = {ci[0] + da, ci[1] + db, ci[2] + dc};
+              std::array<int, 3> sh{0, 0, 0};
+              bool skip = false;
+              for (int a = 0; a < 3; ++a) {
+                if (q[a] < 0) {
+                  if (!s.periodic[a]) skip = true;
+                  q[a] += nc[a];
+                  sh[a] = -1;
+                } else if (q[a] >= nc[a]) {
+                  if (!s.periodic[a]) skip = true;
+                  q[a] -= nc[a];
+                  sh[a] = 1;
+                }
+              }
+              if (skip) continue;
+              const int qc = (q[0] * nc[1] + q[1]) * nc[2] + q[2];
+              const Eigen::Vector3d offset(sh[0] * L[0], sh[1] * L[1], sh[2] * L[2]);
+              for (int k = start[qc]; k < start[qc + 1]; ++k) {
+                const int j = order[k];
+                if (j < i || (j == i && sh == std::array<int, 3>{0, 0, 0})) continue;
+                if (j == i && std::make_tuple(sh[0], sh[1], sh[2]) <= std::make_tuple(0, 0, 0)) continue;
+                if ((s.x[j] + offset - s.x[i]).norm() < s.r[i] + s.r[j] + s.skin)
+                  out.push_back({i, j, sh, {}});
               }
             }
-            if (skip) continue;
-            for (int j : cells[(q[0] * nc[1] + q[1]) * nc[2] + q[2]])
-              if (j > i || (j == i && sh != std::array<int, 3>{0, 0, 0})) try_pair(i, j, sh);
-          }
-    }
+      }
+    });
+    std::size_t total = 0;
+    for (const auto& pc : part) total += pc.size();
+    fresh.reserve(total + 6 * static_cast<std::size_t>(n));
+    for (auto& pc : part) fresh.insert(fresh.end(), pc.begin(), pc.end());
   }
   for (int i = 0; i < n; ++i)
     for (int a = 0; a < 3; ++a) {
@@ -157,8 +202,13 @@ void build_neighbours(State& s) {
 }
 
 bool needs_rebuild(const State& s) {
-  double worst = 0.0;
-  for (std::size_t i = 0; i < s.x.size(); ++i) worst = std::max(worst, (s.x[i] - s.x_build[i]).norm());
+  std::vector<double> part(chunk_count(s.threads, s.x.size()), 0.0);
+  for_chunks(s.threads, s.x.size(), [&](int t, std::size_t b, std::size_t e) {
+    double w = 0.0;
+    for (std::size_t i = b; i < e; ++i) w = std::max(w, (s.x[i] - s.x_build[i]).squaredNorm());
+    part[t] = w;
+  });
+  const double worst = std::sqrt(*std::max_element(part.begin(), part.end()));
   // The loaded boundary moved by (strain since the build) x (box size) at most.
   const double boundary = (s.strain - s.strain_build) * size_of(s).maxCoeff();
   return 2 * worst + boundary > s.skin;
@@ -184,8 +234,9 @@ void tessellate(State& s) {
   s.voronoi_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// What the force pass accumulates; one per thread when the pass is split.
-struct ForceSums {
+// What the force pass accumulates; one per thread when the pass is split (cache-line aligned:
+// two threads' sums must not share a line).
+struct alignas(64) ForceSums {
   std::vector<Eigen::Vector3d> f;
   std::vector<double> stiffness;
   std::array<double, 6> wall_force{};
@@ -207,6 +258,14 @@ template <class P>
 void force_range(State& s, const P& params, double viscous, double dt, long step,
                  std::size_t begin, std::size_t end, ForceSums& acc) {
   const Eigen::Vector3d L = size_of(s);
+  // Scalar sums in locals, not through `acc` (whose stores the compiler cannot keep in
+  // registers next to the force array's).
+  Eigen::Vector3d* const fo = acc.f.data();
+  double* const ko = acc.stiffness.data();
+  std::array<double, 6> wall_force{};
+  std::array<double, 3> love_weber{};
+  double contact_work = 0.0;
+  int pair_contacts = 0;
   for (std::size_t ci = begin; ci < end; ++ci) {
     auto& c = s.contacts[ci];
     const int i = c.i;
@@ -251,7 +310,7 @@ void force_range(State& s, const P& params, double viscous, double dt, long step
     // Work done on the contact (stored elastically or dissipated plastically), trapezoid in
     // delta; a wall contact is half of its mirror pair (delta = 2 delta_w).
     if (c.history.seen)
-      acc.contact_work += (c.j >= 0 ? 0.5 : 0.25) * (force + c.history.last_force) *
+      contact_work += (c.j >= 0 ? 0.5 : 0.25) * (force + c.history.last_force) *
                           (delta - c.history.last_delta);
     c.history.seen = true;
     c.history.last_delta = delta;
@@ -269,18 +328,22 @@ void force_range(State& s, const P& params, double viscous, double dt, long step
       const double vn = (s.v[c.j] - s.v[i]).dot(n);
       force = std::max(0.0, force - 2.0 * viscous * std::sqrt(m_eff * k) * vn);
     }
-    acc.f[i] -= force * n;
-    acc.stiffness[i] += k;
+    fo[i] -= force * n;
+    ko[i] += k;
     if (c.j >= 0) {
-      acc.f[c.j] += force * n;
-      acc.stiffness[c.j] += k;
-      for (int a = 0; a < 3; ++a) acc.love_weber[a] += force * n[a] * n[a] * branch_len;
-      if (force > 0) ++acc.pair_contacts;
+      fo[c.j] += force * n;
+      ko[c.j] += k;
+      for (int a = 0; a < 3; ++a) love_weber[a] += force * n[a] * n[a] * branch_len;
+      if (force > 0) ++pair_contacts;
     } else {
-      acc.wall_force[-c.j - 1] += force;
-      acc.love_weber[axis] += force * branch_len;
+      wall_force[-c.j - 1] += force;
+      love_weber[axis] += force * branch_len;
     }
   }
+  for (int w = 0; w < 6; ++w) acc.wall_force[w] += wall_force[w];
+  for (int a = 0; a < 3; ++a) acc.love_weber[a] += love_weber[a];
+  acc.contact_work += contact_work;
+  acc.pair_contacts += pair_contacts;
 }
 
 // The force pass: contacts split into contiguous ranges, one per thread, each summing into its
@@ -305,11 +368,15 @@ void compute_forces(State& s, const P& params, double viscous, double dt, long s
   for (const auto& e : errors)
     if (!e.empty()) throw SimulationError(e);
   ForceSums& total = sums[0];
+  if (t_count > 1)
+    for_chunks(threads, n, [&](int, std::size_t b, std::size_t e) {
+      for (int t = 1; t < t_count; ++t)
+        for (std::size_t i = b; i < e; ++i) {
+          total.f[i] += sums[t].f[i];
+          total.stiffness[i] += sums[t].stiffness[i];
+        }
+    });
   for (int t = 1; t < t_count; ++t) {
-    for (std::size_t i = 0; i < n; ++i) {
-      total.f[i] += sums[t].f[i];
-      total.stiffness[i] += sums[t].stiffness[i];
-    }
     for (int w = 0; w < 6; ++w) total.wall_force[w] += sums[t].wall_force[w];
     for (int a = 0; a < 3; ++a) total.love_weber[a] += sums[t].love_weber[a];
     total.contact_work += sums[t].contact_work;
@@ -453,6 +520,7 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
   s.r_min = *std::min_element(s.r.begin(), s.r.end());
   s.r_max = *std::max_element(s.r.begin(), s.r.end());
   s.skin = opt.skin * s.r_min;
+  s.threads = opt.threads;
   for (double r : s.r) s.m.push_back(opt.mass_scale * mat.density * 4.0 / 3.0 * std::numbers::pi * r * r * r);
   const double m_min = *std::min_element(s.m.begin(), s.m.end());
   const LawModel<double> model = make_law_model(law, mat);
@@ -614,19 +682,27 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
         // Off the affine field of the box since the tessellation (the periodic remap already
         // carries x_tess along; walls scale the box about its moving faces).
         const Eigen::Vector3d scale = size_of(s).cwiseQuotient(s.hi_tess - s.lo_tess);
-        double moved = 0.0;
-        for (int i = 0; i < n; ++i) {
-          const Eigen::Vector3d affine =
-              s.is_periodic ? s.x_tess[i] : Eigen::Vector3d(s.lo + (s.x_tess[i] - s.lo_tess).cwiseProduct(scale));
-          moved = std::max(moved, (s.x[i] - affine).norm());
-        }
+        std::vector<double> part(chunk_count(s.threads, n), 0.0);
+        for_chunks(s.threads, n, [&](int t, std::size_t b, std::size_t e) {
+          double w = 0.0;
+          for (std::size_t i = b; i < e; ++i) {
+            const Eigen::Vector3d affine =
+                s.is_periodic ? s.x_tess[i] : Eigen::Vector3d(s.lo + (s.x_tess[i] - s.lo_tess).cwiseProduct(scale));
+            w = std::max(w, (s.x[i] - affine).squaredNorm());
+          }
+          part[t] = w;
+        });
+        const double moved = std::sqrt(*std::max_element(part.begin(), part.end()));
         refresh = refresh || moved > opt.voronoi_displacement * s.r_min ||
                   std::log(s.volume_tess / volume) > opt.voronoi_volume;
       }
       if (refresh) {
         tessellate(s);
       } else {
-        for (int i = 0; i < n; ++i) s.rho_local[i] = s.rho_tess[i] * s.volume_tess / volume;
+        const double ratio = s.volume_tess / volume;
+        for_chunks(s.threads, n, [&](int, std::size_t b, std::size_t e) {
+          for (std::size_t i = b; i < e; ++i) s.rho_local[i] = s.rho_tess[i] * ratio;
+        });
       }
     }
     // 3. forces
@@ -635,30 +711,48 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
       for (double k : s.stiffness)
         if (k > 0) have_contact = true;
     // 4. integrate, then move the boundary
-    for (int i = 0; i < n; ++i) {
-      for (int a = 0; a < 3; ++a) {
-        double f = s.f[i][a];
-        double damp = 0.0;
-        if (opt.local_damping > 0 && s.v[i][a] != 0.0)
-          damp = opt.local_damping * std::abs(f) * (s.v[i][a] > 0 ? 1.0 : -1.0);
-        const double v_old = s.v[i][a];
-        s.v[i][a] += (f - damp) / s.m[i] * dt;
-        s.damping_work += damp * 0.5 * (v_old + s.v[i][a]) * dt;
+    {
+      const int chunks = chunk_count(s.threads, n);
+      std::vector<double> damping(chunks, 0.0);
+      std::vector<int> bad(chunks, -1);
+      for_chunks(s.threads, n, [&](int t, std::size_t b, std::size_t e) {
+        double work = 0.0;
+        for (std::size_t i = b; i < e; ++i) {
+          for (int a = 0; a < 3; ++a) {
+            const double f = s.f[i][a];
+            double damp = 0.0;
+            if (opt.local_damping > 0 && s.v[i][a] != 0.0)
+              damp = opt.local_damping * std::abs(f) * (s.v[i][a] > 0 ? 1.0 : -1.0);
+            const double v_old = s.v[i][a];
+            s.v[i][a] += (f - damp) / s.m[i] * dt;
+            work += damp * 0.5 * (v_old + s.v[i][a]) * dt;
+          }
+          s.x[i] += s.v[i] * dt;
+          if (bad[t] < 0 && !s.x[i].allFinite()) bad[t] = static_cast<int>(i);
+        }
+        damping[t] = work;
+      });
+      for (int t = 0; t < chunks; ++t) {
+        if (bad[t] >= 0)
+          throw SimulationError(fmt::format("step {}: particle {} has a non-finite position (dt {:.3g} s, "
+                                            "stiffness {:.3g} N/m)",
+                                            step, bad[t], dt, s.stiffness[bad[t]]));
+        s.damping_work += damping[t];
       }
-      s.x[i] += s.v[i] * dt;
-      if (!s.x[i].allFinite())
-        throw SimulationError(fmt::format("step {}: particle {} has a non-finite position (dt {:.3g} s, "
-                                          "stiffness {:.3g} N/m)",
-                                          step, i, dt, s.stiffness[i]));
     }
     const double lambda = std::exp(-opt.strain_per_step);
     for (int a = 0; a < 3; ++a) {
       if (!loaded[a]) continue;
       const double L = s.hi[a] - s.lo[a];
       if (s.is_periodic) {
-        for (int i = 0; i < n; ++i) s.x[i][a] = s.lo[a] + (s.x[i][a] - s.lo[a]) * lambda;
-        for (int i = 0; i < n; ++i) s.x_build[i][a] = s.lo[a] + (s.x_build[i][a] - s.lo[a]) * lambda;
-        for (int i = 0; i < n; ++i) s.x_tess[i][a] = s.lo[a] + (s.x_tess[i][a] - s.lo[a]) * lambda;
+        const double lo = s.lo[a];
+        for_chunks(s.threads, n, [&](int, std::size_t b, std::size_t e) {
+          for (std::size_t i = b; i < e; ++i) {
+            s.x[i][a] = lo + (s.x[i][a] - lo) * lambda;
+            s.x_build[i][a] = lo + (s.x_build[i][a] - lo) * lambda;
+            s.x_tess[i][a] = lo + (s.x_tess[i][a] - lo) * lambda;
+          }
+        });
         s.hi[a] = s.lo[a] + L * lambda;
         // Work of the boundary: stress x volume change.
         wall_work += s.love_weber[a] * (1.0 - lambda);
@@ -674,9 +768,16 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
     ++step;
     // 5. adapt the step
     if (opt.fixed_dt <= 0) {
-      double target = dt_ceiling;
-      for (int i = 0; i < n; ++i)
-        if (s.stiffness[i] > 0) target = std::min(target, opt.dt_safety * std::sqrt(s.m[i] / s.stiffness[i]));
+      // min over i of m_i / K_i, then one square root
+      std::vector<double> part(chunk_count(s.threads, n), std::numeric_limits<double>::infinity());
+      for_chunks(s.threads, n, [&](int t, std::size_t b, std::size_t e) {
+        double w = std::numeric_limits<double>::infinity();
+        for (std::size_t i = b; i < e; ++i)
+          if (s.stiffness[i] > 0) w = std::min(w, s.m[i] / s.stiffness[i]);
+        part[t] = w;
+      });
+      const double ratio = *std::min_element(part.begin(), part.end());
+      const double target = std::isfinite(ratio) ? std::min(dt_ceiling, opt.dt_safety * std::sqrt(ratio)) : dt_ceiling;
       dt = std::min(target, 1.1 * dt);
     }
     if (hooks.observer) {

@@ -50,7 +50,7 @@ struct CompactionOptions {
   int voronoi_every = 0;            // > 0: re-tessellate every k steps instead
   double output_drho = 0.005;       // a measurement every this much density
   long max_steps = 50000000;
-  int threads = 1;                  // threads of the force pass (OpenMP)
+  int threads = 1;                  // OpenMP threads of every per-particle and per-contact pass
   double progress_seconds = 5.0;    // progress line on stderr at most this often (0: silent)
   std::string checkpoint;           // file to checkpoint to (empty: none)
   double checkpoint_seconds = 60.0; // wall time between checkpoints

@@ -228,12 +228,13 @@ TEST_CASE("A compaction can stop at a target mean stress", "[dem]") {
   CHECK(m.density < 0.95);
 }
 
-TEST_CASE("The force pass on two threads gives the one-thread result", "[dem]") {
+TEST_CASE("Two threads give the one-thread result", "[dem]") {
   // A random periodic packing compacted for a few hundred steps: the two runs differ only by
   // the order of floating-point sums, which a short run keeps small (a long run of a granular
-  // packing amplifies it chaotically, so no long run is compared).
+  // packing amplifies it chaotically, so no long run is compared). 1200 spheres: every pass
+  // (forces, integration, neighbour search, rebuild and step checks) splits at 512 per thread.
   PackOptions po;
-  po.count = 400;
+  po.count = 1200;
   po.radius = 0.1e-3;
   po.density = 0.55;
   po.periodic = {true, true, true};
@@ -247,6 +248,7 @@ TEST_CASE("The force pass on two threads gives the one-thread result", "[dem]") 
     o.max_steps = 600;
     const auto r = run_compaction(p, lead, law_of(laws::LawKind::hertz), o);
     REQUIRE(r.curve.back().coordination > 2.0);
+    REQUIRE(r.neighbour_builds > 1);
     for (int a = 0; a < 3; ++a) lw[threads - 1][a] = r.curve.back().love_weber[a];
   }
   for (int a = 0; a < 3; ++a) CHECK(lw[1][a] == Approx(lw[0][a]).epsilon(1e-8));
