@@ -1,9 +1,11 @@
 #include "dem/voronoi.hpp"
 
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Regular_triangulation_3.h>
 #include <CGAL/Regular_triangulation_cell_base_3.h>
 #include <CGAL/Regular_triangulation_vertex_base_3.h>
+#include <CGAL/Triangulation_cell_base_with_info_3.h>
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -18,7 +20,10 @@ namespace {
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Vb0 = CGAL::Regular_triangulation_vertex_base_3<K>;
 using Vb = CGAL::Triangulation_vertex_base_with_info_3<int, K, Vb0>;
-using Cb = CGAL::Regular_triangulation_cell_base_3<K>;
+// Hidden points are not kept: a hidden real sphere is an error anyway, and keeping them costs.
+using Cb0 = CGAL::Regular_triangulation_cell_base_3<K, CGAL::Triangulation_cell_base_3<K>,
+                                                    CGAL::Discard_hidden_points>;
+using Cb = CGAL::Triangulation_cell_base_with_info_3<int, K, Cb0>;  // index into the duals
 using Tds = CGAL::Triangulation_data_structure_3<Vb, Cb>;
 using Rt = CGAL::Regular_triangulation_3<K, Tds>;
 using Wp = K::Weighted_point_3;
@@ -26,75 +31,167 @@ using P3 = K::Point_3;
 
 Eigen::Vector3d to_eigen(const P3& p) { return {p.x(), p.y(), p.z()}; }
 
-// Images of one axis: the identity plus shifts (periodic) or mirrors (walls) within `margin`.
-std::vector<double> axis_images(double x, double lo, double hi, bool periodic, double margin) {
-  std::vector<double> out{x};
-  const double L = hi - lo;
-  if (periodic) {
-    const int layers = static_cast<int>(std::ceil(margin / L)) + 1;
-    for (int k = -layers; k <= layers; ++k)
-      if (k != 0 && x + k * L > lo - margin && x + k * L < hi + margin) out.push_back(x + k * L);
-  } else {
-    if (x - lo < margin) out.push_back(2 * lo - x);
-    if (hi - x < margin) out.push_back(2 * hi - x);
-  }
-  return out;
+// The dual of a cell: its weighted circumcentre, a vertex of the power diagram. In floating
+// point it is meaningless for a nearly flat tetrahedron (a perturbed lattice has many), so
+// those are constructed exactly.
+Eigen::Vector3d dual_of(const Rt& rt, Rt::Cell_handle c) {
+  const Eigen::Vector3d a = to_eigen(c->vertex(0)->point().point()),
+                        b = to_eigen(c->vertex(1)->point().point()),
+                        d = to_eigen(c->vertex(2)->point().point()),
+                        e = to_eigen(c->vertex(3)->point().point());
+  const double len = std::max({(b - a).norm(), (d - a).norm(), (e - a).norm(), (d - b).norm(),
+                               (e - b).norm(), (e - d).norm()});
+  if (std::abs((b - a).dot((d - a).cross(e - a))) > 1e-6 * len * len * len)
+    return to_eigen(rt.dual(c));
+  using KE = CGAL::Exact_predicates_exact_constructions_kernel;
+  auto exact = [&](int k) {
+    const auto& p = c->vertex(k)->point();
+    return KE::Weighted_point_3(KE::Point_3(p.x(), p.y(), p.z()), p.weight());
+  };
+  const auto q = KE().construct_weighted_circumcenter_3_object()(exact(0), exact(1), exact(2), exact(3));
+  return {CGAL::to_double(q.x()), CGAL::to_double(q.y()), CGAL::to_double(q.z())};
 }
 
-VoronoiResult compute(const std::vector<Eigen::Vector3d>& c, const std::vector<double>& r,
-                      const VoronoiBox& box, double margin, bool& closed) {
-  std::vector<std::pair<Wp, int>> pts;
-  pts.reserve(c.size() * 2);
-  for (std::size_t i = 0; i < c.size(); ++i) {
-    const auto xs = axis_images(c[i].x(), box.lo.x(), box.hi.x(), box.periodic[0], margin);
-    const auto ys = axis_images(c[i].y(), box.lo.y(), box.hi.y(), box.periodic[1], margin);
-    const auto zs = axis_images(c[i].z(), box.lo.z(), box.hi.z(), box.periodic[2], margin);
-    for (std::size_t a = 0; a < xs.size(); ++a)
-      for (std::size_t b = 0; b < ys.size(); ++b)
-        for (std::size_t d = 0; d < zs.size(); ++d)
-          pts.emplace_back(Wp(P3(xs[a], ys[b], zs[d]), r[i] * r[i]),
-                           a == 0 && b == 0 && d == 0 ? static_cast<int>(i) : -1);
+// Images of one particle whose distance outside the box (largest over the axes) is in
+// [m_lo, m_hi): shifted copies along periodic axes, mirrors across walls (a wall is the radical
+// plane of a sphere and its mirror; mirrors of mirrors are never closer to the box, so one
+// reflection per wall and axis suffices). The particle itself counts when m_lo = 0.
+void images_in_shell(const Eigen::Vector3d& x, const VoronoiBox& box, double m_lo, double m_hi,
+                     std::vector<Eigen::Vector3d>& out, bool with_self) {
+  std::array<std::vector<std::pair<double, double>>, 3> axis;  // (coordinate, outside)
+  for (int a = 0; a < 3; ++a) {
+    const double lo = box.lo[a], hi = box.hi[a], L = hi - lo;
+    auto& v = axis[a];
+    v.emplace_back(x[a], 0.0);
+    if (box.periodic[a]) {
+      const int layers = static_cast<int>(std::ceil(m_hi / L)) + 1;
+      for (int k = -layers; k <= layers; ++k) {
+        const double y = x[a] + k * L;
+        const double o = std::max({lo - y, y - hi, 0.0});
+        if (k != 0 && o < m_hi) v.emplace_back(y, o);
+      }
+    } else {
+      if (x[a] - lo < m_hi) v.emplace_back(2 * lo - x[a], x[a] - lo);
+      if (hi - x[a] < m_hi) v.emplace_back(2 * hi - x[a], hi - x[a]);
+    }
   }
-  Rt rt;
-  rt.insert(pts.begin(), pts.end());
+  for (std::size_t i = 0; i < axis[0].size(); ++i)
+    for (std::size_t j = 0; j < axis[1].size(); ++j)
+      for (std::size_t k = 0; k < axis[2].size(); ++k) {
+        if (i == 0 && j == 0 && k == 0) {
+          if (with_self) out.emplace_back(axis[0][0].first, axis[1][0].first, axis[2][0].first);
+          continue;
+        }
+        const double o = std::max({axis[0][i].second, axis[1][j].second, axis[2][k].second});
+        if (o >= m_lo && o < m_hi) out.emplace_back(axis[0][i].first, axis[1][j].first, axis[2][k].first);
+      }
+}
+
+// The power cells of the real particles in a triangulation holding them and some images.
+// `needed` is the margin that certifies the result: an image left out lies at least `margin`
+// outside the box along some axis, so it cannot cut a real cell when, at each vertex q of that
+// cell (power distance pw to its site), (distance from q to the widened box)^2 - R_max^2 >= pw.
+// `closed` is false when a real cell is unbounded (a hull edge has an infinite cell).
+VoronoiResult cells_of(const Rt& rt, std::size_t n, const VoronoiBox& box, double rmax2,
+                       bool& closed, double& needed) {
   VoronoiResult res;
-  res.images = static_cast<int>(pts.size() - c.size());
-  res.volume.assign(c.size(), -1.0);
+  res.volume.assign(n, 0.0);
+  res.surface.assign(n, 0.0);
+  res.images = static_cast<int>(rt.number_of_vertices() - n);
   closed = true;
-  std::vector<Rt::Edge> edges;
-  for (auto it = rt.finite_vertices_begin(); it != rt.finite_vertices_end(); ++it) {
-    const Rt::Vertex_handle v = it;
-    const int i = v->info();
-    if (i < 0) continue;
-    const Eigen::Vector3d p = to_eigen(v->point().point());
-    edges.clear();
-    rt.incident_edges(v, std::back_inserter(edges));
-    double vol = 0.0;
-    for (const auto& e : edges) {
-      const auto a = e.first->vertex(e.second), b = e.first->vertex(e.third);
-      const auto w = a == v ? b : a;
-      if (rt.is_infinite(w)) {
+  needed = 0.0;
+  // The dual (weighted circumcentre: a power-cell vertex) of each finite cell with a real
+  // vertex, once; cells of images only are not needed.
+  std::vector<Eigen::Vector3d> dual;
+  dual.reserve(rt.number_of_finite_cells() / 2);
+  for (auto it = rt.finite_cells_begin(); it != rt.finite_cells_end(); ++it) {
+    it->info() = -1;
+    for (int k = 0; k < 4; ++k)
+      if (it->vertex(k)->info() < static_cast<int>(n)) {
+        it->info() = static_cast<int>(dual.size());
+        dual.push_back(dual_of(rt, it));
+        break;
+      }
+  }
+  // Certificate at a vertex q of the cell of site p (weight w).
+  auto certify = [&](const Eigen::Vector3d& q, const Eigen::Vector3d& p, double w) {
+    const double pw = (q - p).squaredNorm() - w;
+    const double inside = std::min((q - box.lo).minCoeff(), (box.hi - q).minCoeff());
+    needed = std::max(needed, std::sqrt(std::max(0.0, pw + rmax2)) - inside);
+  };
+  // Each edge with a real particle at one end is a power-cell face: its polygon (the duals of
+  // the cells around the edge) gives a pyramid to each real end. A real particle on the hull
+  // has a hull edge, whose cells include an infinite one: its cell is not closed. Faces of
+  // zero area (an edge of a degenerate, e.g. lattice, configuration) are left out of the
+  // certificate: their polygons may hold the meaningless dual of a flat tetrahedron.
+  // The result must not depend on where CGAL's handles sit in memory (its edge iterator picks
+  // an edge's cell by handle order): each face is computed from a canonical start (endpoints
+  // by id, polygon from its lowest cell index), and each particle sums its faces in the order
+  // of the neighbours' ids.
+  const double tiny_area = 1e-9 * rmax2;
+  const int real = static_cast<int>(n);
+  struct Face {
+    int owner, other;
+    double volume, area;
+  };
+  std::vector<Face> faces;
+  faces.reserve(16 * n);
+  std::vector<int> poly;
+  for (auto e = rt.finite_edges_begin(); e != rt.finite_edges_end(); ++e) {
+    auto a = e->first->vertex(e->second), b = e->first->vertex(e->third);
+    if (a->info() >= real && b->info() >= real) continue;
+    poly.clear();
+    auto cc = rt.incident_cells(*e), done = cc;
+    do {
+      if (rt.is_infinite(cc)) {
         closed = false;
         return res;
       }
-      const Eigen::Vector3d n = (to_eigen(w->point().point()) - p).normalized();
-      std::vector<Eigen::Vector3d> poly;
-      auto cc = rt.incident_cells(e), done = cc;
-      do {
-        if (rt.is_infinite(cc)) {
-          closed = false;
-          return res;
-        }
-        poly.push_back(to_eigen(rt.dual(cc)));
-      } while (++cc != done);
-      Eigen::Vector3d area = Eigen::Vector3d::Zero();
-      for (std::size_t k = 1; k + 1 < poly.size(); ++k)
-        area += (poly[k] - poly[0]).cross(poly[k + 1] - poly[0]);
-      vol += (poly[0] - p).dot(n) * std::abs(0.5 * area.dot(n)) / 3.0;
+      poly.push_back(cc->info());
+    } while (++cc != done);
+    if (a->info() > b->info()) {  // the circulator turns the other way round the swapped edge
+      std::swap(a, b);
+      std::reverse(poly.begin(), poly.end());
     }
-    res.volume[i] = vol;
+    std::rotate(poly.begin(), std::min_element(poly.begin(), poly.end()), poly.end());
+    const int ia = a->info(), ib = b->info();
+    const Eigen::Vector3d pa = to_eigen(a->point().point()), pb = to_eigen(b->point().point());
+    const Eigen::Vector3d nrm = (pb - pa).normalized();
+    Eigen::Vector3d area = Eigen::Vector3d::Zero();
+    const Eigen::Vector3d& q0 = dual[poly[0]];
+    for (std::size_t k = 1; k + 1 < poly.size(); ++k)
+      area += (dual[poly[k]] - q0).cross(dual[poly[k + 1]] - q0);
+    const double face = std::abs(0.5 * area.dot(nrm));
+    const bool real_face = face > tiny_area;
+    // Signed heights: a site may lie outside its own power cell.
+    if (ia < real) {
+      faces.push_back({ia, ib, (q0 - pa).dot(nrm) * face / 3.0, face});
+      if (real_face)
+        for (int k : poly) certify(dual[k], pa, a->point().weight());
+    }
+    if (ib < real) {
+      faces.push_back({ib, ia, (pb - q0).dot(nrm) * face / 3.0, face});
+      if (real_face)
+        for (int k : poly) certify(dual[k], pb, b->point().weight());
+    }
   }
-  for (std::size_t i = 0; i < c.size(); ++i) {
+  std::vector<int> start(n + 1, 0);
+  for (const auto& f : faces) ++start[f.owner + 1];
+  for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+  std::vector<Face> sorted(faces.size());
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (const auto& f : faces) sorted[fill[f.owner]++] = f;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto first = sorted.begin() + start[i], last = sorted.begin() + start[i + 1];
+    std::sort(first, last, [](const Face& x, const Face& y) { return x.other < y.other; });
+    for (auto f = first; f != last; ++f) {
+      res.volume[i] += f->volume;
+      res.surface[i] += f->area;
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
     if (!(res.volume[i] > 0.0))
       throw SimulationError(fmt::format("voronoi: particle {} has an empty power cell (its sphere "
                                         "is hidden by its neighbours)",
@@ -109,14 +206,45 @@ VoronoiResult compute(const std::vector<Eigen::Vector3d>& c, const std::vector<d
 VoronoiResult power_cells(const std::vector<Eigen::Vector3d>& c, const std::vector<double>& r,
                           const VoronoiBox& box) {
   if (c.empty()) throw InputError("voronoi: no particle");
+  if (c.size() != r.size()) throw InputError("voronoi: centres and radii differ in number");
   const Eigen::Vector3d size = box.hi - box.lo;
   const double box_volume = size.prod();
   const double rmax = *std::max_element(r.begin(), r.end());
-  double margin = std::max(4.0 * rmax, 2.0 * std::cbrt(box_volume / c.size()));
-  for (int attempt = 0; attempt < 6; ++attempt, margin *= 2) {
+  // Images are added in shells until the certificate of cells_of holds: a first margin that
+  // is often enough, then the margin the certificate asks for (at most doubling per pass, as
+  // the cells of a too-thin shell are too large and overstate it), inserted into the same
+  // triangulation.
+  double margin = std::max(2.5 * rmax, 1.2 * std::cbrt(box_volume / static_cast<double>(c.size())));
+  Rt rt;
+  std::vector<Eigen::Vector3d> shell;
+  std::vector<std::pair<Wp, int>> pts;
+  double inserted = 0.0;
+  int next_image = static_cast<int>(c.size());  // vertex ids: particles 0..n-1, then images
+  for (int pass = 0; pass < 12; ++pass) {
+    pts.clear();
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      shell.clear();
+      images_in_shell(c[i], box, inserted, margin, shell, pass == 0);
+      const Wp::Weight w = r[i] * r[i];
+      for (std::size_t k = 0; k < shell.size(); ++k)
+        pts.emplace_back(Wp(P3(shell[k].x(), shell[k].y(), shell[k].z()), w),
+                         pass == 0 && k == 0 ? static_cast<int>(i) : next_image++);
+    }
+    rt.insert(pts.begin(), pts.end());
+    inserted = margin;
     bool closed = false;
-    auto res = compute(c, r, box, margin, closed);
-    if (closed && std::abs(res.total / box_volume - 1.0) < 1e-9) return res;
+    double needed = 0.0;
+    auto res = cells_of(rt, c.size(), box, rmax * rmax, closed, needed);
+    if (!closed) {
+      margin *= 2;
+      continue;
+    }
+    if (needed >= margin) {
+      margin = std::min(1.02 * needed, 2 * margin);
+      continue;
+    }
+    if (std::abs(res.total / box_volume - 1.0) < 1e-9) return res;
+    margin *= 2;  // certified but not summing (rounding in a degenerate case): widen anyway
   }
   throw SimulationError("voronoi: the power cells do not tile the box (a particle outside the "
                         "box, or too few particles to close the cells)");

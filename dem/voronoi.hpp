@@ -5,8 +5,8 @@
 //
 // Boundaries are exact: a periodic axis adds shifted images, a wall axis adds mirror images
 // across its planes (the radical plane of a sphere and its mirror is the wall), so the cells of
-// the particles tile the box and their volumes sum to it (checked to 1e-9, with the image margin
-// widened until they do). The plain Regular_triangulation_3 with explicit images is used
+// the particles tile the box and their volumes sum to it (checked to 1e-9). Images are added in
+// shells until a certificate proves that no image left out can cut a real cell. The plain Regular_triangulation_3 with explicit images is used
 // instead of CGAL's periodic class, whose weights must stay below L^2/64 (small cells fail).
 #include <Eigen/Core>
 #include <array>
@@ -20,7 +20,8 @@ struct VoronoiBox {
 };
 
 struct VoronoiResult {
-  std::vector<double> volume;  // power-cell volume per particle [m^3]
+  std::vector<double> volume;   // power-cell volume per particle [m^3]
+  std::vector<double> surface;  // its surface area [m^2] (bounds how fast it can shrink)
   double total = 0.0;          // their sum (equals the box volume)
   int images = 0;              // image points inserted
 };

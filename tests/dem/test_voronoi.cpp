@@ -20,6 +20,7 @@ TEST_CASE("A 2x2x2 simple-cubic lattice has cubic cells of the lattice spacing",
   for (bool periodic : {true, false}) {
     const auto res = power_cells(c, r, {{0, 0, 0}, {2 * a, 2 * a, 2 * a}, {periodic, periodic, periodic}});
     for (double v : res.volume) CHECK(v == Approx(a * a * a).epsilon(1e-10));
+    for (double s : res.surface) CHECK(s == Approx(6 * a * a).epsilon(1e-10));
   }
 }
 
@@ -40,6 +41,51 @@ TEST_CASE("Cells of random packings tile the box to 1e-9", "[voronoi]") {
       sum += v;
     }
     CHECK(sum == Approx((p.hi - p.lo).prod()).epsilon(1e-9));
+  }
+}
+
+TEST_CASE("Power cells of a loose polydisperse packing match a Monte-Carlo assignment", "[voronoi]") {
+  // Independent of the triangulation: sample points uniformly and give each to the particle of
+  // least power distance |x - c|^2 - R^2 (walls: the box clips; periodic: nearest image, valid
+  // as every cell is much smaller than the box). Loose packings have the largest cells at the
+  // boundary, which is where a too-thin layer of images would show.
+  for (bool periodic : {true, false}) {
+    PackOptions o;
+    o.count = 60;
+    o.radius = 0.1e-3;
+    o.polydispersity = 0.5;
+    o.density = 0.25;
+    o.periodic = {periodic, periodic, periodic};
+    o.seed = 3;
+    const auto p = random_packing(o);
+    const auto res = power_cells(p.centres, p.radii, {p.lo, p.hi, p.periodic});
+    const Eigen::Vector3d L = p.hi - p.lo;
+    const int samples = 600000;
+    std::vector<int> hits(p.centres.size(), 0);
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    for (int s = 0; s < samples; ++s) {
+      const Eigen::Vector3d x = p.lo + Eigen::Vector3d(u(rng), u(rng), u(rng)).cwiseProduct(L);
+      int best = 0;
+      double best_pw = 1e300;
+      for (std::size_t i = 0; i < p.centres.size(); ++i) {
+        Eigen::Vector3d d = x - p.centres[i];
+        if (periodic)
+          for (int a = 0; a < 3; ++a) d[a] -= L[a] * std::nearbyint(d[a] / L[a]);
+        const double pw = d.squaredNorm() - p.radii[i] * p.radii[i];
+        if (pw < best_pw) {
+          best_pw = pw;
+          best = static_cast<int>(i);
+        }
+      }
+      ++hits[best];
+    }
+    for (std::size_t i = 0; i < p.centres.size(); ++i) {
+      const double frac = res.volume[i] / L.prod();
+      const double sigma = std::sqrt(frac * (1 - frac) / samples);
+      INFO("particle " << i << (periodic ? " periodic" : " walls"));
+      CHECK(std::abs(double(hits[i]) / samples - frac) < 5 * sigma);
+    }
   }
 }
 
