@@ -60,6 +60,7 @@ struct CompactArgs {
   double strain_per_step = 2e-6, dt_safety = 0.3, damping = 0.7, mass_scale = 1.0;
   double voronoi_displacement = 0.1, voronoi_volume = 0.02;
   int voronoi_every = 0;
+  bool no_voronoi_skip = false;
   double output_drho = 0.005;
   int threads = 1;
   std::string out, plot, vtk, checkpoint;
@@ -89,6 +90,7 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
   o.voronoi_displacement = a.voronoi_displacement;
   o.voronoi_volume = a.voronoi_volume;
   o.voronoi_every = a.voronoi_every;
+  o.voronoi_skip_below_rho0 = !a.no_voronoi_skip;
   o.output_drho = a.output_drho;
   o.threads = a.threads;
   o.checkpoint = a.checkpoint;
@@ -120,16 +122,19 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
   f.meta.emplace_back("path", a.path);
   f.meta.emplace_back("options", fmt::format("strain_per_step={} dt_safety={} local_damping={} "
                                              "mass_scale={} voronoi_displacement={} "
-                                             "voronoi_volume={} voronoi_every={}",
+                                             "voronoi_volume={} voronoi_every={} "
+                                             "voronoi_skip_below_rho0={} threads={}",
                                              o.strain_per_step, o.dt_safety, o.local_damping,
                                              o.mass_scale, o.voronoi_displacement,
-                                             o.voronoi_volume, o.voronoi_every));
+                                             o.voronoi_volume, o.voronoi_every,
+                                             o.voronoi_skip_below_rho0, o.threads));
   f.meta.emplace_back("result", r.reached_target ? "reached rho_max" : "stopped: " + r.stop_reason);
   f.meta.emplace_back("steps", fmt::format("{}{}", r.steps,
                                            r.resumed_from_step >= 0
                                                ? fmt::format(" (resumed at step {})", r.resumed_from_step)
                                                : std::string()));
-  f.meta.emplace_back("tessellations", fmt::format("{} ({:.2f} s)", r.tessellations, r.voronoi_seconds));
+  f.meta.emplace_back("tessellations", fmt::format("{} ({:.2f} s; refresh skipped on {} steps, every cell below rho0)",
+                                                   r.tessellations, r.voronoi_seconds, r.refreshes_skipped));
   f.meta.emplace_back("wall_seconds", fmt::format("{:.2f}", r.wall_seconds));
   f.meta.emplace_back("stress_convention", "compression positive; s.. = Love-Weber, wall_.. = wall force / area");
   f.columns = {"rho", "sxx_MPa", "syy_MPa", "szz_MPa", "p_MPa"};
@@ -223,6 +228,8 @@ void register_dem(CLI::App& app, const Context& ctx) {
                     "Re-tessellate when a particle moved this x R_min off the affine field")->capture_default_str();
     cmd->add_option("--voronoi-volume", a->voronoi_volume, "... or the box volume changed by this")->capture_default_str();
     cmd->add_option("--voronoi-every", a->voronoi_every, "Re-tessellate every k steps instead (0: off)")->capture_default_str();
+    cmd->add_flag("--no-voronoi-skip", a->no_voronoi_skip,
+                  "Refresh even while every cell is certainly below rho0");
     cmd->add_option("--output-drho", a->output_drho, "A curve point every this much density")->capture_default_str();
     cmd->add_option("--threads", a->threads, "OpenMP threads (force, integration, neighbour and Voronoi-check passes)")->capture_default_str();
     cmd->add_option("--out", a->out, "Curve CSV")->required();

@@ -40,6 +40,8 @@ struct Contact {
 struct State {
   std::vector<Eigen::Vector3d> x, v, f, x_build, x_tess;
   std::vector<double> r, m, stiffness, rho_local, rho_tess;
+  std::vector<double> volume_cell, surface_cell;  // power cells at the last tessellation
+  long refreshes_skipped = 0;  // steps whose refresh was not needed: cells certainly below rho0
   double volume_tess = 0.0;  // box volume at the last tessellation
   Eigen::Vector3d lo_tess, hi_tess;  // box at the last tessellation
   Eigen::Vector3d lo, hi;
@@ -224,6 +226,8 @@ void tessellate(State& s) {
   const auto res = power_cells(c, s.r, box);
   for (std::size_t i = 0; i < s.x.size(); ++i)
     s.rho_tess[i] = 4.0 / 3.0 * std::numbers::pi * s.r[i] * s.r[i] * s.r[i] / res.volume[i];
+  s.volume_cell = res.volume;
+  s.surface_cell = res.surface;
   s.rho_local = s.rho_tess;
   s.volume_tess = size_of(s).prod();
   s.lo_tess = s.lo;
@@ -451,7 +455,7 @@ std::uint64_t input_hash(const Packing& p, const Material& m, const LawOptions& 
       m.density, int(law.kind), int(law.h_convention), law.rho_cap,
       law.coeffs ? law.coeffs->a3 + law.coeffs->rho0 : law.rho0, int(o.loading), o.rho_max,
       o.strain_per_step, o.dt_safety, o.local_damping, o.viscous_damping, o.mass_scale, o.skin,
-      o.voronoi_displacement + o.voronoi_volume + o.voronoi_every);
+      o.voronoi_displacement + o.voronoi_volume + o.voronoi_every + 10 * o.voronoi_skip_below_rho0);
   mix(text.data(), text.size());
   return h;
 }
@@ -525,6 +529,8 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
   const double m_min = *std::min_element(s.m.begin(), s.m.end());
   const LawModel<double> model = make_law_model(law, mat);
   const bool reads_rho = laws::law_info(law.kind).reads_local_density;
+  double rho0 = 0.0;  // where the law starts to read rho (0: unknown, always refresh)
+  if (const auto* h = std::get_if<laws::HarthongParams<double>>(&model)) rho0 = h->coeffs.rho0;
   // Ceiling of the step before contacts stiffen: the critical stiffness of a contact at 1 % of
   // the smallest radius.
   double k_ref = 0.0;
@@ -580,7 +586,7 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
   const std::uint64_t key = input_hash(packing, mat, law, opt);
   auto save_checkpoint = [&] {
     Writer w;
-    w.buf = "DENSACK1";
+    w.buf = "DENSACK2";
     w.put(key);
     for (double v : {time, dt, wall_work, next_output, s.strain, s.strain_build, s.strain_tess,
                      s.volume_tess, s.voronoi_seconds})
@@ -599,6 +605,9 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
     w.put_vec(s.x_build);
     w.put_vec(s.rho_tess);
     w.put_vec(s.rho_local);
+    w.put_vec(s.volume_cell);
+    w.put_vec(s.surface_cell);
+    w.put(s.refreshes_skipped);
     w.put_vec(s.contacts);
     w.put_vec(res.curve);
     io::write_text_atomic(opt.checkpoint, w.buf);
@@ -608,7 +617,7 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
     std::stringstream ss;
     ss << in.rdbuf();
     const std::string buf = ss.str();
-    if (buf.compare(0, 8, "DENSACK1") != 0)
+    if (buf.compare(0, 8, "DENSACK2") != 0)
       throw InputError(opt.checkpoint + ": not a densa checkpoint");
     Reader rd{buf, 8, opt.checkpoint};
     if (rd.get<std::uint64_t>() != key)
@@ -632,6 +641,9 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
     s.x_build = rd.get_vec<Eigen::Vector3d>();
     s.rho_tess = rd.get_vec<double>();
     s.rho_local = rd.get_vec<double>();
+    s.volume_cell = rd.get_vec<double>();
+    s.surface_cell = rd.get_vec<double>();
+    s.refreshes_skipped = rd.get<long>();
     s.contacts = rd.get_vec<Contact>();
     res.curve = rd.get_vec<Measurement>();
     res.resumed_from_step = step;
@@ -695,6 +707,23 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
         const double moved = std::sqrt(*std::max_element(part.begin(), part.end()));
         refresh = refresh || moved > opt.voronoi_displacement * s.r_min ||
                   std::log(s.volume_tess / volume) > opt.voronoi_volume;
+        // The law reads rho only through max(0, rho - rho0): no refresh while every cell is
+        // certainly below rho0 (rho_upper_bound, to first order in the motion).
+        if (refresh && opt.voronoi_skip_below_rho0 && s.tessellations > 0 && rho0 > 0) {
+          const double J = volume / s.volume_tess;
+          std::vector<double> upper(chunk_count(s.threads, n), 0.0);
+          for_chunks(s.threads, n, [&](int t, std::size_t b, std::size_t e) {
+            double w = 0.0;
+            for (std::size_t i = b; i < e; ++i)
+              w = std::max(w, rho_upper_bound(s.rho_tess[i], s.volume_cell[i], s.surface_cell[i],
+                                              J, moved, s.r_max));
+            upper[t] = w;
+          });
+          if (*std::max_element(upper.begin(), upper.end()) < rho0) {
+            refresh = false;
+            ++s.refreshes_skipped;
+          }
+        }
       }
       if (refresh) {
         tessellate(s);
@@ -809,6 +838,7 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
   res.tessellations = s.tessellations;
   res.neighbour_builds = s.builds;
   res.voronoi_seconds = s.voronoi_seconds;
+  res.refreshes_skipped = s.refreshes_skipped;
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

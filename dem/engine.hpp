@@ -7,7 +7,8 @@
 //      half the skin since the last build (pairs kept with their history);
 //   2. local solid fraction: power-Voronoi tessellation, only when the law reads it, only
 //      once contacts exist, and only when the refresh policy asks (non-affine displacement,
-//      volume change, or every k steps); in between the cells follow the box affinely;
+//      volume change, or every k steps) and a cell may have passed rho0 (a bound from the
+//      cells' volumes and surfaces); in between the cells follow the box affinely;
 //   3. contact forces: geometry -> law kernel -> accumulate; walls by the mirror rule;
 //   4. integration: semi-implicit Euler (leapfrog velocity Verlet) with Cundall's local
 //      (non-viscous) damping and optional viscous damping and mass scaling; the walls move or
@@ -48,6 +49,7 @@ struct CompactionOptions {
   double voronoi_volume = 0.02;     // ... or the box volume changed by this (log) fraction;
                                     // in between rho_i follows the box affinely
   int voronoi_every = 0;            // > 0: re-tessellate every k steps instead
+  bool voronoi_skip_below_rho0 = true;  // no refresh while every cell is certainly below rho0
   double output_drho = 0.005;       // a measurement every this much density
   long max_steps = 50000000;
   int threads = 1;                  // OpenMP threads of every per-particle and per-contact pass
@@ -82,6 +84,8 @@ struct CompactionResult {
   std::string stop_reason;
   double wall_seconds = 0.0;
   long steps = 0, tessellations = 0, neighbour_builds = 0;
+  long refreshes_skipped = 0;  // steps whose refresh the policy asked for but the rho0 bound
+                               // made unnecessary (every cell certainly below rho0)
   double voronoi_seconds = 0.0;
 };
 

@@ -10,6 +10,7 @@
 // instead of CGAL's periodic class, whose weights must stay below L^2/64 (small cells fail).
 #include <Eigen/Core>
 #include <array>
+#include <cmath>
 #include <vector>
 
 namespace densa::dem {
@@ -25,6 +26,19 @@ struct VoronoiResult {
   double total = 0.0;          // their sum (equals the box volume)
   int images = 0;              // image points inserted
 };
+
+// Upper bound on a particle's local solid fraction after the packing moved since its cells were
+// computed: box volume ratio J, every particle at most u off the affine map of the box. To
+// first order a cell cannot have shrunk below V J - S (4 u + R_max |1/l - l|), l = J^(1/3):
+// each face moves by at most 3 u under the sites' motion and tilts by about u more, and fixed
+// radii make the radical planes deviate from the affine map by at most R_max |1/l - l|.
+// Returns 1 when the bound says nothing (the cell could have vanished).
+inline double rho_upper_bound(double rho_then, double volume, double surface, double J, double u,
+                              double r_max) {
+  const double l = std::cbrt(J);
+  const double v_min = volume * J - surface * (4 * u + r_max * std::abs(1 / l - l));
+  return v_min > 0 ? std::min(1.0, rho_then * volume / v_min) : 1.0;
+}
 
 // Throws SimulationError when a cell is empty (a hidden sphere) or the cells cannot be closed.
 VoronoiResult power_cells(const std::vector<Eigen::Vector3d>& centres,

@@ -253,3 +253,29 @@ TEST_CASE("Two threads give the one-thread result", "[dem]") {
   }
   for (int a = 0; a < 3; ++a) CHECK(lw[1][a] == Approx(lw[0][a]).epsilon(1e-8));
 }
+
+TEST_CASE("Skipping Voronoi refreshes below rho0 saves tessellations and keeps the curve", "[dem]") {
+  // rho0 = 0.7: the law ignores rho until the cells pass it, so the refreshes asked for by the
+  // volume change can go while the bound proves every cell below it. A 3x3x3 periodic lattice
+  // moves affinely (u = 0), where the bound is tight; in random packings the non-affine motion
+  // soon makes it vacuous (bench_skip measures how often it helps there).
+  LawOptions law = law_of(laws::LawKind::harthong);
+  law.rho0 = 0.7;
+  CompactionResult run[2];
+  for (int skip : {0, 1}) {
+    CompactionOptions o = quick(Loading::isostatic, 0.85);
+    o.voronoi_skip_below_rho0 = skip == 1;
+    run[skip] = run_compaction(lattice(3, true), lead, law, o);
+  }
+  CHECK(run[0].refreshes_skipped == 0);
+  CHECK(run[1].refreshes_skipped > 0);
+  CHECK(run[1].tessellations < run[0].tessellations);
+  REQUIRE(run[0].curve.size() == run[1].curve.size());
+  for (std::size_t k = 0; k < run[0].curve.size(); ++k) {
+    const auto& a = run[0].curve[k];
+    const auto& b = run[1].curve[k];
+    INFO("rho " << a.density);
+    // The lattice's cells are cubes: rho is exact in both runs, so the curves agree closely.
+    CHECK(b.love_weber[2] == Approx(a.love_weber[2]).epsilon(1e-6));
+  }
+}

@@ -1,6 +1,7 @@
 // Power-Voronoi cells: lattices give cubes, random packings tile the box, two unequal spheres
 // match the radical-plane closed form.
 #include <catch2/catch.hpp>
+#include <numbers>
 #include <random>
 
 #include "dem/error.hpp"
@@ -85,6 +86,52 @@ TEST_CASE("Power cells of a loose polydisperse packing match a Monte-Carlo assig
       const double sigma = std::sqrt(frac * (1 - frac) / samples);
       INFO("particle " << i << (periodic ? " periodic" : " walls"));
       CHECK(std::abs(double(hits[i]) / samples - frac) < 5 * sigma);
+    }
+  }
+}
+
+TEST_CASE("The rho upper bound holds after the packing moved and the box shrank", "[voronoi]") {
+  // Tessellate, move every particle by at most u off an affine shrink of the box, tessellate
+  // again: no particle's new solid fraction exceeds the bound from its old cell.
+  PackOptions o;
+  o.count = 400;
+  o.radius = 0.1e-3;
+  o.polydispersity = 0.3;
+  o.density = 0.5;
+  o.periodic = {true, true, true};
+  o.seed = 5;
+  const auto p = random_packing(o);
+  const double r_max = *std::max_element(p.radii.begin(), p.radii.end());
+  const auto before = power_cells(p.centres, p.radii, {p.lo, p.hi, p.periodic});
+  std::mt19937_64 rng(2);
+  std::uniform_real_distribution<double> u01(-1.0, 1.0);
+  for (double J : {0.99, 0.96}) {
+    for (double u_over_r : {0.005, 0.02, 0.05}) {
+      const double u = u_over_r * o.radius, l = std::cbrt(J);
+      std::vector<Eigen::Vector3d> x = p.centres;
+      for (auto& c : x) {
+        Eigen::Vector3d d(u01(rng), u01(rng), u01(rng));
+        c = p.lo + (c - p.lo) * l + u * d / std::max(1.0, d.norm());
+        for (int a = 0; a < 3; ++a) {  // wrap into the shrunk box
+          const double L = (p.hi[a] - p.lo[a]) * l;
+          c[a] = p.lo[a] + std::fmod(std::fmod(c[a] - p.lo[a], L) + L, L);
+        }
+      }
+      const Eigen::Vector3d hi = p.lo + (p.hi - p.lo) * l;
+      const auto after = power_cells(x, p.radii, {p.lo, hi, p.periodic});
+      double mean_slack = 0.0;
+      for (std::size_t i = 0; i < x.size(); ++i) {
+        const double vs = 4.0 / 3.0 * std::numbers::pi * std::pow(p.radii[i], 3);
+        const double bound = rho_upper_bound(vs / before.volume[i], before.volume[i],
+                                             before.surface[i], J, u, r_max);
+        const double rho = vs / after.volume[i];
+        INFO("J " << J << " u/R " << u_over_r << " particle " << i);
+        CHECK(rho <= bound);
+        mean_slack += (bound - rho) / double(x.size());
+      }
+      // Informative, not vacuous, at small motion: within 0.1 of the truth on average (it
+      // loosens linearly with u: the engine re-tessellates when it reaches rho0).
+      if (u_over_r <= 0.005 && J >= 0.99) CHECK(mean_slack < 0.1);
     }
   }
 }
