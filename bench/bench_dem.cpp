@@ -1,6 +1,7 @@
 // Benchmark: DEM throughput (particle-steps and contact-steps per second) against N, loose and
 // dense, frictionless Hertz, periodic isotropic compaction, 1 and 2 threads; the cost of one
-// power-Voronoi tessellation against N; peak memory. Writes bench/logs/dem-DATE.txt.
+// power-Voronoi tessellation (loose and dense) against N; peak memory. N = 1000 x 4^k up to
+// the largest N, plus 1e5 and 1e6 when the largest N reaches them. Writes bench/logs/dem-DATE.txt.
 // Usage: bench_dem [log folder] [largest N]
 #include <fmt/format.h>
 #include <sys/resource.h>
@@ -35,21 +36,28 @@ int main(int argc, char** argv) {
                       "copper Hertz, frictionless, periodic isotropic compaction "
                       "from rho 0.45, 1 and 2 threads; seed 1");
   auto out = [&](const std::string& s) { log.out(s); };
-  out(fmt::format("{:>7} {:>3} {:>10} {:>14} {:>14} {:>8} {:>14} {:>14} {:>12} {:>10}\n", "N",
-                  "thr", "band", "part-steps/s", "contact-st/s", "Z", "tess_ms", "tess/run_%",
-                  "peak_MiB", "B/part"));
+  out(fmt::format("{:>7} {:>3} {:>10} {:>14} {:>14} {:>8} {:>10} {:>10} {:>11} {:>12} {:>10}\n",
+                  "N", "thr", "band", "part-steps/s", "contact-st/s", "Z", "tess_ms", "tess_d_ms",
+                  "tess/run_%", "peak_MiB", "B/part"));
   const Material copper{"copper", 500e6, 3.33, 120e9, 0.34, 8960, "bench"};
-  for (int n = 1000; n <= n_max; n *= 4) {
+  std::vector<int> sizes;
+  for (int n = 1000; n <= n_max; n *= 4) sizes.push_back(n);
+  if (n_max >= 100000) sizes.push_back(100000);
+  if (n_max >= 1000000) sizes.push_back(1000000);
+  for (int n : sizes) {
+    const double tp = now();
     dem::PackOptions po;
     po.count = n;
     po.radius = 0.1e-3;
     po.density = 0.45;
     po.periodic = {true, true, true};
     const auto packing = dem::random_packing(po);
+    std::fprintf(stderr, "bench_dem: %d spheres packed in %.1f s\n", n, now() - tp);
     // One tessellation of the loose packing.
     const double t0 = now();
     dem::power_cells(packing.centres, packing.radii, {packing.lo, packing.hi, packing.periodic});
     const double tess_ms = (now() - t0) * 1e3;
+    double tess_dense_ms = 0.0;
     for (int threads : {1, 2}) {
       dem::CompactionOptions o;
       o.threads = threads;
@@ -62,14 +70,25 @@ int main(int argc, char** argv) {
       std::vector<std::pair<double, long>> marks;  // (wall time, step) at each measurement
       std::vector<double> coord, dens;
       dem::RunHooks hooks;
-      hooks.on_measure = [&](const dem::Measurement& m, const auto&, const auto&, const auto&) {
+      hooks.on_measure = [&](const dem::Measurement& m, const auto& x, const auto& r, const auto&) {
         marks.emplace_back(now(), m.step);
         coord.push_back(m.coordination);
         dens.push_back(m.density);
+        // One tessellation of the dense state (cube box from the origin), outside the timing.
+        if (threads == 1 && m.density >= o.rho_max) {
+          const double L = std::cbrt(packing.solid_volume() / m.density);
+          std::vector<Eigen::Vector3d> w = x;
+          for (auto& p : w)
+            for (int a = 0; a < 3; ++a) p[a] -= L * std::floor(p[a] / L);
+          const double t2 = now();
+          dem::power_cells(w, r, {Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(L), packing.periodic});
+          tess_dense_ms = (now() - t2) * 1e3;
+          marks.back().first = now();  // the next band starts after it
+        }
       };
       const double t1 = now();
       dem::run_compaction(packing, copper, law, o, hooks);
-      const double run = now() - t1;
+      const double run = now() - t1 - (threads == 1 ? tess_dense_ms * 1e-3 : 0.0);
       for (std::size_t k = 1; k < marks.size(); ++k) {
         const bool loose = k == 1, dense = k + 1 == marks.size();
         if (!loose && !dense) continue;
@@ -77,17 +96,20 @@ int main(int argc, char** argv) {
         const double steps = double(marks[k].second - marks[k - 1].second);
         const double z = 0.5 * (coord[k] + coord[k - 1]);
         out(
-            fmt::format("{:>7} {:>3} {:>10} {:>14.3e} {:>14.3e} {:>8.2f} {:>14.1f} {:>14.2f} "
-                        "{:>12.1f} {:>10.0f}\n",
+            fmt::format("{:>7} {:>3} {:>10} {:>14.3e} {:>14.3e} {:>8.2f} {:>10.1f} {:>10.1f} "
+                        "{:>11.2f} {:>12.1f} {:>10.0f}\n",
                         n, threads, fmt::format("{:.2f}-{:.2f}", dens[k - 1], dens[k]),
-                        n * steps / dt, 0.5 * z * n * steps / dt, z, tess_ms,
-                        100 * tess_ms * 1e-3 / (run / double(marks.back().second) * 2000),
+                        n * steps / dt, 0.5 * z * n * steps / dt, z, tess_ms, tess_dense_ms,
+                        100 * std::max(tess_ms, tess_dense_ms) * 1e-3 /
+                            (run / double(marks.back().second) * 2000),
                         double(peak_kib()) / 1024.0, double(peak_kib()) * 1024.0 / n));
       }
     }
   }
-  out("# tess/run_%: one tessellation against 2000 steps of the run (a refresh every 2000 "
+  out("# tess_ms, tess_d_ms: one tessellation of the loose packing and of the final dense state\n");
+  out("# tess/run_%: the larger of the two against 2000 steps of the run (a refresh every 2000 "
       "steps)\n");
-  out("# thr: threads of the force pass (the integration and neighbour passes stay serial)\n");
+  out("# thr: OpenMP threads of every per-particle and per-contact pass (the tessellation is "
+      "serial)\n");
   log.write(dir, "dem");
 }

@@ -214,7 +214,7 @@ VoronoiResult power_cells(const std::vector<Eigen::Vector3d>& c, const std::vect
   // is often enough, then the margin the certificate asks for (at most doubling per pass, as
   // the cells of a too-thin shell are too large and overstate it), inserted into the same
   // triangulation.
-  double margin = std::max(2.5 * rmax, 1.2 * std::cbrt(box_volume / static_cast<double>(c.size())));
+  double margin = std::max(2.5 * rmax, 2.4 * std::cbrt(box_volume / static_cast<double>(c.size())));
   Rt rt;
   std::vector<Eigen::Vector3d> shell;
   std::vector<std::pair<Wp, int>> pts;
