@@ -36,8 +36,8 @@ int main(int argc, char** argv) {
                       "copper Hertz, frictionless, periodic isotropic compaction "
                       "from rho 0.45, 1 and 2 threads; seed 1");
   auto out = [&](const std::string& s) { log.out(s); };
-  out(fmt::format("{:>7} {:>3} {:>10} {:>14} {:>14} {:>8} {:>10} {:>10} {:>11} {:>12} {:>10}\n",
-                  "N", "thr", "band", "part-steps/s", "contact-st/s", "Z", "tess_ms", "tess_d_ms",
+  out(fmt::format("{:>7} {:>3} {:>4} {:>10} {:>14} {:>14} {:>8} {:>10} {:>10} {:>11} {:>12} {:>10}\n",
+                  "N", "thr", "sort", "band", "part-steps/s", "contact-st/s", "Z", "tess_ms", "tess_d_ms",
                   "tess/run_%", "peak_MiB", "B/part"));
   const Material copper{"copper", 500e6, 3.33, 120e9, 0.34, 8960, "bench"};
   std::vector<int> sizes;
@@ -58,9 +58,15 @@ int main(int argc, char** argv) {
     dem::power_cells(packing.centres, packing.radii, {packing.lo, packing.hi, packing.periodic});
     const double tess_ms = (now() - t0) * 1e3;
     double tess_dense_ms = 0.0;
-    for (int threads : {1, 2}) {
+    // (threads, sorted): the unsorted run shows what the spatial sort of the particles saves.
+    std::vector<std::pair<int, bool>> runs{{1, true}, {2, true}};
+    if (n >= 16000) runs.emplace_back(1, false);
+    for (const auto& rs : runs) {
+      const int threads = rs.first;
+      const bool sorted = rs.second;
       dem::CompactionOptions o;
       o.threads = threads;
+      o.sort_particles = sorted;
       o.rho_max = 0.72;
       o.strain_per_step = 5e-5;
       o.output_drho = 0.05;
@@ -75,20 +81,19 @@ int main(int argc, char** argv) {
         coord.push_back(m.coordination);
         dens.push_back(m.density);
         // One tessellation of the dense state (cube box from the origin), outside the timing.
-        if (threads == 1 && m.density >= o.rho_max) {
+        if (threads == 1 && sorted && m.density >= o.rho_max) {
           const double L = std::cbrt(packing.solid_volume() / m.density);
           std::vector<Eigen::Vector3d> w = x;
           for (auto& p : w)
             for (int a = 0; a < 3; ++a) p[a] -= L * std::floor(p[a] / L);
           const double t2 = now();
           dem::power_cells(w, r, {Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(L), packing.periodic});
-          tess_dense_ms = (now() - t2) * 1e3;
-          marks.back().first = now();  // the next band starts after it
+          tess_dense_ms = (now() - t2) * 1e3;  // after the last mark: not in any band
         }
       };
       const double t1 = now();
       dem::run_compaction(packing, copper, law, o, hooks);
-      const double run = now() - t1 - (threads == 1 ? tess_dense_ms * 1e-3 : 0.0);
+      const double run = now() - t1 - (threads == 1 && sorted ? tess_dense_ms * 1e-3 : 0.0);
       for (std::size_t k = 1; k < marks.size(); ++k) {
         const bool loose = k == 1, dense = k + 1 == marks.size();
         if (!loose && !dense) continue;
@@ -96,9 +101,9 @@ int main(int argc, char** argv) {
         const double steps = double(marks[k].second - marks[k - 1].second);
         const double z = 0.5 * (coord[k] + coord[k - 1]);
         out(
-            fmt::format("{:>7} {:>3} {:>10} {:>14.3e} {:>14.3e} {:>8.2f} {:>10.1f} {:>10.1f} "
+            fmt::format("{:>7} {:>3} {:>4} {:>10} {:>14.3e} {:>14.3e} {:>8.2f} {:>10.1f} {:>10.1f} "
                         "{:>11.2f} {:>12.1f} {:>10.0f}\n",
-                        n, threads, fmt::format("{:.2f}-{:.2f}", dens[k - 1], dens[k]),
+                        n, threads, sorted ? "yes" : "no", fmt::format("{:.2f}-{:.2f}", dens[k - 1], dens[k]),
                         n * steps / dt, 0.5 * z * n * steps / dt, z, tess_ms, tess_dense_ms,
                         100 * std::max(tess_ms, tess_dense_ms) * 1e-3 /
                             (run / double(marks.back().second) * 2000),
@@ -109,6 +114,7 @@ int main(int argc, char** argv) {
   out("# tess_ms, tess_d_ms: one tessellation of the loose packing and of the final dense state\n");
   out("# tess/run_%: the larger of the two against 2000 steps of the run (a refresh every 2000 "
       "steps)\n");
+  out("# sort: particles stored in Morton order (default) or in the packer's random order\n");
   out("# thr: OpenMP threads of every per-particle and per-contact pass (the tessellation is "
       "serial)\n");
   log.write(dir, "dem");

@@ -33,7 +33,8 @@ Curve run(const dem::Packing& p, const dem::CompactionOptions& o) {
   Curve c{{}, {}, r.wall_seconds, r.steps, r.tessellations};
   for (const auto& m : r.curve) {
     c.rho.push_back(m.density);
-    c.szz.push_back(0.5 * (m.wall_stress[4] + m.wall_stress[5]));
+    // axial stress: the z walls, or the Love-Weber stress of a periodic cell
+    c.szz.push_back(p.periodic[2] ? m.love_weber[2] : 0.5 * (m.wall_stress[4] + m.wall_stress[5]));
   }
   return c;
 }
@@ -107,6 +108,81 @@ int main(int argc, char** argv) {
     }
     spec.series.push_back(ser);
   }
+  // The 32-sphere die compaction is chaotic (sudden rearrangements): single runs with any
+  // changed option differ from the reference as much as one seed from another. What a user
+  // can rely on is the seed average: the mean curve of the default runs against the mean of
+  // the reference runs over the same seeds, and a larger periodic die (400 spheres, one cell
+  // axis compressed), where the packing itself averages.
+  out("\n# closed die: seed averages (seeds 1-4) and a 400-sphere periodic die (seed 1)\n");
+  out(fmt::format("{:<22} {:<12} {:>10} {:>12} {:>14}\n", "scene", "setting", "seconds",
+                  "max_dev", "seed_spread"));
+  auto mean_curve = [](const std::vector<Curve>& cs) {
+    Curve m{{}, {}, 0.0, 0, 0};
+    for (double r = 0.6; r <= 0.95 + 1e-9; r += 0.01) {
+      double s = 0.0;
+      for (const auto& c : cs) s += at(c, r);
+      m.rho.push_back(r);
+      m.szz.push_back(s / double(cs.size()));
+    }
+    for (const auto& c : cs) m.seconds += c.seconds;
+    return m;
+  };
+  {
+    dem::CompactionOptions base;
+    base.loading = dem::Loading::die;
+    base.rho_max = 0.95;
+    base.progress_seconds = 0;
+    base.output_drho = 0.005;
+    auto ref_opt = base;
+    ref_opt.strain_per_step = 5e-7;
+    ref_opt.dt_safety = 0.1;
+    ref_opt.voronoi_volume = 1e-3;
+    ref_opt.voronoi_displacement = 0.002;
+    std::vector<Curve> refs, defs;
+    for (unsigned seed = 1; seed <= 4; ++seed) {
+      dem::PackOptions ps;
+      ps.seed = seed;
+      const auto p = dem::random_packing(ps);
+      refs.push_back(run(p, ref_opt));
+      defs.push_back(run(p, base));
+    }
+    const Curve ref_mean = mean_curve(refs), def_mean = mean_curve(defs);
+    // Spread: the largest deviation of one seed's reference from the mean reference.
+    double spread = 0.0;
+    for (const auto& c : refs) spread = std::max(spread, deviation(c, ref_mean));
+    double single = 0.0;
+    for (std::size_t k = 0; k < refs.size(); ++k) single = std::max(single, deviation(defs[k], refs[k]));
+    out(fmt::format("{:<22} {:<12} {:>10.2f} {:>12.4f} {:>14.4f}\n", "32 walls, 4 seeds", "reference",
+                    ref_mean.seconds, 0.0, spread));
+    out(fmt::format("{:<22} {:<12} {:>10.2f} {:>12.4f} {:>14}\n", "32 walls, 4 seeds", "default",
+                    def_mean.seconds, deviation(def_mean, ref_mean), "-"));
+    out(fmt::format("{:<22} {:<12} {:>10} {:>12.4f} {:>14}\n", "32 walls, per seed", "default",
+                    "-", single, "-"));
+  }
+  {
+    dem::PackOptions ps;
+    ps.count = 400;
+    ps.density = 0.5;
+    ps.periodic = {true, true, true};
+    const auto p = dem::random_packing(ps);
+    dem::CompactionOptions base;
+    base.loading = dem::Loading::die;
+    base.rho_max = 0.95;
+    base.progress_seconds = 0;
+    base.output_drho = 0.005;
+    auto ref_opt = base;
+    ref_opt.strain_per_step = 5e-7;
+    ref_opt.dt_safety = 0.1;
+    ref_opt.voronoi_volume = 1e-3;
+    ref_opt.voronoi_displacement = 0.002;
+    const Curve ref = run(p, ref_opt), def = run(p, base);
+    out(fmt::format("{:<22} {:<12} {:>10.2f} {:>12.4f} {:>14}\n", "400 periodic die", "reference",
+                    ref.seconds, 0.0, "-"));
+    out(fmt::format("{:<22} {:<12} {:>10.2f} {:>12.4f} {:>14}\n", "400 periodic die", "default",
+                    def.seconds, deviation(def, ref), "-"));
+  }
+  out("# max_dev: largest relative deviation of szz from the (mean) reference over rho 0.6-0.95; "
+      "seed_spread: largest deviation of one seed's reference from the mean reference\n");
   log.write(dir, "runtime-error");
   io::plot(fmt::format("{}/runtime-error-{}.png", dir, log.date()), spec);
 }

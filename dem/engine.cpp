@@ -5,11 +5,13 @@
 #include <cmath>
 #include <cstdio>
 #include <fmt/format.h>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <numbers>
+#include <numeric>
 #include <sstream>
 
 #include "dem/error.hpp"
@@ -58,6 +60,7 @@ struct State {
   double contact_work = 0.0, damping_work = 0.0;  // energy bookkeeping [J]
   int pair_contacts = 0;
   int threads = 1;  // of every per-particle and per-contact pass
+  std::vector<int> original;  // input index of each (spatially sorted) particle
 };
 
 Eigen::Vector3d size_of(const State& s) { return s.hi - s.lo; }
@@ -78,6 +81,35 @@ void for_chunks(int threads, std::size_t n, F&& f) {
 
 int chunk_count(int threads, std::size_t n) {
   return std::max(1, std::min<int>(threads, static_cast<int>(n / 512) + 1));
+}
+
+// Particles in Morton order of a grid of cells 2 R_max wide: neighbours sit close in memory,
+// so the force pass reads positions from cache (input order is arbitrary, e.g. a packer's).
+std::vector<int> spatial_order(const Packing& p) {
+  const Eigen::Vector3d L = p.hi - p.lo;
+  const double width = 2 * *std::max_element(p.radii.begin(), p.radii.end());
+  auto spread = [](std::uint64_t v) {  // 21 bits -> every third bit
+    v &= 0x1fffff;
+    v = (v | v << 32) & 0x1f00000000ffffULL;
+    v = (v | v << 16) & 0x1f0000ff0000ffULL;
+    v = (v | v << 8) & 0x100f00f00f00f00fULL;
+    v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+    v = (v | v << 2) & 0x1249249249249249ULL;
+    return v;
+  };
+  std::vector<std::pair<std::uint64_t, int>> key(p.centres.size());
+  for (std::size_t i = 0; i < p.centres.size(); ++i) {
+    std::uint64_t code = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double c = std::clamp((p.centres[i][a] - p.lo[a]) / width, 0.0, L[a] / width);
+      code |= spread(static_cast<std::uint64_t>(c)) << a;
+    }
+    key[i] = {code, static_cast<int>(i)};
+  }
+  std::sort(key.begin(), key.end());
+  std::vector<int> order(key.size());
+  for (std::size_t k = 0; k < key.size(); ++k) order[k] = key[k].second;
+  return order;
 }
 
 // Candidate contacts within r_i + r_j + skin, and walls within r + skin; history carried over.
@@ -325,7 +357,7 @@ void force_range(State& s, const P& params, double viscous, double dt, long step
       throw SimulationError(fmt::format(
           "step {}: contact {}-{} has overlap delta/R = {:.3f} and force {:.3g} N (stiffness {:.3g} "
           "N/m, dt {:.3g} s): the run is unstable; lower dt_safety or the strain per step",
-          step, i, c.j >= 0 ? std::to_string(c.j) : "wall" + std::to_string(-c.j - 1),
+          step, s.original[i], c.j >= 0 ? std::to_string(s.original[c.j]) : "wall" + std::to_string(-c.j - 1),
           delta / s.r[i], force, k, dt));
     if (viscous > 0 && c.j >= 0 && delta > 0) {  // viscous normal damping, fraction of critical
       const double m_eff = s.m[i] * s.m[c.j] / (s.m[i] + s.m[c.j]);
@@ -455,7 +487,8 @@ std::uint64_t input_hash(const Packing& p, const Material& m, const LawOptions& 
       m.density, int(law.kind), int(law.h_convention), law.rho_cap,
       law.coeffs ? law.coeffs->a3 + law.coeffs->rho0 : law.rho0, int(o.loading), o.rho_max,
       o.strain_per_step, o.dt_safety, o.local_damping, o.viscous_damping, o.mass_scale, o.skin,
-      o.voronoi_displacement + o.voronoi_volume + o.voronoi_every + 10 * o.voronoi_skip_below_rho0);
+      o.voronoi_displacement + o.voronoi_volume + o.voronoi_every + 10 * o.voronoi_skip_below_rho0 +
+          100 * o.sort_particles);
   mix(text.data(), text.size());
   return h;
 }
@@ -500,8 +533,16 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
     throw InputError(fmt::format("compaction: rho_max = {} must exceed the packing's density {:.4f}",
                                  opt.rho_max, packing.density()));
   State s;
-  s.x = packing.centres;
-  s.r = packing.radii;
+  if (opt.sort_particles) {
+    s.original = spatial_order(packing);
+  } else {
+    s.original.resize(packing.centres.size());
+    std::iota(s.original.begin(), s.original.end(), 0);
+  }
+  for (int k : s.original) {
+    s.x.push_back(packing.centres[k]);
+    s.r.push_back(packing.radii[k]);
+  }
   s.lo = packing.lo;
   s.hi = packing.hi;
   s.periodic = packing.periodic;
@@ -511,8 +552,14 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
   if (!hooks.initial_velocity.empty()) {
     if (hooks.initial_velocity.size() != s.x.size())
       throw InputError("compaction: initial velocities do not match the particles");
-    s.v = hooks.initial_velocity;
+    for (int i = 0; i < n; ++i) s.v[i] = hooks.initial_velocity[s.original[i]];
   }
+  // What the hooks see is in the input order.
+  auto in_input_order = [&](const auto& v) {
+    std::decay_t<decltype(v)> out(v.size());
+    for (int i = 0; i < n; ++i) out[s.original[i]] = v[i];
+    return out;
+  };
   s.f.assign(n, Eigen::Vector3d::Zero());
   s.stiffness.assign(n, 0.0);
   s.rho_local.assign(n, packing.density());
@@ -581,7 +628,8 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
     m.neighbour_builds = s.builds;
     m.max_rho_local = *std::max_element(s.rho_local.begin(), s.rho_local.end());
     res.curve.push_back(m);
-    if (hooks.on_measure) hooks.on_measure(m, s.x, s.r, s.rho_local);
+    if (hooks.on_measure)
+      hooks.on_measure(m, in_input_order(s.x), in_input_order(s.r), in_input_order(s.rho_local));
   };
   const std::uint64_t key = input_hash(packing, mat, law, opt);
   auto save_checkpoint = [&] {
@@ -765,7 +813,7 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
         if (bad[t] >= 0)
           throw SimulationError(fmt::format("step {}: particle {} has a non-finite position (dt {:.3g} s, "
                                             "stiffness {:.3g} N/m)",
-                                            step, bad[t], dt, s.stiffness[bad[t]]));
+                                            step, s.original[bad[t]], dt, s.stiffness[bad[t]]));
         s.damping_work += damping[t];
       }
     }
@@ -812,7 +860,7 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
     if (hooks.observer) {
       int active = 0;
       for (int i = 0; i < n; ++i) active += s.stiffness[i] > 0;
-      if (!hooks.observer(step, time, s.x, s.v, active)) {
+      if (!hooks.observer(step, time, in_input_order(s.x), in_input_order(s.v), active)) {
         res.stop_reason = "stopped by the observer";
         measure(solid / size_of(s).prod());
         break;
