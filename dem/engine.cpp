@@ -43,6 +43,7 @@ struct State {
   std::vector<Eigen::Vector3d> x, v, f, x_build, x_tess;
   std::vector<double> r, m, stiffness, rho_local, rho_tess;
   std::vector<double> volume_cell, surface_cell;  // power cells at the last tessellation
+  double voronoi_margin = 0.0;  // image layer the last tessellation needed
   long refreshes_skipped = 0;  // steps whose refresh was not needed: cells certainly below rho0
   double volume_tess = 0.0;  // box volume at the last tessellation
   Eigen::Vector3d lo_tess, hi_tess;  // box at the last tessellation
@@ -255,7 +256,9 @@ void tessellate(State& s) {
   for (auto& p : c)  // wrap periodic axes into the box
     for (int a = 0; a < 3; ++a)
       if (s.periodic[a]) p[a] = s.lo[a] + std::fmod(std::fmod(p[a] - s.lo[a], (s.hi - s.lo)[a]) + (s.hi - s.lo)[a], (s.hi - s.lo)[a]);
-  const auto res = power_cells(c, s.r, box);
+  // The last certified layer, widened a little, is usually enough again (cells change slowly).
+  const auto res = power_cells(c, s.r, box, 1.1 * s.voronoi_margin);
+  s.voronoi_margin = res.needed_margin;
   for (std::size_t i = 0; i < s.x.size(); ++i)
     s.rho_tess[i] = 4.0 / 3.0 * std::numbers::pi * s.r[i] * s.r[i] * s.r[i] / res.volume[i];
   s.volume_cell = res.volume;
@@ -656,6 +659,7 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
     w.put_vec(s.volume_cell);
     w.put_vec(s.surface_cell);
     w.put(s.refreshes_skipped);
+    w.put(s.voronoi_margin);
     w.put_vec(s.contacts);
     w.put_vec(res.curve);
     io::write_text_atomic(opt.checkpoint, w.buf);
@@ -692,6 +696,7 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
     s.volume_cell = rd.get_vec<double>();
     s.surface_cell = rd.get_vec<double>();
     s.refreshes_skipped = rd.get<long>();
+    s.voronoi_margin = rd.get<double>();
     s.contacts = rd.get_vec<Contact>();
     res.curve = rd.get_vec<Measurement>();
     res.resumed_from_step = step;

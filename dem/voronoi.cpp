@@ -53,9 +53,12 @@ Eigen::Vector3d dual_of(const Rt& rt, Rt::Cell_handle c) {
 }
 
 // Images of one particle whose distance outside the box (largest over the axes) is in
-// [m_lo, m_hi): shifted copies along periodic axes, mirrors across walls (a wall is the radical
-// plane of a sphere and its mirror; mirrors of mirrors are never closer to the box, so one
-// reflection per wall and axis suffices). The particle itself counts when m_lo = 0.
+// [m_lo, m_hi): shifted copies along periodic axes, mirrors across walls. A wall is the
+// radical plane of a sphere and its mirror, so a particle's own mirrors bound its cell by the
+// walls; inside the box a mirror is never nearer (in power) than its original, so mirrors of
+// other particles never cut a cell there, and mirrors across two walls (corner images, which
+// only add degenerate cospherical sets) are left out: at most one reflection per image.
+// The particle itself counts when m_lo = 0.
 void images_in_shell(const Eigen::Vector3d& x, const VoronoiBox& box, double m_lo, double m_hi,
                      std::vector<Eigen::Vector3d>& out, bool with_self) {
   std::array<std::vector<std::pair<double, double>>, 3> axis;  // (coordinate, outside)
@@ -82,6 +85,9 @@ void images_in_shell(const Eigen::Vector3d& x, const VoronoiBox& box, double m_l
           if (with_self) out.emplace_back(axis[0][0].first, axis[1][0].first, axis[2][0].first);
           continue;
         }
+        const int reflections = (!box.periodic[0] && i > 0) + (!box.periodic[1] && j > 0) +
+                                (!box.periodic[2] && k > 0);
+        if (reflections > 1) continue;
         const double o = std::max({axis[0][i].second, axis[1][j].second, axis[2][k].second});
         if (o >= m_lo && o < m_hi) out.emplace_back(axis[0][i].first, axis[1][j].first, axis[2][k].first);
       }
@@ -204,7 +210,7 @@ VoronoiResult cells_of(const Rt& rt, std::size_t n, const VoronoiBox& box, doubl
 }  // namespace
 
 VoronoiResult power_cells(const std::vector<Eigen::Vector3d>& c, const std::vector<double>& r,
-                          const VoronoiBox& box) {
+                          const VoronoiBox& box, double margin_hint) {
   if (c.empty()) throw InputError("voronoi: no particle");
   if (c.size() != r.size()) throw InputError("voronoi: centres and radii differ in number");
   const Eigen::Vector3d size = box.hi - box.lo;
@@ -214,7 +220,9 @@ VoronoiResult power_cells(const std::vector<Eigen::Vector3d>& c, const std::vect
   // is often enough, then the margin the certificate asks for (at most doubling per pass, as
   // the cells of a too-thin shell are too large and overstate it), inserted into the same
   // triangulation.
-  double margin = std::max(2.5 * rmax, 2.4 * std::cbrt(box_volume / static_cast<double>(c.size())));
+  double margin = margin_hint > 0
+                      ? margin_hint
+                      : std::max(2.5 * rmax, 2.4 * std::cbrt(box_volume / static_cast<double>(c.size())));
   Rt rt;
   std::vector<Eigen::Vector3d> shell;
   std::vector<std::pair<Wp, int>> pts;
@@ -243,7 +251,10 @@ VoronoiResult power_cells(const std::vector<Eigen::Vector3d>& c, const std::vect
       margin = std::min(1.02 * needed, 2 * margin);
       continue;
     }
-    if (std::abs(res.total / box_volume - 1.0) < 1e-9) return res;
+    if (std::abs(res.total / box_volume - 1.0) < 1e-9) {
+      res.needed_margin = needed;
+      return res;
+    }
     margin *= 2;  // certified but not summing (rounding in a degenerate case): widen anyway
   }
   throw SimulationError("voronoi: the power cells do not tile the box (a particle outside the "

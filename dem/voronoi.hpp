@@ -25,6 +25,7 @@ struct VoronoiResult {
   std::vector<double> surface;  // its surface area [m^2] (bounds how fast it can shrink)
   double total = 0.0;          // their sum (equals the box volume)
   int images = 0;              // image points inserted
+  double needed_margin = 0.0;  // the image layer the certificate asked for [m]
 };
 
 // Upper bound on a particle's local solid fraction after the packing moved since its cells were
@@ -41,7 +42,10 @@ inline double rho_upper_bound(double rho_then, double volume, double surface, do
 }
 
 // Throws SimulationError when a cell is empty (a hidden sphere) or the cells cannot be closed.
+// margin_hint > 0: the first image layer to try (e.g. a slightly widened needed_margin of the
+// previous tessellation of a slowly changing packing); results depend on it only to rounding.
 VoronoiResult power_cells(const std::vector<Eigen::Vector3d>& centres,
-                          const std::vector<double>& radii, const VoronoiBox& box);
+                          const std::vector<double>& radii, const VoronoiBox& box,
+                          double margin_hint = 0.0);
 
 }  // namespace densa::dem
