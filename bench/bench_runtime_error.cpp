@@ -46,9 +46,31 @@ double at(const Curve& c, double r) {
   return NAN;
 }
 
-double deviation(const Curve& c, const Curve& ref) {
+// Largest relative deviation over [from, 0.95]; below rho 0.7 a loose periodic packing is not
+// yet jammed (stress near zero, where a relative deviation means nothing).
+// The defaults of a path, and the converged reference: a quarter of the strain per step, a
+// third of the time step, tessellation at 1e-3 volume change or 0.002 R non-affine motion.
+dem::CompactionOptions defaults(dem::Loading load) {
+  dem::CompactionOptions o;
+  o.loading = load;
+  o.rho_max = 0.95;
+  o.progress_seconds = 0;
+  o.output_drho = 0.005;
+  return o;
+}
+
+dem::CompactionOptions reference(dem::Loading load) {
+  dem::CompactionOptions o = defaults(load);
+  o.strain_per_step = 5e-7;
+  o.dt_safety = 0.1;
+  o.voronoi_volume = 1e-3;
+  o.voronoi_displacement = 0.002;
+  return o;
+}
+
+double deviation(const Curve& c, const Curve& ref, double from = 0.6) {
   double worst = 0.0;
-  for (double r = 0.6; r <= 0.95 + 1e-9; r += 0.01) worst = std::max(worst, std::abs(at(c, r) / at(ref, r) - 1));
+  for (double r = from; r <= 0.95 + 1e-9; r += 0.01) worst = std::max(worst, std::abs(at(c, r) / at(ref, r) - 1));
   return worst;
 }
 }  // namespace
@@ -82,16 +104,7 @@ int main(int argc, char** argv) {
                     "max relative deviation of szz from the reference, rho 0.6-0.95", true, {}};
   for (auto load : {dem::Loading::isostatic, dem::Loading::die}) {
     const std::string path = load == dem::Loading::isostatic ? "isostatic" : "die";
-    dem::CompactionOptions base;
-    base.loading = load;
-    base.rho_max = 0.95;
-    base.progress_seconds = 0;
-    base.output_drho = 0.005;
-    auto ref_opt = base;
-    ref_opt.strain_per_step = 5e-7;
-    ref_opt.dt_safety = 0.1;
-    ref_opt.voronoi_volume = 1e-3;
-    ref_opt.voronoi_displacement = 0.002;
+    const dem::CompactionOptions base = defaults(load), ref_opt = reference(load);
     const Curve ref = run(packing, ref_opt);
     out(fmt::format("{:<10} {:<28} {:>10.2f} {:>10} {:>8} {:>12}\n", path, "reference", ref.seconds,
                     ref.steps, ref.tess, "0"));
@@ -108,36 +121,33 @@ int main(int argc, char** argv) {
     }
     spec.series.push_back(ser);
   }
-  // The 32-sphere die compaction is chaotic (sudden rearrangements): single runs with any
-  // changed option differ from the reference as much as one seed from another. What a user
-  // can rely on is the seed average: the mean curve of the default runs against the mean of
-  // the reference runs over the same seeds, and a larger periodic die (400 spheres, one cell
-  // axis compressed), where the packing itself averages.
-  out("\n# closed die: seed averages (seeds 1-4) and a 400-sphere periodic die (seed 1)\n");
-  out(fmt::format("{:<22} {:<12} {:>10} {:>12} {:>14}\n", "scene", "setting", "seconds",
-                  "max_dev", "seed_spread"));
+  // 32-sphere compactions are chaotic (sudden rearrangements): single runs with any changed
+  // option can differ from the reference as much as one seed from another. What a user can
+  // rely on is a statistic: the mean curve of the default runs against the mean of the
+  // reference runs over the same seeds, and a larger periodic packing (400 spheres), where
+  // the packing itself averages.
+  out("\n# seed averages (32 spheres, walls, seeds 1-4) and 400 periodic spheres (seed 1)\n");
+  out(fmt::format("{:<10} {:<22} {:<12} {:>10} {:>12} {:>14}\n", "path", "scene", "setting",
+                  "seconds", "max_dev", "seed_spread"));
   auto mean_curve = [](const std::vector<Curve>& cs) {
     Curve m{{}, {}, 0.0, 0, 0};
     for (double r = 0.6; r <= 0.95 + 1e-9; r += 0.01) {
-      double s = 0.0;
-      for (const auto& c : cs) s += at(c, r);
+      double sum = 0.0;
+      for (const auto& c : cs) sum += at(c, r);
       m.rho.push_back(r);
-      m.szz.push_back(s / double(cs.size()));
+      m.szz.push_back(sum / double(cs.size()));
     }
     for (const auto& c : cs) m.seconds += c.seconds;
     return m;
   };
-  {
-    dem::CompactionOptions base;
-    base.loading = dem::Loading::die;
-    base.rho_max = 0.95;
-    base.progress_seconds = 0;
-    base.output_drho = 0.005;
-    auto ref_opt = base;
-    ref_opt.strain_per_step = 5e-7;
-    ref_opt.dt_safety = 0.1;
-    ref_opt.voronoi_volume = 1e-3;
-    ref_opt.voronoi_displacement = 0.002;
+  dem::PackOptions big;
+  big.count = 400;
+  big.density = 0.5;
+  big.periodic = {true, true, true};
+  const auto packing_400 = dem::random_packing(big);
+  for (auto load : {dem::Loading::isostatic, dem::Loading::die}) {
+    const std::string path = load == dem::Loading::isostatic ? "isostatic" : "die";
+    const dem::CompactionOptions base = defaults(load), ref_opt = reference(load);
     std::vector<Curve> refs, defs;
     for (unsigned seed = 1; seed <= 4; ++seed) {
       dem::PackOptions ps;
@@ -147,41 +157,24 @@ int main(int argc, char** argv) {
       defs.push_back(run(p, base));
     }
     const Curve ref_mean = mean_curve(refs), def_mean = mean_curve(defs);
-    // Spread: the largest deviation of one seed's reference from the mean reference.
-    double spread = 0.0;
+    double spread = 0.0;  // the largest deviation of one seed's reference from the mean
     for (const auto& c : refs) spread = std::max(spread, deviation(c, ref_mean));
     double single = 0.0;
     for (std::size_t k = 0; k < refs.size(); ++k) single = std::max(single, deviation(defs[k], refs[k]));
-    out(fmt::format("{:<22} {:<12} {:>10.2f} {:>12.4f} {:>14.4f}\n", "32 walls, 4 seeds", "reference",
-                    ref_mean.seconds, 0.0, spread));
-    out(fmt::format("{:<22} {:<12} {:>10.2f} {:>12.4f} {:>14}\n", "32 walls, 4 seeds", "default",
-                    def_mean.seconds, deviation(def_mean, ref_mean), "-"));
-    out(fmt::format("{:<22} {:<12} {:>10} {:>12.4f} {:>14}\n", "32 walls, per seed", "default",
-                    "-", single, "-"));
+    out(fmt::format("{:<10} {:<22} {:<12} {:>10.2f} {:>12.4f} {:>14.4f}\n", path, "32 walls, 4 seeds",
+                    "reference", ref_mean.seconds, 0.0, spread));
+    out(fmt::format("{:<10} {:<22} {:<12} {:>10.2f} {:>12.4f} {:>14}\n", path, "32 walls, 4 seeds",
+                    "default", def_mean.seconds, deviation(def_mean, ref_mean), "-"));
+    out(fmt::format("{:<10} {:<22} {:<12} {:>10} {:>12.4f} {:>14}\n", path, "32 walls, worst seed",
+                    "default", "-", single, "-"));
+    const Curve ref = run(packing_400, ref_opt), def = run(packing_400, base);
+    out(fmt::format("{:<10} {:<22} {:<12} {:>10.2f} {:>12.4f} {:>14}\n", path, "400 periodic",
+                    "reference", ref.seconds, 0.0, "-"));
+    out(fmt::format("{:<10} {:<22} {:<12} {:>10.2f} {:>12.4f} {:>14}\n", path, "400 periodic",
+                    "default", def.seconds, deviation(def, ref, 0.7), "-"));
   }
-  {
-    dem::PackOptions ps;
-    ps.count = 400;
-    ps.density = 0.5;
-    ps.periodic = {true, true, true};
-    const auto p = dem::random_packing(ps);
-    dem::CompactionOptions base;
-    base.loading = dem::Loading::die;
-    base.rho_max = 0.95;
-    base.progress_seconds = 0;
-    base.output_drho = 0.005;
-    auto ref_opt = base;
-    ref_opt.strain_per_step = 5e-7;
-    ref_opt.dt_safety = 0.1;
-    ref_opt.voronoi_volume = 1e-3;
-    ref_opt.voronoi_displacement = 0.002;
-    const Curve ref = run(p, ref_opt), def = run(p, base);
-    out(fmt::format("{:<22} {:<12} {:>10.2f} {:>12.4f} {:>14}\n", "400 periodic die", "reference",
-                    ref.seconds, 0.0, "-"));
-    out(fmt::format("{:<22} {:<12} {:>10.2f} {:>12.4f} {:>14}\n", "400 periodic die", "default",
-                    def.seconds, deviation(def, ref), "-"));
-  }
-  out("# max_dev: largest relative deviation of szz from the (mean) reference over rho 0.6-0.95; "
+  out("# max_dev: largest relative deviation of szz from the (mean) reference over rho 0.6-0.95 "
+      "(400 periodic: 0.7-0.95, unjammed below); "
       "seed_spread: largest deviation of one seed's reference from the mean reference\n");
   log.write(dir, "runtime-error");
   io::plot(fmt::format("{}/runtime-error-{}.png", dir, log.date()), spec);
