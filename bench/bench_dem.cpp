@@ -2,7 +2,7 @@
 // dense, frictionless Hertz, periodic isotropic compaction, 1 and 2 threads; the cost of one
 // power-Voronoi tessellation (loose and dense) against N; peak memory. N = 1000 x 4^k up to
 // the largest N, plus 1e5 and 1e6 when the largest N reaches them. Writes bench/logs/dem-DATE.txt.
-// Usage: bench_dem [log folder] [largest N]
+// Usage: bench_dem [log folder] [largest N] [one N alone, first 400 steps]
 #include <fmt/format.h>
 #include <sys/resource.h>
 
@@ -32,6 +32,9 @@ long peak_kib() {
 int main(int argc, char** argv) {
   const std::string dir = argc > 1 ? argv[1] : "bench/logs";
   const int n_max = argc > 2 ? std::atoi(argv[2]) : 16000;
+  // A third argument N measures that size alone over its first 400 steps (loose bands only,
+  // for sizes where a whole compaction takes too long) and writes dem-large-DATE.txt.
+  const int only = argc > 3 ? std::atoi(argv[3]) : 0;
   bench::BenchLog log("bench_dem",
                       "copper Hertz, frictionless, periodic isotropic compaction "
                       "from rho 0.45, 1 and 2 threads; seed 1");
@@ -44,6 +47,7 @@ int main(int argc, char** argv) {
   for (int n = 1000; n <= n_max; n *= 4) sizes.push_back(n);
   if (n_max >= 100000) sizes.push_back(100000);
   if (n_max >= 1000000) sizes.push_back(1000000);
+  if (only > 0) sizes = {only};
   for (int n : sizes) {
     const double tp = now();
     dem::PackOptions po;
@@ -60,7 +64,7 @@ int main(int argc, char** argv) {
     double tess_dense_ms = 0.0;
     // (threads, sorted): the unsorted run shows what the spatial sort of the particles saves.
     std::vector<std::pair<int, bool>> runs{{1, true}, {2, true}};
-    if (n >= 16000) runs.emplace_back(1, false);
+    if (n >= 16000 && only == 0) runs.emplace_back(1, false);
     for (const auto& rs : runs) {
       const int threads = rs.first;
       const bool sorted = rs.second;
@@ -69,7 +73,8 @@ int main(int argc, char** argv) {
       o.sort_particles = sorted;
       o.rho_max = 0.72;
       o.strain_per_step = 5e-5;
-      o.output_drho = 0.05;
+      o.output_drho = only > 0 ? 0.01 : 0.05;
+      if (only > 0) o.max_steps = 400;
       o.progress_seconds = 0;
       LawOptions law;
       law.kind = laws::LawKind::hertz;
@@ -117,5 +122,6 @@ int main(int argc, char** argv) {
   out("# sort: particles stored in Morton order (default) or in the packer's random order\n");
   out("# thr: OpenMP threads of every per-particle and per-contact pass (the tessellation is "
       "serial)\n");
-  log.write(dir, "dem");
+  if (only > 0) out("# first 400 steps only (third argument): the bands are loose\n");
+  log.write(dir, only > 0 ? "dem-large" : "dem");
 }
