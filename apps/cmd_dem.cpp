@@ -61,6 +61,7 @@ struct CompactArgs {
   double voronoi_displacement = 0.1, voronoi_volume = 0.02;
   int voronoi_every = 0;
   bool no_voronoi_skip = false;
+  bool servo = false;
   double output_drho = 0.005;
   int threads = 1;
   std::string out, plot, vtk, checkpoint;
@@ -91,6 +92,7 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
   o.voronoi_volume = a.voronoi_volume;
   o.voronoi_every = a.voronoi_every;
   o.voronoi_skip_below_rho0 = !a.no_voronoi_skip;
+  o.servo = a.servo;
   o.output_drho = a.output_drho;
   o.threads = a.threads;
   o.checkpoint = a.checkpoint;
@@ -123,11 +125,11 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
   f.meta.emplace_back("options", fmt::format("strain_per_step={} dt_safety={} local_damping={} "
                                              "mass_scale={} voronoi_displacement={} "
                                              "voronoi_volume={} voronoi_every={} "
-                                             "voronoi_skip_below_rho0={} threads={}",
+                                             "voronoi_skip_below_rho0={} threads={} servo={}",
                                              o.strain_per_step, o.dt_safety, o.local_damping,
                                              o.mass_scale, o.voronoi_displacement,
                                              o.voronoi_volume, o.voronoi_every,
-                                             o.voronoi_skip_below_rho0, o.threads));
+                                             o.voronoi_skip_below_rho0, o.threads, o.servo));
   f.meta.emplace_back("result", r.reached_target ? "reached rho_max" : "stopped: " + r.stop_reason);
   f.meta.emplace_back("steps", fmt::format("{}{}", r.steps,
                                            r.resumed_from_step >= 0
@@ -228,6 +230,8 @@ void register_dem(CLI::App& app, const Context& ctx) {
                     "Re-tessellate when a particle moved this x R_min off the affine field")->capture_default_str();
     cmd->add_option("--voronoi-volume", a->voronoi_volume, "... or the box volume changed by this")->capture_default_str();
     cmd->add_option("--voronoi-every", a->voronoi_every, "Re-tessellate every k steps instead (0: off)")->capture_default_str();
+    cmd->add_flag("--servo", a->servo,
+                  "Isostatic by stress: the axes share the strain so their stresses stay equal");
     cmd->add_flag("--no-voronoi-skip", a->no_voronoi_skip,
                   "Refresh even while every cell is certainly below rho0");
     cmd->add_option("--output-drho", a->output_drho, "A curve point every this much density")->capture_default_str();

@@ -491,7 +491,7 @@ std::uint64_t input_hash(const Packing& p, const Material& m, const LawOptions& 
       law.coeffs ? law.coeffs->a3 + law.coeffs->rho0 : law.rho0, int(o.loading), o.rho_max,
       o.strain_per_step, o.dt_safety, o.local_damping, o.viscous_damping, o.mass_scale, o.skin,
       o.voronoi_displacement + o.voronoi_volume + o.voronoi_every + 10 * o.voronoi_skip_below_rho0 +
-          100 * o.sort_particles);
+          100 * o.sort_particles + 1000 * (o.servo ? o.servo_gain : 0.0));
   mix(text.data(), text.size());
   return h;
 }
@@ -516,6 +516,9 @@ void CompactionOptions::validate() const {
   if (!(voronoi_displacement > 0)) bad("voronoi_displacement", voronoi_displacement, "(0, inf)");
   if (!(voronoi_volume > 0)) bad("voronoi_volume", voronoi_volume, "(0, inf)");
   if (voronoi_every < 0) bad("voronoi_every", voronoi_every, "[0, inf)");
+  if (!(servo_gain > 0 && servo_gain <= 1000)) bad("servo_gain", servo_gain, "(0, 1000]");
+  if (servo && loading != Loading::isostatic)
+    throw InputError("compaction option servo (equal axis stresses) needs the isostatic path");
   if (!(output_drho > 0 && output_drho < 0.5)) bad("output_drho", output_drho, "(0, 0.5)");
   if (max_steps < 1) bad("max_steps", double(max_steps), "[1, inf)");
   if (!(checkpoint_seconds > 0)) bad("checkpoint_seconds", checkpoint_seconds, "(0, inf)");
@@ -822,9 +825,29 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
         s.damping_work += damping[t];
       }
     }
-    const double lambda = std::exp(-opt.strain_per_step);
+    // Strain of each axis this step: fixed, or (servo) shared out so that each axis's stress
+    // moves towards the mean: an axis carrying more than the mean strains less. The mean
+    // strain per step is kept, so the density path is that of the strain-controlled run.
+    std::array<double, 3> axis_strain{};
+    for (int a = 0; a < 3; ++a) axis_strain[a] = loaded[a] ? opt.strain_per_step : 0.0;
+    if (opt.servo && opt.loading == Loading::isostatic) {
+      const Eigen::Vector3d Ls = size_of(s);
+      std::array<double, 3> sigma{};
+      for (int a = 0; a < 3; ++a)
+        sigma[a] = s.is_periodic ? s.love_weber[a] / Ls.prod()
+                                 : 0.5 * (s.wall_force[2 * a] + s.wall_force[2 * a + 1]) / (Ls.prod() / Ls[a]);
+      const double mean = (sigma[0] + sigma[1] + sigma[2]) / 3.0;
+      if (mean > 0) {
+        std::array<double, 3> w{};
+        for (int a = 0; a < 3; ++a)
+          w[a] = std::clamp(1.0 + opt.servo_gain * (mean - sigma[a]) / mean, 0.0, 2.0);
+        const double sum = w[0] + w[1] + w[2];
+        for (int a = 0; a < 3; ++a) axis_strain[a] = opt.strain_per_step * 3.0 * w[a] / sum;
+      }
+    }
     for (int a = 0; a < 3; ++a) {
       if (!loaded[a]) continue;
+      const double lambda = std::exp(-axis_strain[a]);
       const double L = s.hi[a] - s.lo[a];
       if (s.is_periodic) {
         const double lo = s.lo[a];
@@ -845,7 +868,7 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
         wall_work += (s.wall_force[2 * a] + s.wall_force[2 * a + 1]) * move;
       }
     }
-    s.strain += opt.strain_per_step;
+    s.strain += *std::max_element(axis_strain.begin(), axis_strain.end());  // bounds wall motion
     time += dt;
     ++step;
     // 5. adapt the step

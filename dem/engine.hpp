@@ -12,7 +12,8 @@
 //   3. contact forces: geometry -> law kernel -> accumulate; walls by the mirror rule;
 //   4. integration: semi-implicit Euler (leapfrog velocity Verlet) with Cundall's local
 //      (non-viscous) damping and optional viscous damping and mass scaling; the walls move or
-//      the periodic cell shrinks (affine remap of the positions) by a fixed strain per step;
+//      the periodic cell shrinks (affine remap of the positions) by a fixed strain per step
+//      (isostatic servo: shared among the axes so that their stresses stay equal);
 //   5. the time step adapts to the largest contact stiffness: dt = safety sqrt(m_i / K_i),
 //      K_i the sum of the contacts' critical stiffnesses on particle i; stability checks
 //      (finite forces, overlaps below 1.5 R) stop the run with a diagnostic;
@@ -36,6 +37,9 @@ enum class Loading { isostatic, die };  // die: z compressed, x and y fixed
 struct CompactionOptions {
   Loading loading = Loading::isostatic;
   double rho_max = 0.95;            // stop at this relative density, in (initial, 1)
+  bool servo = false;               // isostatic by stress: the axes share the strain so that
+                                    // their stresses stay equal (the mean strain per step kept)
+  double servo_gain = 10.0;         // relative strain-rate change per relative stress excess
   double stress_max = 0.0;          // ... or when the mean stress reaches this [Pa] (0: off)
   double strain_per_step = 2e-6;    // log strain of each loaded axis per step (sets I)
   double dt_safety = 0.3;           // dt = safety * min_i sqrt(m_i / K_i), in (0, 1.4)

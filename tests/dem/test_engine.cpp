@@ -159,6 +159,42 @@ TEST_CASE("Quasi-static compaction between walls: wall stresses equal Love-Weber
   CHECK(checked >= 5);
 }
 
+TEST_CASE("Stress-controlled isostatic compaction: the six wall stresses agree", "[dem]") {
+  // Same packing as above; the servo shares the strain among the axes so that their stresses
+  // stay equal. Under equal strain the axes differ by the fabric (about 4 % here above rho
+  // 0.65): the servo must do better than that by far, and bring all six within 2 %.
+  PackOptions po;
+  po.count = 32;
+  po.radius = R;
+  po.seed = 3;
+  const auto packing = random_packing(po);
+  double worst_of[2] = {0.0, 0.0};
+  for (bool servo : {false, true}) {
+    CompactionOptions o = quick(Loading::isostatic, 0.8);
+    o.strain_per_step = 2e-6;
+    o.servo = servo;
+    const auto r = run_compaction(packing, lead, law_of(laws::LawKind::storakers), o);
+    REQUIRE(r.reached_target);
+    double worst = 0.0;
+    int checked = 0;
+    for (const auto& m : r.curve) {
+      const double p = (m.love_weber[0] + m.love_weber[1] + m.love_weber[2]) / 3;
+      if (m.density < 0.65 || p < 1e5) continue;
+      ++checked;
+      const double mean = (m.wall_stress[0] + m.wall_stress[1] + m.wall_stress[2] + m.wall_stress[3] +
+                           m.wall_stress[4] + m.wall_stress[5]) / 6;
+      for (int w = 0; w < 6; ++w) worst = std::max(worst, std::abs(m.wall_stress[w] / mean - 1));
+      CHECK(m.inertial_number < 1e-3);
+    }
+    CHECK(checked >= 5);
+    worst_of[servo] = worst;
+  }
+  INFO("largest wall deviation from the six-wall mean: strain control " << worst_of[0]
+                                                                         << ", servo " << worst_of[1]);
+  CHECK(worst_of[1] < 0.02);
+  CHECK(worst_of[1] < 0.5 * worst_of[0]);
+}
+
 TEST_CASE("A time step above the critical one is caught with a diagnostic", "[dem]") {
   CompactionOptions o = quick(Loading::isostatic, 0.9);
   o.fixed_dt = 1e-5;  // about ten times sqrt(m/k) of these contacts
