@@ -152,7 +152,8 @@ TEST_CASE("Quasi-static compaction between walls: wall stresses equal Love-Weber
       CHECK(wall == Approx(m.love_weber[a]).epsilon(0.02));
     }
     // Opposite walls carry the same stress (equilibrium of a quasi-static packing). The three
-    // axes differ by the fabric of 32 random spheres under equal strain (10-20 % here).
+    // axes differ by the fabric of 32 random spheres under equal strain (the next test makes
+    // them equal with the stress-controlled path).
     for (int a = 0; a < 3; ++a) CHECK(m.wall_stress[2 * a] == Approx(m.wall_stress[2 * a + 1]).epsilon(0.02));
     CHECK(m.inertial_number < 1e-3);
   }
