@@ -52,6 +52,15 @@ std::vector<double> unit_cell_szz(const CompactionResult& r, laws::LawKind k, Lo
   return s;
 }
 
+// The paper's set-up: 32 spheres, R = 0.15 mm, in a 1 mm box with six walls.
+Packing paper_packing(unsigned seed) {
+  PackOptions po;
+  po.count = 32;
+  po.radius = R;
+  po.seed = seed;
+  return random_packing(po);
+}
+
 CompactionOptions quick(Loading load, double rho_max) {
   CompactionOptions o;
   o.loading = load;
@@ -131,11 +140,7 @@ TEST_CASE("Two Hertz spheres collide head-on: energy conserved, Hertz contact ti
 
 TEST_CASE("Quasi-static compaction between walls: wall stresses equal Love-Weber", "[dem]") {
   // The paper's set-up: 32 lead spheres, R = 0.15 mm, 1 mm box, six walls.
-  PackOptions po;
-  po.count = 32;
-  po.radius = R;
-  po.seed = 3;
-  const auto packing = random_packing(po);
+  const auto packing = paper_packing(3);
   REQUIRE(packing.density() == Approx(0.452).margin(0.001));
   CompactionOptions o = quick(Loading::isostatic, 0.8);
   o.strain_per_step = 2e-6;
@@ -164,11 +169,7 @@ TEST_CASE("Stress-controlled isostatic compaction: the six wall stresses agree",
   // Same packing as above; the servo shares the strain among the axes so that their stresses
   // stay equal. Under equal strain the axes differ by the fabric (about 4 % here above rho
   // 0.65): the servo must do better than that by far, and bring all six within 2 %.
-  PackOptions po;
-  po.count = 32;
-  po.radius = R;
-  po.seed = 3;
-  const auto packing = random_packing(po);
+  const auto packing = paper_packing(3);
   double worst_of[2] = {0.0, 0.0};
   for (bool servo : {false, true}) {
     CompactionOptions o = quick(Loading::isostatic, 0.8);
@@ -227,11 +228,7 @@ TEST_CASE("Packings are validated", "[dem]") {
 }
 
 TEST_CASE("A run stopped by its step budget resumes from its checkpoint to the same curve", "[dem]") {
-  PackOptions po;
-  po.count = 32;
-  po.radius = R;
-  po.seed = 2;
-  const auto packing = random_packing(po);
+  const auto packing = paper_packing(2);
   CompactionOptions o = quick(Loading::isostatic, 0.7);
   const auto whole = run_compaction(packing, lead, law_of(laws::LawKind::harthong), o);
   o.checkpoint = (std::filesystem::temp_directory_path() / "densa_test_checkpoint.bin").string();
