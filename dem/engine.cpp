@@ -66,12 +66,17 @@ struct State {
 
 Eigen::Vector3d size_of(const State& s) { return s.hi - s.lo; }
 
+// How many chunks (threads) a pass over n items uses: at least 512 items each.
+int chunk_count(int threads, std::size_t n) {
+  return std::max(1, std::min<int>(threads, static_cast<int>(n / 512) + 1));
+}
+
 // Runs f(t, begin, end) on `threads` contiguous chunks of [0, n), one per thread; partial
 // results kept per chunk and combined in chunk order keep a run deterministic for a thread
 // count. One thread (or a small n) calls f directly, with no OpenMP overhead.
 template <class F>
 void for_chunks(int threads, std::size_t n, F&& f) {
-  const int t_count = std::max(1, std::min<int>(threads, static_cast<int>(n / 512) + 1));
+  const int t_count = chunk_count(threads, n);
   if (t_count == 1) {
     f(0, std::size_t{0}, n);
     return;
@@ -80,8 +85,20 @@ void for_chunks(int threads, std::size_t n, F&& f) {
   for (int t = 0; t < t_count; ++t) f(t, n * t / t_count, n * (t + 1) / t_count);
 }
 
-int chunk_count(int threads, std::size_t n) {
-  return std::max(1, std::min<int>(threads, static_cast<int>(n / 512) + 1));
+// The largest value(i) over [0, n), from `init`, split over threads (max is exact, so the
+// result does not depend on the split). Pass `smallest` for the minimum instead.
+template <class F>
+double largest_of(int threads, std::size_t n, double init, F&& value, bool smallest = false) {
+  auto pick = [smallest](double a, double b) { return smallest ? std::min(a, b) : std::max(a, b); };
+  std::vector<double> part(chunk_count(threads, n), init);
+  for_chunks(threads, n, [&](int t, std::size_t b, std::size_t e) {
+    double w = init;
+    for (std::size_t i = b; i < e; ++i) w = pick(w, value(i));
+    part[t] = w;
+  });
+  double w = init;
+  for (double p : part) w = pick(w, p);
+  return w;
 }
 
 // Particles in Morton order of a grid of cells 2 R_max wide: neighbours sit close in memory,
@@ -148,17 +165,19 @@ void build_neighbours(State& s) {
   std::array<int, 3> nc;
   for (int a = 0; a < 3; ++a) nc[a] = std::max(1, static_cast<int>(L[a] / reach));
   const bool grid = n > 64 && nc[0] >= 3 && nc[1] >= 3 && nc[2] >= 3;
-  auto try_pair = [&](int i, int j, const std::array<int, 3>& sh) {
+  // A pair (j >= i) with j's image shift sh, once: a particle meets each of its own images
+  // once, from the lexicographically positive shift.
+  auto try_pair = [&](int i, int j, const std::array<int, 3>& sh, std::vector<Contact>& out) {
     if (i == j && std::make_tuple(sh[0], sh[1], sh[2]) <= std::make_tuple(0, 0, 0)) return;
     const Eigen::Vector3d d = s.x[j] + Eigen::Vector3d(sh[0] * L[0], sh[1] * L[1], sh[2] * L[2]) - s.x[i];
-    if (d.norm() < s.r[i] + s.r[j] + s.skin) fresh.push_back({i, j, sh, {}});
+    if (d.norm() < s.r[i] + s.r[j] + s.skin) out.push_back({i, j, sh, {}});
   };
   if (!grid) {
     for (int i = 0; i < n; ++i)
       for (int j = i; j < n; ++j)
         for (int a = -layers[0]; a <= layers[0]; ++a)
           for (int b = -layers[1]; b <= layers[1]; ++b)
-            for (int c = -layers[2]; c <= layers[2]; ++c) try_pair(i, j, {a, b, c});
+            for (int c = -layers[2]; c <= layers[2]; ++c) try_pair(i, j, {a, b, c}, fresh);
   } else {
     // Cells as one array sorted by cell (counting sort); the candidate search runs in chunks
     // of particles, each into its own list, joined in chunk order.
@@ -201,14 +220,8 @@ void build_neighbours(State& s) {
               }
               if (skip) continue;
               const int qc = (q[0] * nc[1] + q[1]) * nc[2] + q[2];
-              const Eigen::Vector3d offset(sh[0] * L[0], sh[1] * L[1], sh[2] * L[2]);
-              for (int k = start[qc]; k < start[qc + 1]; ++k) {
-                const int j = order[k];
-                if (j < i || (j == i && sh == std::array<int, 3>{0, 0, 0})) continue;
-                if (j == i && std::make_tuple(sh[0], sh[1], sh[2]) <= std::make_tuple(0, 0, 0)) continue;
-                if ((s.x[j] + offset - s.x[i]).norm() < s.r[i] + s.r[j] + s.skin)
-                  out.push_back({i, j, sh, {}});
-              }
+              for (int k = start[qc]; k < start[qc + 1]; ++k)
+                if (order[k] >= i) try_pair(i, order[k], sh, out);
             }
       }
     });
@@ -237,13 +250,9 @@ void build_neighbours(State& s) {
 }
 
 bool needs_rebuild(const State& s) {
-  std::vector<double> part(chunk_count(s.threads, s.x.size()), 0.0);
-  for_chunks(s.threads, s.x.size(), [&](int t, std::size_t b, std::size_t e) {
-    double w = 0.0;
-    for (std::size_t i = b; i < e; ++i) w = std::max(w, (s.x[i] - s.x_build[i]).squaredNorm());
-    part[t] = w;
-  });
-  const double worst = std::sqrt(*std::max_element(part.begin(), part.end()));
+  const double worst = std::sqrt(largest_of(s.threads, s.x.size(), 0.0, [&](std::size_t i) {
+    return (s.x[i] - s.x_build[i]).squaredNorm();
+  }));
   // The loaded boundary moved by (strain since the build) x (box size) at most.
   const double boundary = (s.strain - s.strain_build) * size_of(s).maxCoeff();
   return 2 * worst + boundary > s.skin;
@@ -750,32 +759,22 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
         // Off the affine field of the box since the tessellation (the periodic remap already
         // carries x_tess along; walls scale the box about its moving faces).
         const Eigen::Vector3d scale = size_of(s).cwiseQuotient(s.hi_tess - s.lo_tess);
-        std::vector<double> part(chunk_count(s.threads, n), 0.0);
-        for_chunks(s.threads, n, [&](int t, std::size_t b, std::size_t e) {
-          double w = 0.0;
-          for (std::size_t i = b; i < e; ++i) {
-            const Eigen::Vector3d affine =
-                s.is_periodic ? s.x_tess[i] : Eigen::Vector3d(s.lo + (s.x_tess[i] - s.lo_tess).cwiseProduct(scale));
-            w = std::max(w, (s.x[i] - affine).squaredNorm());
-          }
-          part[t] = w;
-        });
-        const double moved = std::sqrt(*std::max_element(part.begin(), part.end()));
+        const double moved = std::sqrt(largest_of(s.threads, n, 0.0, [&](std::size_t i) {
+          const Eigen::Vector3d affine =
+              s.is_periodic ? s.x_tess[i] : Eigen::Vector3d(s.lo + (s.x_tess[i] - s.lo_tess).cwiseProduct(scale));
+          return (s.x[i] - affine).squaredNorm();
+        }));
         refresh = refresh || moved > opt.voronoi_displacement * s.r_min ||
                   std::log(s.volume_tess / volume) > opt.voronoi_volume;
         // The law reads rho only through max(0, rho - rho0): no refresh while every cell is
         // certainly below rho0 (rho_upper_bound, to first order in the motion).
         if (refresh && opt.voronoi_skip_below_rho0 && s.tessellations > 0 && rho0 > 0) {
           const double J = volume / s.volume_tess;
-          std::vector<double> upper(chunk_count(s.threads, n), 0.0);
-          for_chunks(s.threads, n, [&](int t, std::size_t b, std::size_t e) {
-            double w = 0.0;
-            for (std::size_t i = b; i < e; ++i)
-              w = std::max(w, rho_upper_bound(s.rho_tess[i], s.volume_cell[i], s.surface_cell[i],
-                                              J, moved, s.r_max));
-            upper[t] = w;
+          const double upper = largest_of(s.threads, n, 0.0, [&](std::size_t i) {
+            return rho_upper_bound(s.rho_tess[i], s.volume_cell[i], s.surface_cell[i], J, moved,
+                                   s.r_max);
           });
-          if (*std::max_element(upper.begin(), upper.end()) < rho0) {
+          if (upper < rho0) {
             refresh = false;
             ++s.refreshes_skipped;
           }
@@ -874,14 +873,11 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
     // 5. adapt the step
     if (opt.fixed_dt <= 0) {
       // min over i of m_i / K_i, then one square root
-      std::vector<double> part(chunk_count(s.threads, n), std::numeric_limits<double>::infinity());
-      for_chunks(s.threads, n, [&](int t, std::size_t b, std::size_t e) {
-        double w = std::numeric_limits<double>::infinity();
-        for (std::size_t i = b; i < e; ++i)
-          if (s.stiffness[i] > 0) w = std::min(w, s.m[i] / s.stiffness[i]);
-        part[t] = w;
-      });
-      const double ratio = *std::min_element(part.begin(), part.end());
+      const double inf = std::numeric_limits<double>::infinity();
+      const double ratio = largest_of(
+          s.threads, n, inf,
+          [&](std::size_t i) { return s.stiffness[i] > 0 ? s.m[i] / s.stiffness[i] : inf; },
+          /*smallest=*/true);
       const double target = std::isfinite(ratio) ? std::min(dt_ceiling, opt.dt_safety * std::sqrt(ratio)) : dt_ceiling;
       dt = std::min(target, 1.1 * dt);
     }
