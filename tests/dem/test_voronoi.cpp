@@ -11,6 +11,22 @@
 using namespace densa;
 using namespace densa::dem;
 
+namespace {
+constexpr double kRadius = 0.1e-3;  // mean radius of the random packings [m]
+
+Packing random_spheres(int count, double polydispersity, double density, bool periodic,
+                       unsigned seed) {
+  PackOptions o;
+  o.count = count;
+  o.radius = kRadius;
+  o.polydispersity = polydispersity;
+  o.density = density;
+  o.periodic = {periodic, periodic, periodic};
+  o.seed = seed;
+  return random_packing(o);
+}
+}  // namespace
+
 TEST_CASE("A 2x2x2 simple-cubic lattice has cubic cells of the lattice spacing", "[voronoi]") {
   const double a = 0.3e-3;
   std::vector<Eigen::Vector3d> c;
@@ -27,14 +43,7 @@ TEST_CASE("A 2x2x2 simple-cubic lattice has cubic cells of the lattice spacing",
 
 TEST_CASE("Cells of random packings tile the box to 1e-9", "[voronoi]") {
   for (bool periodic : {true, false}) {
-    PackOptions o;
-    o.count = 300;
-    o.radius = 0.1e-3;
-    o.polydispersity = 0.4;
-    o.density = 0.4;
-    o.periodic = {periodic, periodic, periodic};
-    o.seed = 7;
-    const auto p = random_packing(o);
+    const auto p = random_spheres(300, 0.4, 0.4, periodic, 7);
     const auto res = power_cells(p.centres, p.radii, {p.lo, p.hi, p.periodic});
     double sum = 0.0;
     for (double v : res.volume) {
@@ -51,14 +60,7 @@ TEST_CASE("Power cells of a loose polydisperse packing match a Monte-Carlo assig
   // as every cell is much smaller than the box). Loose packings have the largest cells at the
   // boundary, which is where a too-thin layer of images would show.
   for (bool periodic : {true, false}) {
-    PackOptions o;
-    o.count = 60;
-    o.radius = 0.1e-3;
-    o.polydispersity = 0.5;
-    o.density = 0.25;
-    o.periodic = {periodic, periodic, periodic};
-    o.seed = 3;
-    const auto p = random_packing(o);
+    const auto p = random_spheres(60, 0.5, 0.25, periodic, 3);
     const auto res = power_cells(p.centres, p.radii, {p.lo, p.hi, p.periodic});
     const Eigen::Vector3d L = p.hi - p.lo;
     const int samples = 600000;
@@ -93,21 +95,14 @@ TEST_CASE("Power cells of a loose polydisperse packing match a Monte-Carlo assig
 TEST_CASE("The rho upper bound holds after the packing moved and the box shrank", "[voronoi]") {
   // Tessellate, move every particle by at most u off an affine shrink of the box, tessellate
   // again: no particle's new solid fraction exceeds the bound from its old cell.
-  PackOptions o;
-  o.count = 400;
-  o.radius = 0.1e-3;
-  o.polydispersity = 0.3;
-  o.density = 0.5;
-  o.periodic = {true, true, true};
-  o.seed = 5;
-  const auto p = random_packing(o);
+  const auto p = random_spheres(400, 0.3, 0.5, true, 5);
   const double r_max = *std::max_element(p.radii.begin(), p.radii.end());
   const auto before = power_cells(p.centres, p.radii, {p.lo, p.hi, p.periodic});
   std::mt19937_64 rng(2);
   std::uniform_real_distribution<double> u01(-1.0, 1.0);
   for (double J : {0.99, 0.96}) {
     for (double u_over_r : {0.005, 0.02, 0.05}) {
-      const double u = u_over_r * o.radius, l = std::cbrt(J);
+      const double u = u_over_r * kRadius, l = std::cbrt(J);
       std::vector<Eigen::Vector3d> x = p.centres;
       for (auto& c : x) {
         Eigen::Vector3d d(u01(rng), u01(rng), u01(rng));
