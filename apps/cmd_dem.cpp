@@ -61,6 +61,7 @@ struct CompactArgs {
   double voronoi_displacement = 0.1, voronoi_volume = 0.02;
   int voronoi_every = 0;
   bool no_voronoi_skip = false;
+  bool no_voronoi_predict = false;
   bool servo = false;
   double output_drho = 0.005;
   int threads = 1;
@@ -92,6 +93,7 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
   o.voronoi_volume = a.voronoi_volume;
   o.voronoi_every = a.voronoi_every;
   o.voronoi_skip_below_rho0 = !a.no_voronoi_skip;
+  o.voronoi_predict = !a.no_voronoi_predict;
   o.servo = a.servo;
   o.output_drho = a.output_drho;
   o.threads = a.threads;
@@ -125,11 +127,13 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
   f.meta.emplace_back("options", fmt::format("strain_per_step={} dt_safety={} local_damping={} "
                                              "mass_scale={} voronoi_displacement={} "
                                              "voronoi_volume={} voronoi_every={} "
-                                             "voronoi_skip_below_rho0={} threads={} servo={}",
+                                             "voronoi_skip_below_rho0={} voronoi_predict={} "
+                                             "threads={} servo={}",
                                              o.strain_per_step, o.dt_safety, o.local_damping,
                                              o.mass_scale, o.voronoi_displacement,
                                              o.voronoi_volume, o.voronoi_every,
-                                             o.voronoi_skip_below_rho0, o.threads, o.servo));
+                                             o.voronoi_skip_below_rho0, o.voronoi_predict,
+                                             o.threads, o.servo));
   f.meta.emplace_back("result", r.reached_target ? "reached rho_max" : "stopped: " + r.stop_reason);
   f.meta.emplace_back("steps", fmt::format("{}{}", r.steps,
                                            r.resumed_from_step >= 0
@@ -137,6 +141,9 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
                                                : std::string()));
   f.meta.emplace_back("tessellations", fmt::format("{} ({:.2f} s; refresh skipped on {} steps, every cell below rho0)",
                                                    r.tessellations, r.voronoi_seconds, r.refreshes_skipped));
+  f.meta.emplace_back("rho_drift_at_refresh", fmt::format("max {:.2e} rms {:.2e} (rho the law read, against the new cells; "
+                                                          "{} first-order updates in between)",
+                                                          r.rho_jump_max, r.rho_jump_rms, r.predictions));
   f.meta.emplace_back("wall_seconds", fmt::format("{:.2f}", r.wall_seconds));
   f.meta.emplace_back("stress_convention", "compression positive; s.. = Love-Weber, wall_.. = wall force / area");
   f.columns = {"rho", "sxx_MPa", "syy_MPa", "szz_MPa", "p_MPa"};
@@ -234,6 +241,8 @@ void register_dem(CLI::App& app, const Context& ctx) {
                   "Isostatic by stress: the axes share the strain so their stresses stay equal");
     cmd->add_flag("--no-voronoi-skip", a->no_voronoi_skip,
                   "Refresh even while every cell is certainly below rho0");
+    cmd->add_flag("--no-voronoi-predict", a->no_voronoi_predict,
+                  "Between tessellations scale the cells with the box (default: first-order update from the motion)");
     cmd->add_option("--output-drho", a->output_drho, "A curve point every this much density")->capture_default_str();
     cmd->add_option("--threads", a->threads, "OpenMP threads (force, integration, neighbour and Voronoi-check passes)")->capture_default_str();
     cmd->add_option("--out", a->out, "Curve CSV")->required();

@@ -42,7 +42,17 @@ struct Contact {
 struct State {
   std::vector<Eigen::Vector3d> x, v, f, x_build, x_tess;
   std::vector<double> r, m, stiffness, rho_local, rho_tess;
-  std::vector<double> volume_cell, surface_cell;  // power cells at the last tessellation
+  VoronoiResult cells;  // power cells at the last tessellation, with their derivatives
+  std::vector<Eigen::Vector3d> u;  // displacement off the box's affine map since then
+  // The last first-order update: u then, rho then, box volume then; updates made.
+  std::vector<Eigen::Vector3d> u_pred;
+  std::vector<double> rho_pred;
+  double volume_pred = 0.0;
+  long predictions = 0;
+  // rho jump at refreshes (the value the law used against the new tessellation's): max, sum of
+  // squares, particles counted
+  double rho_jump_max = 0.0, rho_jump_sum2 = 0.0;
+  long rho_jump_count = 0;
   double voronoi_margin = 0.0;  // image layer the last tessellation needed
   long refreshes_skipped = 0;  // steps whose refresh was not needed: cells certainly below rho0
   double volume_tess = 0.0;  // box volume at the last tessellation
@@ -270,9 +280,18 @@ void tessellate(State& s) {
   s.voronoi_margin = res.needed_margin;
   for (std::size_t i = 0; i < s.x.size(); ++i)
     s.rho_tess[i] = 4.0 / 3.0 * std::numbers::pi * s.r[i] * s.r[i] * s.r[i] / res.volume[i];
-  s.volume_cell = res.volume;
-  s.surface_cell = res.surface;
+  if (s.tessellations > 0)  // how far the rho the law read had drifted from the cells
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      const double jump = std::abs(s.rho_tess[i] - s.rho_local[i]);
+      s.rho_jump_max = std::max(s.rho_jump_max, jump);
+      s.rho_jump_sum2 += jump * jump;
+      ++s.rho_jump_count;
+    }
+  s.cells = res;
   s.rho_local = s.rho_tess;
+  s.rho_pred = s.rho_tess;
+  s.u_pred.assign(s.x.size(), Eigen::Vector3d::Zero());
+  s.volume_pred = size_of(s).prod();
   s.volume_tess = size_of(s).prod();
   s.lo_tess = s.lo;
   s.hi_tess = s.hi;
@@ -446,6 +465,10 @@ struct Writer {
   void put(const T& v) {
     if constexpr (std::is_same_v<T, Eigen::Vector3d>) {
       for (int a = 0; a < 3; ++a) put(v[a]);
+    } else if constexpr (std::is_same_v<T, CellFace>) {
+      put(v.other);
+      put(v.flip);
+      put(v.grad_other);
     } else {
       static_assert(std::is_trivially_copyable_v<T>);
       buf.append(reinterpret_cast<const char*>(&v), sizeof v);
@@ -467,6 +490,12 @@ struct Reader {
     if constexpr (std::is_same_v<T, Eigen::Vector3d>) {
       const double x = get<double>(), y = get<double>(), z = get<double>();
       return {x, y, z};
+    } else if constexpr (std::is_same_v<T, CellFace>) {
+      CellFace f;
+      f.other = get<int>();
+      f.flip = get<std::uint8_t>();
+      f.grad_other = get<Eigen::Vector3d>();
+      return f;
     } else {
       T v;
       if (pos + sizeof v > buf.size()) throw InputError(file + ": truncated checkpoint");
@@ -500,7 +529,7 @@ std::uint64_t input_hash(const Packing& p, const Material& m, const LawOptions& 
       law.coeffs ? law.coeffs->a3 + law.coeffs->rho0 : law.rho0, int(o.loading), o.rho_max,
       o.strain_per_step, o.dt_safety, o.local_damping, o.viscous_damping, o.mass_scale, o.skin,
       o.voronoi_displacement + o.voronoi_volume + o.voronoi_every + 10 * o.voronoi_skip_below_rho0 +
-          100 * o.sort_particles + 1000 * (o.servo ? o.servo_gain : 0.0));
+          100 * o.sort_particles + 1000 * (o.servo ? o.servo_gain : 0.0) + 1e5 * o.voronoi_predict);
   mix(text.data(), text.size());
   return h;
 }
@@ -649,7 +678,7 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
   const std::uint64_t key = input_hash(packing, mat, law, opt);
   auto save_checkpoint = [&] {
     Writer w;
-    w.buf = "DENSACK2";
+    w.buf = "DENSACK3";
     w.put(key);
     for (double v : {time, dt, wall_work, next_output, s.strain, s.strain_build, s.strain_tess,
                      s.volume_tess, s.voronoi_seconds})
@@ -668,8 +697,17 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
     w.put_vec(s.x_build);
     w.put_vec(s.rho_tess);
     w.put_vec(s.rho_local);
-    w.put_vec(s.volume_cell);
-    w.put_vec(s.surface_cell);
+    w.put_vec(s.cells.volume);
+    w.put_vec(s.cells.surface);
+    w.put_vec(s.cells.grad_self);
+    w.put_vec(s.cells.grad_box);
+    w.put_vec(s.cells.face_start);
+    w.put_vec(s.cells.faces);
+    for (double v : {s.rho_jump_max, s.rho_jump_sum2, s.volume_pred}) w.put(v);
+    w.put(s.rho_jump_count);
+    w.put(s.predictions);
+    w.put_vec(s.u_pred);
+    w.put_vec(s.rho_pred);
     w.put(s.refreshes_skipped);
     w.put(s.voronoi_margin);
     w.put_vec(s.contacts);
@@ -681,7 +719,7 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
     std::stringstream ss;
     ss << in.rdbuf();
     const std::string buf = ss.str();
-    if (buf.compare(0, 8, "DENSACK2") != 0)
+    if (buf.compare(0, 8, "DENSACK3") != 0)
       throw InputError(opt.checkpoint + ": not a densa checkpoint");
     Reader rd{buf, 8, opt.checkpoint};
     if (rd.get<std::uint64_t>() != key)
@@ -705,8 +743,19 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
     s.x_build = rd.get_vec<Eigen::Vector3d>();
     s.rho_tess = rd.get_vec<double>();
     s.rho_local = rd.get_vec<double>();
-    s.volume_cell = rd.get_vec<double>();
-    s.surface_cell = rd.get_vec<double>();
+    s.cells.volume = rd.get_vec<double>();
+    s.cells.surface = rd.get_vec<double>();
+    s.cells.grad_self = rd.get_vec<Eigen::Vector3d>();
+    s.cells.grad_box = rd.get_vec<Eigen::Vector3d>();
+    s.cells.face_start = rd.get_vec<int>();
+    s.cells.faces = rd.get_vec<CellFace>();
+    s.rho_jump_max = rd.get<double>();
+    s.rho_jump_sum2 = rd.get<double>();
+    s.volume_pred = rd.get<double>();
+    s.rho_jump_count = rd.get<long>();
+    s.predictions = rd.get<long>();
+    s.u_pred = rd.get_vec<Eigen::Vector3d>();
+    s.rho_pred = rd.get_vec<double>();
     s.refreshes_skipped = rd.get<long>();
     s.voronoi_margin = rd.get<double>();
     s.contacts = rd.get_vec<Contact>();
@@ -746,24 +795,30 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
     }
     // 1. neighbours
     if (needs_rebuild(s)) build_neighbours(s);
-    // 2. local solid fraction: between tessellations the cells follow the box affinely
-    //    (rho_i scaled by V_tess / V), which is exact for homogeneous compaction; a new
-    //    tessellation is made when particles moved off the affine field by more than
+    // 2. local solid fraction. Between tessellations each cell volume follows the motion to
+    //    first order (first_order_volume: the box's stretch plus every particle's displacement
+    //    u off the box's affine map), or with voronoi_predict off, scales with the box. A new
+    //    tessellation is made when a particle moved off the affine field by more than
     //    voronoi_displacement R_min, or the box volume changed by voronoi_volume.
     if (reads_rho && have_contact) {
       bool refresh = s.tessellations == 0;
       const double volume = size_of(s).prod();
+      const Eigen::Vector3d scale = size_of(s).cwiseQuotient(s.hi_tess - s.lo_tess);
+      double moved = 0.0;
+      if (!refresh && (opt.voronoi_every == 0 || opt.voronoi_predict)) {
+        // The periodic remap already carries x_tess along; walls scale the box about its
+        // moving faces.
+        s.u.resize(n);
+        moved = std::sqrt(largest_of(s.threads, n, 0.0, [&](std::size_t i) {
+          const Eigen::Vector3d affine =
+              s.is_periodic ? s.x_tess[i] : Eigen::Vector3d(s.lo + (s.x_tess[i] - s.lo_tess).cwiseProduct(scale));
+          s.u[i] = s.x[i] - affine;
+          return s.u[i].squaredNorm();
+        }));
+      }
       if (opt.voronoi_every > 0) {
         refresh = refresh || step % opt.voronoi_every == 0;
       } else {
-        // Off the affine field of the box since the tessellation (the periodic remap already
-        // carries x_tess along; walls scale the box about its moving faces).
-        const Eigen::Vector3d scale = size_of(s).cwiseQuotient(s.hi_tess - s.lo_tess);
-        const double moved = std::sqrt(largest_of(s.threads, n, 0.0, [&](std::size_t i) {
-          const Eigen::Vector3d affine =
-              s.is_periodic ? s.x_tess[i] : Eigen::Vector3d(s.lo + (s.x_tess[i] - s.lo_tess).cwiseProduct(scale));
-          return (s.x[i] - affine).squaredNorm();
-        }));
         refresh = refresh || moved > opt.voronoi_displacement * s.r_min ||
                   std::log(s.volume_tess / volume) > opt.voronoi_volume;
         // The law reads rho only through max(0, rho - rho0): no refresh while every cell is
@@ -771,7 +826,7 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
         if (refresh && opt.voronoi_skip_below_rho0 && s.tessellations > 0 && rho0 > 0) {
           const double J = volume / s.volume_tess;
           const double upper = largest_of(s.threads, n, 0.0, [&](std::size_t i) {
-            return rho_upper_bound(s.rho_tess[i], s.volume_cell[i], s.surface_cell[i], J, moved,
+            return rho_upper_bound(s.rho_tess[i], s.cells.volume[i], s.cells.surface[i], J, moved,
                                    s.r_max);
           });
           if (upper < rho0) {
@@ -780,14 +835,40 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
           }
         }
       }
-      if (refresh) {
-        tessellate(s);
-      } else {
+      if (!refresh && opt.voronoi_predict) {
+        // Updated when a particle moved a tenth of the refresh threshold since the last
+        // update (its error is then small against the first-order error), scaled with the
+        // box in between: the update reads every face, a tenth of a step's cost.
+        const double since = std::sqrt(largest_of(s.threads, n, 0.0, [&](std::size_t i) {
+          return (s.u[i] - s.u_pred[i]).squaredNorm();
+        }));
+        if (since > 0.1 * opt.voronoi_displacement * s.r_min) {
+          const Eigen::Vector3d e = scale - Eigen::Vector3d::Ones();
+          const double J = volume / s.volume_tess;
+          // A cell predicted to lose half its affine volume: first order is no guide there.
+          refresh = largest_of(s.threads, n, 0.0, [&](std::size_t i) {
+                      const double v = first_order_volume(s.cells, i, e, s.u);
+                      if (!(v > 0.5 * J * s.cells.volume[i])) return 1.0;
+                      s.rho_pred[i] = s.rho_tess[i] * s.cells.volume[i] / v;
+                      s.u_pred[i] = s.u[i];
+                      return 0.0;
+                    }) > 0.0;
+          s.volume_pred = volume;
+          ++s.predictions;
+        }
+        if (!refresh) {
+          const double ratio = s.volume_pred / volume;
+          for_chunks(s.threads, n, [&](int, std::size_t b, std::size_t e) {
+            for (std::size_t i = b; i < e; ++i) s.rho_local[i] = s.rho_pred[i] * ratio;
+          });
+        }
+      } else if (!refresh) {
         const double ratio = s.volume_tess / volume;
         for_chunks(s.threads, n, [&](int, std::size_t b, std::size_t e) {
           for (std::size_t i = b; i < e; ++i) s.rho_local[i] = s.rho_tess[i] * ratio;
         });
       }
+      if (refresh) tessellate(s);
     }
     // 3. forces
     std::visit([&](const auto& p) { compute_forces(s, p, opt.viscous_damping, dt, step, opt.threads, force_sums); }, model);
@@ -911,6 +992,9 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
   res.neighbour_builds = s.builds;
   res.voronoi_seconds = s.voronoi_seconds;
   res.refreshes_skipped = s.refreshes_skipped;
+  res.rho_jump_max = s.rho_jump_max;
+  res.predictions = s.predictions;
+  res.rho_jump_rms = s.rho_jump_count > 0 ? std::sqrt(s.rho_jump_sum2 / double(s.rho_jump_count)) : 0.0;
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

@@ -50,8 +50,9 @@ struct CompactionOptions {
   double skin = 0.2;                // neighbour skin / smallest radius
   double voronoi_displacement = 0.1;   // re-tessellate when a particle moved this x R_min off
                                        // the affine field since the last tessellation
-  double voronoi_volume = 0.02;     // ... or the box volume changed by this (log) fraction;
-                                    // in between rho_i follows the box affinely
+  double voronoi_volume = 0.02;     // ... or the box volume changed by this (log) fraction
+  bool voronoi_predict = true;      // in between, cell volumes follow the motion to first
+                                    // order (false: they scale with the box)
   int voronoi_every = 0;            // > 0: re-tessellate every k steps instead
   bool voronoi_skip_below_rho0 = true;  // no refresh while every cell is certainly below rho0
   double output_drho = 0.005;       // a measurement every this much density
@@ -92,6 +93,10 @@ struct CompactionResult {
   long steps = 0, tessellations = 0, neighbour_builds = 0;
   long refreshes_skipped = 0;  // steps whose refresh the policy asked for but the rho0 bound
                                // made unnecessary (every cell certainly below rho0)
+  // How far the rho the law read had drifted from the truth when a tessellation refreshed it
+  // (largest and rms over particles and refreshes): the error of the refresh policy.
+  double rho_jump_max = 0.0, rho_jump_rms = 0.0;
+  long predictions = 0;  // first-order updates of the cells between tessellations
   double voronoi_seconds = 0.0;
 };
 

@@ -59,8 +59,9 @@ Eigen::Vector3d dual_of(const Rt& rt, Rt::Cell_handle c) {
 // other particles never cut a cell there, and mirrors across two walls (corner images, which
 // only add degenerate cospherical sets) are left out: at most one reflection per image.
 // The particle itself counts when m_lo = 0.
+// `out` receives each image with its flip bits (bit a: mirrored across a wall of axis a).
 void images_in_shell(const Eigen::Vector3d& x, const VoronoiBox& box, double m_lo, double m_hi,
-                     std::vector<Eigen::Vector3d>& out, bool with_self) {
+                     std::vector<std::pair<Eigen::Vector3d, std::uint8_t>>& out, bool with_self) {
   std::array<std::vector<std::pair<double, double>>, 3> axis;  // (coordinate, outside)
   for (int a = 0; a < 3; ++a) {
     const double lo = box.lo[a], hi = box.hi[a], L = hi - lo;
@@ -81,15 +82,16 @@ void images_in_shell(const Eigen::Vector3d& x, const VoronoiBox& box, double m_l
   for (std::size_t i = 0; i < axis[0].size(); ++i)
     for (std::size_t j = 0; j < axis[1].size(); ++j)
       for (std::size_t k = 0; k < axis[2].size(); ++k) {
+        const Eigen::Vector3d y(axis[0][i].first, axis[1][j].first, axis[2][k].first);
         if (i == 0 && j == 0 && k == 0) {
-          if (with_self) out.emplace_back(axis[0][0].first, axis[1][0].first, axis[2][0].first);
+          if (with_self) out.emplace_back(y, 0);
           continue;
         }
-        const int reflections = (!box.periodic[0] && i > 0) + (!box.periodic[1] && j > 0) +
-                                (!box.periodic[2] && k > 0);
-        if (reflections > 1) continue;
+        const int flip = (!box.periodic[0] && i > 0) | (!box.periodic[1] && j > 0) << 1 |
+                         (!box.periodic[2] && k > 0) << 2;
+        if (flip != 0 && (flip & (flip - 1)) != 0) continue;  // more than one reflection
         const double o = std::max({axis[0][i].second, axis[1][j].second, axis[2][k].second});
-        if (o >= m_lo && o < m_hi) out.emplace_back(axis[0][i].first, axis[1][j].first, axis[2][k].first);
+        if (o >= m_lo && o < m_hi) out.emplace_back(y, static_cast<std::uint8_t>(flip));
       }
 }
 
@@ -98,11 +100,16 @@ void images_in_shell(const Eigen::Vector3d& x, const VoronoiBox& box, double m_l
 // outside the box along some axis, so it cannot cut a real cell when, at each vertex q of that
 // cell (power distance pw to its site), (distance from q to the widened box)^2 - R_max^2 >= pw.
 // `closed` is false when a real cell is unbounded (a hull edge has an infinite cell).
+// Vertex id v: particle v for v < n; image v - n of particle image_of[v - n] (flip bits
+// image_flip[v - n]).
 VoronoiResult cells_of(const Rt& rt, std::size_t n, const VoronoiBox& box, double rmax2,
+                       const std::vector<int>& image_of, const std::vector<std::uint8_t>& image_flip,
                        bool& closed, double& needed) {
   VoronoiResult res;
   res.volume.assign(n, 0.0);
   res.surface.assign(n, 0.0);
+  res.grad_self.assign(n, Eigen::Vector3d::Zero());
+  res.grad_box.assign(n, Eigen::Vector3d::Zero());
   res.images = static_cast<int>(rt.number_of_vertices() - n);
   closed = true;
   needed = 0.0;
@@ -137,48 +144,65 @@ VoronoiResult cells_of(const Rt& rt, std::size_t n, const VoronoiBox& box, doubl
   const double tiny_area = 1e-9 * rmax2;
   const int real = static_cast<int>(n);
   struct Face {
-    int owner, other;
+    int owner, other;  // other: vertex id (its order is deterministic)
     double volume, area;
+    Eigen::Vector3d grad_self, grad_other, grad_box;
   };
+  auto particle_of = [&](int v) { return v < real ? v : image_of[v - real]; };
+  auto flip_of = [&](int v) { return v < real ? std::uint8_t{0} : image_flip[v - real]; };
   std::vector<Face> faces;
   faces.reserve(16 * n);
   std::vector<int> poly;
-  for (auto e = rt.finite_edges_begin(); e != rt.finite_edges_end(); ++e) {
-    auto a = e->first->vertex(e->second), b = e->first->vertex(e->third);
-    if (a->info() >= real && b->info() >= real) continue;
-    poly.clear();
-    auto cc = rt.incident_cells(*e), done = cc;
-    do {
-      if (rt.is_infinite(cc)) {
-        closed = false;
-        return res;
+  // Faces are gathered from the real sites' incident edges (CGAL's all-edges iterator decides
+  // which cell reports an edge by circling it, for every edge, images' included: most of the
+  // cost); an edge between two real sites is visited from both, each side its own face.
+  std::vector<Rt::Vertex_handle> site(n);
+  for (auto v = rt.finite_vertices_begin(); v != rt.finite_vertices_end(); ++v)
+    if (v->info() < real) site[v->info()] = v;
+  std::vector<Rt::Edge> edges;
+  for (int ia = 0; ia < real; ++ia) {
+    const auto a = site[ia];
+    if (a == Rt::Vertex_handle()) continue;  // hidden: its empty cell is reported below
+    edges.clear();
+    rt.finite_incident_edges(a, std::back_inserter(edges));
+    const Eigen::Vector3d pa = to_eigen(a->point().point());
+    for (const auto& e : edges) {
+      const bool a_first = e.first->vertex(e.second) == a;
+      const auto b = a_first ? e.first->vertex(e.third) : e.first->vertex(e.second);
+      poly.clear();
+      auto cc = rt.incident_cells(e), done = cc;
+      do {
+        if (rt.is_infinite(cc)) {
+          closed = false;
+          return res;
+        }
+        poly.push_back(cc->info());
+      } while (++cc != done);
+      if (!a_first) std::reverse(poly.begin(), poly.end());  // turn the same way round a -> b
+      std::rotate(poly.begin(), std::min_element(poly.begin(), poly.end()), poly.end());
+      const Eigen::Vector3d pb = to_eigen(b->point().point());
+      const Eigen::Vector3d nrm = (pb - pa).normalized();
+      // Area and centroid from the fan of triangles at the polygon's first vertex.
+      double signed_area = 0.0;
+      Eigen::Vector3d moment = Eigen::Vector3d::Zero();
+      const Eigen::Vector3d& q0 = dual[poly[0]];
+      for (std::size_t k = 1; k + 1 < poly.size(); ++k) {
+        const Eigen::Vector3d &q1 = dual[poly[k]], &q2 = dual[poly[k + 1]];
+        const double t = 0.5 * (q1 - q0).cross(q2 - q0).dot(nrm);
+        signed_area += t;
+        moment += t * (q0 + q1 + q2) / 3.0;
       }
-      poly.push_back(cc->info());
-    } while (++cc != done);
-    if (a->info() > b->info()) {  // the circulator turns the other way round the swapped edge
-      std::swap(a, b);
-      std::reverse(poly.begin(), poly.end());
-    }
-    std::rotate(poly.begin(), std::min_element(poly.begin(), poly.end()), poly.end());
-    const int ia = a->info(), ib = b->info();
-    const Eigen::Vector3d pa = to_eigen(a->point().point()), pb = to_eigen(b->point().point());
-    const Eigen::Vector3d nrm = (pb - pa).normalized();
-    Eigen::Vector3d area = Eigen::Vector3d::Zero();
-    const Eigen::Vector3d& q0 = dual[poly[0]];
-    for (std::size_t k = 1; k + 1 < poly.size(); ++k)
-      area += (dual[poly[k]] - q0).cross(dual[poly[k + 1]] - q0);
-    const double face = std::abs(0.5 * area.dot(nrm));
-    const bool real_face = face > tiny_area;
-    // Signed heights: a site may lie outside its own power cell.
-    if (ia < real) {
-      faces.push_back({ia, ib, (q0 - pa).dot(nrm) * face / 3.0, face});
+      const double face = std::abs(signed_area);
+      const bool real_face = face > tiny_area;
+      // Derivatives of the owner's volume (voronoi.hpp); a face of zero area contributes none.
+      const Eigen::Vector3d centroid = real_face ? Eigen::Vector3d(moment / signed_area) : q0;
+      const double w = real_face ? face / (pb - pa).norm() : 0.0;
+      const Eigen::Vector3d ga = w * (centroid - pa), gb = w * (centroid - pb);
+      // Signed height: a site may lie outside its own power cell.
+      faces.push_back({ia, b->info(), (q0 - pa).dot(nrm) * face / 3.0, face, ga, -gb,
+                       ga.cwiseProduct(pa - box.lo) - gb.cwiseProduct(pb - box.lo)});
       if (real_face)
         for (int k : poly) certify(dual[k], pa, a->point().weight());
-    }
-    if (ib < real) {
-      faces.push_back({ib, ia, (pb - q0).dot(nrm) * face / 3.0, face});
-      if (real_face)
-        for (int k : poly) certify(dual[k], pb, b->point().weight());
     }
   }
   std::vector<int> start(n + 1, 0);
@@ -189,12 +213,17 @@ VoronoiResult cells_of(const Rt& rt, std::size_t n, const VoronoiBox& box, doubl
     std::vector<int> fill(start.begin(), start.end() - 1);
     for (const auto& f : faces) sorted[fill[f.owner]++] = f;
   }
+  res.face_start = start;
+  res.faces.resize(faces.size());
   for (std::size_t i = 0; i < n; ++i) {
     const auto first = sorted.begin() + start[i], last = sorted.begin() + start[i + 1];
     std::sort(first, last, [](const Face& x, const Face& y) { return x.other < y.other; });
     for (auto f = first; f != last; ++f) {
       res.volume[i] += f->volume;
       res.surface[i] += f->area;
+      res.grad_self[i] += f->grad_self;
+      res.grad_box[i] += f->grad_box;
+      res.faces[f - sorted.begin()] = {particle_of(f->other), flip_of(f->other), f->grad_other};
     }
   }
   for (std::size_t i = 0; i < n; ++i) {
@@ -224,8 +253,10 @@ VoronoiResult power_cells(const std::vector<Eigen::Vector3d>& c, const std::vect
                       ? margin_hint
                       : std::max(2.5 * rmax, 2.4 * std::cbrt(box_volume / static_cast<double>(c.size())));
   Rt rt;
-  std::vector<Eigen::Vector3d> shell;
+  std::vector<std::pair<Eigen::Vector3d, std::uint8_t>> shell;
   std::vector<std::pair<Wp, int>> pts;
+  std::vector<int> image_of;  // particle of each image (vertex id - n)
+  std::vector<std::uint8_t> image_flip;
   double inserted = 0.0;
   int next_image = static_cast<int>(c.size());  // vertex ids: particles 0..n-1, then images
   for (int pass = 0; pass < 12; ++pass) {
@@ -234,15 +265,21 @@ VoronoiResult power_cells(const std::vector<Eigen::Vector3d>& c, const std::vect
       shell.clear();
       images_in_shell(c[i], box, inserted, margin, shell, pass == 0);
       const Wp::Weight w = r[i] * r[i];
-      for (std::size_t k = 0; k < shell.size(); ++k)
-        pts.emplace_back(Wp(P3(shell[k].x(), shell[k].y(), shell[k].z()), w),
-                         pass == 0 && k == 0 ? static_cast<int>(i) : next_image++);
+      for (std::size_t k = 0; k < shell.size(); ++k) {
+        const Eigen::Vector3d& y = shell[k].first;
+        const bool self = pass == 0 && k == 0;
+        pts.emplace_back(Wp(P3(y.x(), y.y(), y.z()), w), self ? static_cast<int>(i) : next_image++);
+        if (!self) {
+          image_of.push_back(static_cast<int>(i));
+          image_flip.push_back(shell[k].second);
+        }
+      }
     }
     rt.insert(pts.begin(), pts.end());
     inserted = margin;
     bool closed = false;
     double needed = 0.0;
-    auto res = cells_of(rt, c.size(), box, rmax * rmax, closed, needed);
+    auto res = cells_of(rt, c.size(), box, rmax * rmax, image_of, image_flip, closed, needed);
     if (!closed) {
       margin *= 2;
       continue;

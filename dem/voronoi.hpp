@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 namespace densa::dem {
@@ -20,13 +21,49 @@ struct VoronoiBox {
   std::array<bool, 3> periodic{true, true, true};  // false: rigid walls at lo and hi
 };
 
+// A face of a power cell seen from its owner: the site across it is particle `other` or one of
+// its images (bit a of `flip` set: mirrored across a wall of axis a, so its motion along a is
+// reversed; periodic images move with the particle).
+struct CellFace {
+  int other = 0;
+  std::uint8_t flip = 0;
+  Eigen::Vector3d grad_other = Eigen::Vector3d::Zero();  // dV_owner / d(site across) [m^2]
+};
+
 struct VoronoiResult {
   std::vector<double> volume;   // power-cell volume per particle [m^3]
   std::vector<double> surface;  // its surface area [m^2] (bounds how fast it can shrink)
   double total = 0.0;          // their sum (equals the box volume)
   int images = 0;              // image points inserted
   double needed_margin = 0.0;  // the image layer the certificate asked for [m]
+  // First derivatives of the volumes, for first_order_volume. With weights fixed, moving the
+  // site of cell i by dx and the site across face f by dy changes V_i by
+  //   sum_f (A_f / |d_f|) [(c_f - x_i) . dx - (c_f - y_f) . dy]
+  // (A area, c centroid of the face, d = y - x): each radical plane moves along its normal by
+  // the change of its power offset. grad_self = sum_f (A/|d|)(c - x), grad_other = -(A/|d|)(c - y).
+  std::vector<Eigen::Vector3d> grad_self;  // dV_i / dx_i [m^2]
+  std::vector<Eigen::Vector3d> grad_box;   // dV_i / de_a: every site carried by the box
+                                           // stretch x_a -> lo_a + (1 + e_a)(x_a - lo_a) [m^3]
+  std::vector<int> face_start;             // faces of particle i: [face_start[i], face_start[i+1])
+  std::vector<CellFace> faces;
 };
+
+// Volume of cell i after the box stretched by (1 + e_a) along each axis (sites carried with
+// it) and particle j moved u[j] off that affine map, to first order in e and u. The affine
+// part is J V_i plus the first-order deviation from it, so that the result is exact for an
+// isotropic strain of equal spheres (whose cells then scale with the box).
+inline double first_order_volume(const VoronoiResult& t, std::size_t i, const Eigen::Vector3d& e,
+                                 const std::vector<Eigen::Vector3d>& u) {
+  const double J = (1 + e[0]) * (1 + e[1]) * (1 + e[2]);
+  double v = J * t.volume[i] + t.grad_box[i].dot(e) - t.volume[i] * e.sum() + t.grad_self[i].dot(u[i]);
+  for (int k = t.face_start[i]; k < t.face_start[i + 1]; ++k) {
+    const CellFace& f = t.faces[k];
+    const Eigen::Vector3d& w = u[f.other];
+    v += f.grad_other[0] * (f.flip & 1 ? -w[0] : w[0]) + f.grad_other[1] * (f.flip & 2 ? -w[1] : w[1]) +
+         f.grad_other[2] * (f.flip & 4 ? -w[2] : w[2]);
+  }
+  return v;
+}
 
 // Upper bound on a particle's local solid fraction after the packing moved since its cells were
 // computed: box volume ratio J, every particle at most u off the affine map of the box. To

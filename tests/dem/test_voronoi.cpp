@@ -131,6 +131,57 @@ TEST_CASE("The rho upper bound holds after the packing moved and the box shrank"
   }
 }
 
+TEST_CASE("First-order cell volumes follow a re-tessellation to second order", "[voronoi]") {
+  // Stretch the box unequally, move every particle off that map by a random u, and tessellate
+  // again: the error of first_order_volume falls as the square of the motion (halving the
+  // motion quarters it), and is far below that of the cells scaled with the box.
+  for (bool periodic : {true, false}) {
+    const auto p = random_spheres(200, 0.3, 0.5, periodic, 11);
+    const auto t = power_cells(p.centres, p.radii, {p.lo, p.hi, p.periodic});
+    std::mt19937_64 rng(4);
+    std::uniform_real_distribution<double> u01(-1.0, 1.0);
+    std::vector<Eigen::Vector3d> dir(p.centres.size());
+    for (auto& d : dir) {
+      d = {u01(rng), u01(rng), u01(rng)};
+      d /= std::max(1.0, d.norm());
+    }
+    std::vector<double> err_first, err_scaled;
+    for (double h : {0.02, 0.01, 0.005}) {
+      const Eigen::Vector3d e = h * Eigen::Vector3d(1.0, -0.5, 2.0);
+      std::vector<Eigen::Vector3d> u(dir.size()), x(dir.size());
+      const Eigen::Vector3d hi = p.lo + (p.hi - p.lo).cwiseProduct(Eigen::Vector3d::Ones() + e);
+      for (std::size_t i = 0; i < x.size(); ++i) {
+        u[i] = h * kRadius * dir[i];
+        x[i] = p.lo + (p.centres[i] - p.lo).cwiseProduct(Eigen::Vector3d::Ones() + e) + u[i];
+        for (int a = 0; a < 3; ++a)
+          if (periodic) {
+            const double L = hi[a] - p.lo[a];
+            x[i][a] = p.lo[a] + std::fmod(std::fmod(x[i][a] - p.lo[a], L) + L, L);
+          }
+      }
+      const auto after = power_cells(x, p.radii, {p.lo, hi, p.periodic});
+      const double J = (1 + e[0]) * (1 + e[1]) * (1 + e[2]);
+      double first = 0.0, scaled = 0.0, sum = 0.0;
+      for (std::size_t i = 0; i < x.size(); ++i) {
+        const double v = first_order_volume(t, i, e, u);
+        sum += v;
+        first = std::max(first, std::abs(v - after.volume[i]) / t.volume[i]);
+        scaled = std::max(scaled, std::abs(J * t.volume[i] - after.volume[i]) / t.volume[i]);
+      }
+      INFO("periodic " << periodic << " h " << h);
+      // The first-order changes cancel in the sum: the cells still tile the stretched box.
+      CHECK(sum == Approx((hi - p.lo).prod()).epsilon(1e-6));
+      err_first.push_back(first);
+      err_scaled.push_back(scaled);
+    }
+    INFO("periodic " << periodic << " errors " << err_first[0] << " " << err_first[1] << " "
+                     << err_first[2] << " scaled " << err_scaled[0]);
+    CHECK(err_first[0] / err_first[1] > 3.0);
+    CHECK(err_first[1] / err_first[2] > 3.0);
+    CHECK(err_first[2] < 0.05 * err_scaled[2]);
+  }
+}
+
 TEST_CASE("Two unequal spheres: cells bounded by the radical planes", "[voronoi]") {
   // Periodic along x with two spheres: the radical plane of centres d apart with radii r1, r2
   // lies t = (d^2 + r1^2 - r2^2) / (2 d) from the first centre.
