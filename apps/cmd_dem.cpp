@@ -57,8 +57,13 @@ struct CompactArgs {
   std::string boundary;  // walls | periodic; must match the packing when given
   double rho_max = 0.95;
   double stress_max_mpa = 0.0;
-  double strain_per_step = 2e-6, dt_safety = 0.3, damping = 0.7, mass_scale = 1.0;
-  double voronoi_displacement = 0.1, voronoi_volume = 0.02;
+  // Defaults are the engine's.
+  double strain_per_step = dem::CompactionOptions{}.strain_per_step;
+  double dt_safety = dem::CompactionOptions{}.dt_safety;
+  double damping = dem::CompactionOptions{}.local_damping;
+  double mass_scale = dem::CompactionOptions{}.mass_scale;
+  double voronoi_displacement = dem::CompactionOptions{}.voronoi_displacement;
+  double voronoi_volume = dem::CompactionOptions{}.voronoi_volume;
   int voronoi_every = 0;
   bool no_voronoi_skip = false;
   bool no_voronoi_predict = false;

@@ -48,9 +48,12 @@ struct CompactionOptions {
   double viscous_damping = 0.0;     // fraction of critical, pair contacts, in [0, 1)
   double mass_scale = 1.0;          // multiplies every mass (quasi-static runs), >= 1
   double skin = 0.2;                // neighbour skin / smallest radius
-  double voronoi_displacement = 0.1;   // re-tessellate when a particle moved this x R_min off
+  // Refresh policy: with the first-order update, 0.3 / 0.05 keep the rho the law reads closer
+  // to the cells than 0.1 / 0.02 did with plain box scaling, at a third of the tessellations
+  // (bench_skip).
+  double voronoi_displacement = 0.3;   // re-tessellate when a particle moved this x R_min off
                                        // the affine field since the last tessellation
-  double voronoi_volume = 0.02;     // ... or the box volume changed by this (log) fraction
+  double voronoi_volume = 0.05;     // ... or the box volume changed by this (log) fraction
   bool voronoi_predict = true;      // in between, cell volumes follow the motion to first
                                     // order (false: they scale with the box)
   int voronoi_every = 0;            // > 0: re-tessellate every k steps instead

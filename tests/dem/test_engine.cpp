@@ -313,3 +313,25 @@ TEST_CASE("Skipping Voronoi refreshes below rho0 saves tessellations and keeps t
     CHECK(b.love_weber[2] == Approx(a.love_weber[2]).epsilon(1e-6));
   }
 }
+
+TEST_CASE("The first-order cell update keeps rho closer to the cells than box scaling", "[dem]") {
+  // Same packing and refresh policy; each tessellation measures how far the rho the law read
+  // had drifted from the new cells (the truth at that step), in both runs.
+  for (Loading load : {Loading::isostatic, Loading::die}) {
+    CompactionResult run[2];
+    for (int predict : {0, 1}) {
+      CompactionOptions o = quick(load, 0.9);
+      o.voronoi_displacement = 0.1;
+      o.voronoi_volume = 0.02;
+      o.voronoi_predict = predict == 1;
+      run[predict] = run_compaction(paper_packing(1), lead, law_of(laws::LawKind::harthong), o);
+    }
+    INFO("path " << int(load) << " drift max " << run[0].rho_jump_max << " -> " << run[1].rho_jump_max
+                 << ", rms " << run[0].rho_jump_rms << " -> " << run[1].rho_jump_rms);
+    REQUIRE(run[0].tessellations > 5);
+    CHECK(run[0].predictions == 0);
+    CHECK(run[1].predictions > run[1].tessellations);
+    CHECK(run[1].rho_jump_max < 0.5 * run[0].rho_jump_max);
+    CHECK(run[1].rho_jump_rms < 0.5 * run[0].rho_jump_rms);
+  }
+}
