@@ -96,8 +96,15 @@ int main(int argc, char** argv) {
       {"local_damping=0.9", [](auto& o) { o.local_damping = 0.9; }},
       {"voronoi_displacement=0.005", [](auto& o) { o.voronoi_displacement = 0.005; }},
       {"voronoi_displacement=0.1", [](auto& o) { o.voronoi_displacement = 0.1; }},
+      {"voronoi_displacement=1", [](auto& o) { o.voronoi_displacement = 1.0; }},
       {"voronoi_volume=0.005", [](auto& o) { o.voronoi_volume = 0.005; }},
       {"voronoi_volume=0.1", [](auto& o) { o.voronoi_volume = 0.1; }},
+      {"no first-order update", [](auto& o) { o.voronoi_predict = false; }},
+      {"old policy 0.1 R 2 % scaled", [](auto& o) {
+         o.voronoi_predict = false;
+         o.voronoi_displacement = 0.1;
+         o.voronoi_volume = 0.02;
+       }},
       {"voronoi_every=1000", [](auto& o) { o.voronoi_every = 1000; }},
   };
   io::PlotSpec spec{"DEM run time against error (32 lead spheres, Harthong)", "wall time [s]",
