@@ -15,10 +15,11 @@ target_link_libraries(densa_io PUBLIC densa_model fmt::fmt PRIVATE tomlplusplus:
                       nlohmann_json::nlohmann_json densa_warnings)
 
 # The one CGAL translation unit: power-Voronoi cells.
+find_package(OpenMP REQUIRED)
 add_library(densa_voronoi STATIC voronoi.cpp)
-target_link_libraries(densa_voronoi PUBLIC Eigen3::Eigen densa_laws PRIVATE CGAL::CGAL fmt::fmt)
+target_link_libraries(densa_voronoi PUBLIC Eigen3::Eigen densa_laws PRIVATE CGAL::CGAL fmt::fmt
+                      OpenMP::OpenMP_CXX)
 
 # The DEM engine: packings, contact detection, integration, measurement.
 add_library(densa_dem STATIC packing.cpp engine.cpp io/packing_file.cpp io/vtk.cpp)
-find_package(OpenMP REQUIRED)
 target_link_libraries(densa_dem PUBLIC densa_model densa_io densa_voronoi fmt::fmt PRIVATE OpenMP::OpenMP_CXX densa_warnings)

@@ -16,6 +16,7 @@
 
 #include "dem/error.hpp"
 #include "dem/io/curve_file.hpp"
+#include "dem/parallel.hpp"
 #include "dem/voronoi.hpp"
 
 namespace densa::dem {
@@ -75,41 +76,6 @@ struct State {
 };
 
 Eigen::Vector3d size_of(const State& s) { return s.hi - s.lo; }
-
-// How many chunks (threads) a pass over n items uses: at least 512 items each.
-int chunk_count(int threads, std::size_t n) {
-  return std::max(1, std::min<int>(threads, static_cast<int>(n / 512) + 1));
-}
-
-// Runs f(t, begin, end) on `threads` contiguous chunks of [0, n), one per thread; partial
-// results kept per chunk and combined in chunk order keep a run deterministic for a thread
-// count. One thread (or a small n) calls f directly, with no OpenMP overhead.
-template <class F>
-void for_chunks(int threads, std::size_t n, F&& f) {
-  const int t_count = chunk_count(threads, n);
-  if (t_count == 1) {
-    f(0, std::size_t{0}, n);
-    return;
-  }
-#pragma omp parallel for num_threads(t_count) schedule(static, 1)
-  for (int t = 0; t < t_count; ++t) f(t, n * t / t_count, n * (t + 1) / t_count);
-}
-
-// The largest value(i) over [0, n), from `init`, split over threads (max is exact, so the
-// result does not depend on the split). Pass `smallest` for the minimum instead.
-template <class F>
-double largest_of(int threads, std::size_t n, double init, F&& value, bool smallest = false) {
-  auto pick = [smallest](double a, double b) { return smallest ? std::min(a, b) : std::max(a, b); };
-  std::vector<double> part(chunk_count(threads, n), init);
-  for_chunks(threads, n, [&](int t, std::size_t b, std::size_t e) {
-    double w = init;
-    for (std::size_t i = b; i < e; ++i) w = pick(w, value(i));
-    part[t] = w;
-  });
-  double w = init;
-  for (double p : part) w = pick(w, p);
-  return w;
-}
 
 // Particles in Morton order of a grid of cells 2 R_max wide: neighbours sit close in memory,
 // so the force pass reads positions from cache (input order is arbitrary, e.g. a packer's).
@@ -276,7 +242,7 @@ void tessellate(State& s) {
     for (int a = 0; a < 3; ++a)
       if (s.periodic[a]) p[a] = s.lo[a] + std::fmod(std::fmod(p[a] - s.lo[a], (s.hi - s.lo)[a]) + (s.hi - s.lo)[a], (s.hi - s.lo)[a]);
   // The last certified layer, widened a little, is usually enough again (cells change slowly).
-  const auto res = power_cells(c, s.r, box, 1.1 * s.voronoi_margin);
+  const auto res = power_cells(c, s.r, box, 1.1 * s.voronoi_margin, s.threads);
   s.voronoi_margin = res.needed_margin;
   for (std::size_t i = 0; i < s.x.size(); ++i)
     s.rho_tess[i] = 4.0 / 3.0 * std::numbers::pi * s.r[i] * s.r[i] * s.r[i] / res.volume[i];

@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 
 #include "dem/error.hpp"
+#include "dem/parallel.hpp"
 
 namespace densa::dem {
 namespace {
@@ -33,16 +34,20 @@ Eigen::Vector3d to_eigen(const P3& p) { return {p.x(), p.y(), p.z()}; }
 
 // The dual of a cell: its weighted circumcentre, a vertex of the power diagram. In floating
 // point it is meaningless for a nearly flat tetrahedron (a perturbed lattice has many), so
-// those are constructed exactly.
-Eigen::Vector3d dual_of(const Rt& rt, Rt::Cell_handle c) {
+// those are constructed exactly: inexact_dual returns false for them.
+bool inexact_dual(const Rt& rt, Rt::Cell_handle c, Eigen::Vector3d& q) {
   const Eigen::Vector3d a = to_eigen(c->vertex(0)->point().point()),
                         b = to_eigen(c->vertex(1)->point().point()),
                         d = to_eigen(c->vertex(2)->point().point()),
                         e = to_eigen(c->vertex(3)->point().point());
   const double len = std::max({(b - a).norm(), (d - a).norm(), (e - a).norm(), (d - b).norm(),
                                (e - b).norm(), (e - d).norm()});
-  if (std::abs((b - a).dot((d - a).cross(e - a))) > 1e-6 * len * len * len)
-    return to_eigen(rt.dual(c));
+  if (!(std::abs((b - a).dot((d - a).cross(e - a))) > 1e-6 * len * len * len)) return false;
+  q = to_eigen(rt.dual(c));
+  return true;
+}
+
+Eigen::Vector3d exact_dual(Rt::Cell_handle c) {
   using KE = CGAL::Exact_predicates_exact_constructions_kernel;
   auto exact = [&](int k) {
     const auto& p = c->vertex(k)->point();
@@ -50,6 +55,31 @@ Eigen::Vector3d dual_of(const Rt& rt, Rt::Cell_handle c) {
   };
   const auto q = KE().construct_weighted_circumcenter_3_object()(exact(0), exact(1), exact(2), exact(3));
   return {CGAL::to_double(q.x()), CGAL::to_double(q.y()), CGAL::to_double(q.z())};
+}
+
+// The finite edges at vertex v, each once (as cell, index of v, index of the other end), from
+// a walk over its incident cells. Read-only, so threads may walk at once: CGAL's own walk
+// marks the cells, and its thread-safe variant keeps a hash set, slower than these short
+// linear searches (a site has about 25 cells and 15 edges).
+void incident_edges(const Rt& rt, Rt::Vertex_handle v, std::vector<Rt::Cell_handle>& cells,
+                    std::vector<Rt::Edge>& edges) {
+  cells.clear();
+  edges.clear();
+  cells.push_back(v->cell());
+  for (std::size_t head = 0; head < cells.size(); ++head) {
+    const Rt::Cell_handle c = cells[head];
+    const int iv = c->index(v);
+    for (int k = 0; k < 4; ++k) {
+      if (k == iv) continue;
+      const Rt::Cell_handle next = c->neighbor(k);
+      if (std::find(cells.begin(), cells.end(), next) == cells.end()) cells.push_back(next);
+      const Rt::Vertex_handle w = c->vertex(k);
+      if (rt.is_infinite(w)) continue;
+      bool seen = false;
+      for (const auto& e : edges) seen = seen || e.first->vertex(e.third) == w;
+      if (!seen) edges.emplace_back(c, iv, k);
+    }
+  }
 }
 
 // Images of one particle whose distance outside the box (largest over the axes) is in
@@ -104,7 +134,7 @@ void images_in_shell(const Eigen::Vector3d& x, const VoronoiBox& box, double m_l
 // image_flip[v - n]).
 VoronoiResult cells_of(const Rt& rt, std::size_t n, const VoronoiBox& box, double rmax2,
                        const std::vector<int>& image_of, const std::vector<std::uint8_t>& image_flip,
-                       bool& closed, double& needed) {
+                       int threads, bool& closed, double& needed) {
   VoronoiResult res;
   res.volume.assign(n, 0.0);
   res.surface.assign(n, 0.0);
@@ -114,32 +144,38 @@ VoronoiResult cells_of(const Rt& rt, std::size_t n, const VoronoiBox& box, doubl
   closed = true;
   needed = 0.0;
   // The dual (weighted circumcentre: a power-cell vertex) of each finite cell with a real
-  // vertex, once; cells of images only are not needed.
-  std::vector<Eigen::Vector3d> dual;
-  dual.reserve(rt.number_of_finite_cells() / 2);
+  // vertex, once; cells of images only are not needed. Computed over threads, except the
+  // exact constructions for flat cells (CGAL's lazy exact numbers are not shared across
+  // threads here).
+  std::vector<Rt::Cell_handle> with_real;
+  with_real.reserve(rt.number_of_finite_cells() / 2);
   for (auto it = rt.finite_cells_begin(); it != rt.finite_cells_end(); ++it) {
     it->info() = -1;
     for (int k = 0; k < 4; ++k)
       if (it->vertex(k)->info() < static_cast<int>(n)) {
-        it->info() = static_cast<int>(dual.size());
-        dual.push_back(dual_of(rt, it));
+        it->info() = static_cast<int>(with_real.size());
+        with_real.push_back(it);
         break;
       }
   }
-  // Certificate at a vertex q of the cell of site p (weight w).
-  auto certify = [&](const Eigen::Vector3d& q, const Eigen::Vector3d& p, double w) {
-    const double pw = (q - p).squaredNorm() - w;
-    const double inside = std::min((q - box.lo).minCoeff(), (box.hi - q).minCoeff());
-    needed = std::max(needed, std::sqrt(std::max(0.0, pw + rmax2)) - inside);
-  };
+  std::vector<Eigen::Vector3d> dual(with_real.size());
+  std::vector<char> flat(with_real.size(), 0);
+  for_chunks(threads, with_real.size(), [&](int, std::size_t b, std::size_t e) {
+    for (std::size_t k = b; k < e; ++k) flat[k] = !inexact_dual(rt, with_real[k], dual[k]);
+  });
+  for (std::size_t k = 0; k < with_real.size(); ++k)
+    if (flat[k]) dual[k] = exact_dual(with_real[k]);
   // Each edge with a real particle at one end is a power-cell face: its polygon (the duals of
   // the cells around the edge) gives a pyramid to each real end. A real particle on the hull
   // has a hull edge, whose cells include an infinite one: its cell is not closed. Faces of
   // zero area (an edge of a degenerate, e.g. lattice, configuration) are left out of the
   // certificate: their polygons may hold the meaningless dual of a flat tetrahedron.
-  // The result must not depend on where CGAL's handles sit in memory (its edge iterator picks
-  // an edge's cell by handle order): each face is computed from a canonical start (endpoints
-  // by id, polygon from its lowest cell index), and each particle sums its faces in the order
+  // Faces are gathered from each real site's incident edges (CGAL's all-edges iterator
+  // circles every edge, images' included, to pick the cell that reports it: most of the
+  // cost), over threads in contiguous ranges of sites; an edge between two real sites is
+  // visited from both, each side its own face. The result must not depend on where CGAL's
+  // handles sit in memory nor on the thread count: each polygon starts at its lowest cell
+  // index and turns from owner to neighbour, and each particle sums its faces in the order
   // of the neighbours' ids.
   const double tiny_area = 1e-9 * rmax2;
   const int real = static_cast<int>(n);
@@ -150,60 +186,84 @@ VoronoiResult cells_of(const Rt& rt, std::size_t n, const VoronoiBox& box, doubl
   };
   auto particle_of = [&](int v) { return v < real ? v : image_of[v - real]; };
   auto flip_of = [&](int v) { return v < real ? std::uint8_t{0} : image_flip[v - real]; };
-  std::vector<Face> faces;
-  faces.reserve(16 * n);
-  std::vector<int> poly;
-  // Faces are gathered from the real sites' incident edges (CGAL's all-edges iterator decides
-  // which cell reports an edge by circling it, for every edge, images' included: most of the
-  // cost); an edge between two real sites is visited from both, each side its own face.
   std::vector<Rt::Vertex_handle> site(n);
   for (auto v = rt.finite_vertices_begin(); v != rt.finite_vertices_end(); ++v)
     if (v->info() < real) site[v->info()] = v;
-  std::vector<Rt::Edge> edges;
-  for (int ia = 0; ia < real; ++ia) {
-    const auto a = site[ia];
-    if (a == Rt::Vertex_handle()) continue;  // hidden: its empty cell is reported below
-    edges.clear();
-    rt.finite_incident_edges(a, std::back_inserter(edges));
-    const Eigen::Vector3d pa = to_eigen(a->point().point());
-    for (const auto& e : edges) {
-      const bool a_first = e.first->vertex(e.second) == a;
-      const auto b = a_first ? e.first->vertex(e.third) : e.first->vertex(e.second);
-      poly.clear();
-      auto cc = rt.incident_cells(e), done = cc;
-      do {
-        if (rt.is_infinite(cc)) {
-          closed = false;
-          return res;
+  const int chunks = chunk_count(threads, n);
+  std::vector<std::vector<Face>> part(chunks);
+  std::vector<double> part_needed(chunks, 0.0);
+  std::vector<char> part_open(chunks, 0);
+  for_chunks(threads, n, [&](int t, std::size_t first, std::size_t last) {
+    auto& faces = part[t];
+    faces.reserve(16 * (last - first));
+    double need = 0.0;
+    // Certificate at a vertex q of the cell of site p (weight w).
+    auto certify = [&](const Eigen::Vector3d& q, const Eigen::Vector3d& p, double w) {
+      const double pw = (q - p).squaredNorm() - w;
+      const double inside = std::min((q - box.lo).minCoeff(), (box.hi - q).minCoeff());
+      need = std::max(need, std::sqrt(std::max(0.0, pw + rmax2)) - inside);
+    };
+    std::vector<int> poly;
+    std::vector<Rt::Cell_handle> cells;
+    std::vector<Rt::Edge> edges;
+    for (int ia = static_cast<int>(first); ia < static_cast<int>(last); ++ia) {
+      const auto a = site[ia];
+      if (a == Rt::Vertex_handle()) continue;  // hidden: its empty cell is reported below
+      incident_edges(rt, a, cells, edges);
+      const Eigen::Vector3d pa = to_eigen(a->point().point());
+      for (const auto& e : edges) {
+        const bool a_first = e.first->vertex(e.second) == a;
+        const auto b = a_first ? e.first->vertex(e.third) : e.first->vertex(e.second);
+        poly.clear();
+        auto cc = rt.incident_cells(e), done = cc;
+        do {
+          if (rt.is_infinite(cc)) {
+            part_open[t] = 1;
+            return;
+          }
+          poly.push_back(cc->info());
+        } while (++cc != done);
+        if (!a_first) std::reverse(poly.begin(), poly.end());  // turn the same way round a -> b
+        std::rotate(poly.begin(), std::min_element(poly.begin(), poly.end()), poly.end());
+        const Eigen::Vector3d pb = to_eigen(b->point().point());
+        const Eigen::Vector3d nrm = (pb - pa).normalized();
+        // Area and centroid from the fan of triangles at the polygon's first vertex.
+        double signed_area = 0.0;
+        Eigen::Vector3d moment = Eigen::Vector3d::Zero();
+        const Eigen::Vector3d& q0 = dual[poly[0]];
+        for (std::size_t k = 1; k + 1 < poly.size(); ++k) {
+          const Eigen::Vector3d &q1 = dual[poly[k]], &q2 = dual[poly[k + 1]];
+          const double tri = 0.5 * (q1 - q0).cross(q2 - q0).dot(nrm);
+          signed_area += tri;
+          moment += tri * (q0 + q1 + q2) / 3.0;
         }
-        poly.push_back(cc->info());
-      } while (++cc != done);
-      if (!a_first) std::reverse(poly.begin(), poly.end());  // turn the same way round a -> b
-      std::rotate(poly.begin(), std::min_element(poly.begin(), poly.end()), poly.end());
-      const Eigen::Vector3d pb = to_eigen(b->point().point());
-      const Eigen::Vector3d nrm = (pb - pa).normalized();
-      // Area and centroid from the fan of triangles at the polygon's first vertex.
-      double signed_area = 0.0;
-      Eigen::Vector3d moment = Eigen::Vector3d::Zero();
-      const Eigen::Vector3d& q0 = dual[poly[0]];
-      for (std::size_t k = 1; k + 1 < poly.size(); ++k) {
-        const Eigen::Vector3d &q1 = dual[poly[k]], &q2 = dual[poly[k + 1]];
-        const double t = 0.5 * (q1 - q0).cross(q2 - q0).dot(nrm);
-        signed_area += t;
-        moment += t * (q0 + q1 + q2) / 3.0;
+        const double face = std::abs(signed_area);
+        const bool real_face = face > tiny_area;
+        // Derivatives of the owner's volume (voronoi.hpp); a face of zero area contributes none.
+        const Eigen::Vector3d centroid = real_face ? Eigen::Vector3d(moment / signed_area) : q0;
+        const double w = real_face ? face / (pb - pa).norm() : 0.0;
+        const Eigen::Vector3d ga = w * (centroid - pa), gb = w * (centroid - pb);
+        // Signed height: a site may lie outside its own power cell.
+        faces.push_back({ia, b->info(), (q0 - pa).dot(nrm) * face / 3.0, face, ga, -gb,
+                         ga.cwiseProduct(pa - box.lo) - gb.cwiseProduct(pb - box.lo)});
+        if (real_face)
+          for (int k : poly) certify(dual[k], pa, a->point().weight());
       }
-      const double face = std::abs(signed_area);
-      const bool real_face = face > tiny_area;
-      // Derivatives of the owner's volume (voronoi.hpp); a face of zero area contributes none.
-      const Eigen::Vector3d centroid = real_face ? Eigen::Vector3d(moment / signed_area) : q0;
-      const double w = real_face ? face / (pb - pa).norm() : 0.0;
-      const Eigen::Vector3d ga = w * (centroid - pa), gb = w * (centroid - pb);
-      // Signed height: a site may lie outside its own power cell.
-      faces.push_back({ia, b->info(), (q0 - pa).dot(nrm) * face / 3.0, face, ga, -gb,
-                       ga.cwiseProduct(pa - box.lo) - gb.cwiseProduct(pb - box.lo)});
-      if (real_face)
-        for (int k : poly) certify(dual[k], pa, a->point().weight());
     }
+    part_needed[t] = need;
+  });
+  for (int t = 0; t < chunks; ++t) {
+    if (part_open[t]) {
+      closed = false;
+      return res;
+    }
+    needed = std::max(needed, part_needed[t]);
+  }
+  std::vector<Face> faces;
+  if (chunks == 1) {
+    faces = std::move(part[0]);
+  } else {
+    for (auto& p : part) faces.insert(faces.end(), p.begin(), p.end());
   }
   std::vector<int> start(n + 1, 0);
   for (const auto& f : faces) ++start[f.owner + 1];
@@ -239,7 +299,7 @@ VoronoiResult cells_of(const Rt& rt, std::size_t n, const VoronoiBox& box, doubl
 }  // namespace
 
 VoronoiResult power_cells(const std::vector<Eigen::Vector3d>& c, const std::vector<double>& r,
-                          const VoronoiBox& box, double margin_hint) {
+                          const VoronoiBox& box, double margin_hint, int threads) {
   if (c.empty()) throw InputError("voronoi: no particle");
   if (c.size() != r.size()) throw InputError("voronoi: centres and radii differ in number");
   const Eigen::Vector3d size = box.hi - box.lo;
@@ -279,7 +339,7 @@ VoronoiResult power_cells(const std::vector<Eigen::Vector3d>& c, const std::vect
     inserted = margin;
     bool closed = false;
     double needed = 0.0;
-    auto res = cells_of(rt, c.size(), box, rmax * rmax, image_of, image_flip, closed, needed);
+    auto res = cells_of(rt, c.size(), box, rmax * rmax, image_of, image_flip, threads, closed, needed);
     if (!closed) {
       margin *= 2;
       continue;

@@ -81,8 +81,10 @@ inline double rho_upper_bound(double rho_then, double volume, double surface, do
 // Throws SimulationError when a cell is empty (a hidden sphere) or the cells cannot be closed.
 // margin_hint > 0: the first image layer to try (e.g. a slightly widened needed_margin of the
 // previous tessellation of a slowly changing packing); results depend on it only to rounding.
+// threads: OpenMP threads for the cells (the triangulation itself is built on one); the
+// result is the same for any count.
 VoronoiResult power_cells(const std::vector<Eigen::Vector3d>& centres,
                           const std::vector<double>& radii, const VoronoiBox& box,
-                          double margin_hint = 0.0);
+                          double margin_hint = 0.0, int threads = 1);
 
 }  // namespace densa::dem

@@ -182,6 +182,30 @@ TEST_CASE("First-order cell volumes follow a re-tessellation to second order", "
   }
 }
 
+TEST_CASE("Power cells on two threads are those on one", "[voronoi]") {
+  // 1200 spheres: the cells split at 512 sites per thread. Each cell's faces are summed in
+  // the neighbours' order whatever thread gathered them, so the results agree bit for bit.
+  for (bool periodic : {true, false}) {
+    const auto p = random_spheres(1200, 0.3, 0.55, periodic, 13);
+    const VoronoiBox box{p.lo, p.hi, p.periodic};
+    const auto one = power_cells(p.centres, p.radii, box, 0.0, 1);
+    const auto two = power_cells(p.centres, p.radii, box, 0.0, 2);
+    INFO("periodic " << periodic);
+    CHECK(one.volume == two.volume);
+    CHECK(one.surface == two.surface);
+    CHECK(one.grad_self == two.grad_self);
+    CHECK(one.grad_box == two.grad_box);
+    CHECK(one.face_start == two.face_start);
+    REQUIRE(one.faces.size() == two.faces.size());
+    bool same = true;
+    for (std::size_t k = 0; k < one.faces.size(); ++k)
+      same = same && one.faces[k].other == two.faces[k].other &&
+             one.faces[k].flip == two.faces[k].flip && one.faces[k].grad_other == two.faces[k].grad_other;
+    CHECK(same);
+    CHECK(one.needed_margin == two.needed_margin);
+  }
+}
+
 TEST_CASE("Two unequal spheres: cells bounded by the radical planes", "[voronoi]") {
   // Periodic along x with two spheres: the radical plane of centres d apart with radii r1, r2
   // lies t = (d^2 + r1^2 - r2^2) / (2 d) from the first centre.

@@ -1,0 +1,46 @@
+#pragma once
+// Deterministic OpenMP chunks shared by the engine's passes and the tessellation: contiguous
+// chunks, one per thread, whose partial results are combined in chunk order, so that a run
+// gives the same numbers for a given thread count. The including target links OpenMP.
+#include <algorithm>
+#include <cstddef>
+#include <vector>
+
+namespace densa::dem {
+
+// How many chunks (threads) a pass over n items uses: at least 512 items each.
+inline int chunk_count(int threads, std::size_t n) {
+  return std::max(1, std::min<int>(threads, static_cast<int>(n / 512) + 1));
+}
+
+// Runs f(t, begin, end) on `threads` contiguous chunks of [0, n), one per thread; partial
+// results kept per chunk and combined in chunk order keep a run deterministic for a thread
+// count. One thread (or a small n) calls f directly, with no OpenMP overhead.
+template <class F>
+void for_chunks(int threads, std::size_t n, F&& f) {
+  const int t_count = chunk_count(threads, n);
+  if (t_count == 1) {
+    f(0, std::size_t{0}, n);
+    return;
+  }
+#pragma omp parallel for num_threads(t_count) schedule(static, 1)
+  for (int t = 0; t < t_count; ++t) f(t, n * t / t_count, n * (t + 1) / t_count);
+}
+
+// The largest value(i) over [0, n), from `init`, split over threads (max is exact, so the
+// result does not depend on the split). Pass `smallest` for the minimum instead.
+template <class F>
+double largest_of(int threads, std::size_t n, double init, F&& value, bool smallest = false) {
+  auto pick = [smallest](double a, double b) { return smallest ? std::min(a, b) : std::max(a, b); };
+  std::vector<double> part(chunk_count(threads, n), init);
+  for_chunks(threads, n, [&](int t, std::size_t b, std::size_t e) {
+    double w = init;
+    for (std::size_t i = b; i < e; ++i) w = pick(w, value(i));
+    part[t] = w;
+  });
+  double w = init;
+  for (double p : part) w = pick(w, p);
+  return w;
+}
+
+}  // namespace densa::dem
