@@ -57,17 +57,17 @@ int main(int argc, char** argv) {
     po.periodic = {true, true, true};
     const auto packing = dem::random_packing(po);
     std::fprintf(stderr, "bench_dem: %d spheres packed in %.1f s\n", n, now() - tp);
-    // One tessellation of the loose packing.
-    const double t0 = now();
-    dem::power_cells(packing.centres, packing.radii, {packing.lo, packing.hi, packing.periodic});
-    const double tess_ms = (now() - t0) * 1e3;
-    double tess_dense_ms = 0.0;
     // (threads, sorted): the unsorted run shows what the spatial sort of the particles saves.
     std::vector<std::pair<int, bool>> runs{{1, true}, {2, true}};
     if (n >= 16000 && only == 0) runs.emplace_back(1, false);
     for (const auto& rs : runs) {
       const int threads = rs.first;
       const bool sorted = rs.second;
+      // One tessellation of the loose packing, on the run's threads.
+      const double t0 = now();
+      dem::power_cells(packing.centres, packing.radii, {packing.lo, packing.hi, packing.periodic}, 0.0, threads);
+      const double tess_ms = (now() - t0) * 1e3;
+      double tess_dense_ms = 0.0;
       dem::CompactionOptions o;
       o.threads = threads;
       o.sort_particles = sorted;
@@ -86,19 +86,20 @@ int main(int argc, char** argv) {
         coord.push_back(m.coordination);
         dens.push_back(m.density);
         // One tessellation of the dense state (cube box from the origin), outside the timing.
-        if (threads == 1 && sorted && m.density >= o.rho_max) {
+        if (sorted && m.density >= o.rho_max) {
           const double L = std::cbrt(packing.solid_volume() / m.density);
           std::vector<Eigen::Vector3d> w = x;
           for (auto& p : w)
             for (int a = 0; a < 3; ++a) p[a] -= L * std::floor(p[a] / L);
           const double t2 = now();
-          dem::power_cells(w, r, {Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(L), packing.periodic});
+          dem::power_cells(w, r, {Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(L), packing.periodic},
+                           0.0, threads);
           tess_dense_ms = (now() - t2) * 1e3;  // after the last mark: not in any band
         }
       };
       const double t1 = now();
       dem::run_compaction(packing, copper, law, o, hooks);
-      const double run = now() - t1 - (threads == 1 && sorted ? tess_dense_ms * 1e-3 : 0.0);
+      const double run = now() - t1 - tess_dense_ms * 1e-3;
       for (std::size_t k = 1; k < marks.size(); ++k) {
         const bool loose = k == 1, dense = k + 1 == marks.size();
         if (!loose && !dense) continue;
@@ -116,12 +117,13 @@ int main(int argc, char** argv) {
       }
     }
   }
-  out("# tess_ms, tess_d_ms: one tessellation of the loose packing and of the final dense state\n");
+  out("# tess_ms, tess_d_ms: one tessellation of the loose packing and of the final dense state, "
+      "on the row's threads (unsorted rows: no dense one)\n");
   out("# tess/run_%: the larger of the two against 2000 steps of the run (a refresh every 2000 "
       "steps)\n");
   out("# sort: particles stored in Morton order (default) or in the packer's random order\n");
-  out("# thr: OpenMP threads of every per-particle and per-contact pass (the tessellation is "
-      "serial)\n");
+  out("# thr: OpenMP threads of every per-particle and per-contact pass and of the tessellation's "
+      "cells (its triangulation is built on one)\n");
   if (only > 0) out("# first 400 steps only (third argument): the bands are loose\n");
   log.write(dir, only > 0 ? "dem-large" : "dem");
 }
