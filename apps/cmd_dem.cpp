@@ -249,7 +249,7 @@ void register_dem(CLI::App& app, const Context& ctx) {
     cmd->add_flag("--no-voronoi-predict", a->no_voronoi_predict,
                   "Between tessellations scale the cells with the box (default: first-order update from the motion)");
     cmd->add_option("--output-drho", a->output_drho, "A curve point every this much density")->capture_default_str();
-    cmd->add_option("--threads", a->threads, "OpenMP threads (force, integration, neighbour and Voronoi-check passes)")->capture_default_str();
+    cmd->add_option("--threads", a->threads, "OpenMP threads (every per-particle and per-contact pass, and the tessellation's cells)")->capture_default_str();
     cmd->add_option("--out", a->out, "Curve CSV")->required();
     cmd->add_option("--plot", a->plot, "PNG of the stresses");
     cmd->add_option("--vtk", a->vtk, "Folder for VTK particle snapshots (one per curve point)");

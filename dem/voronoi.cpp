@@ -172,7 +172,8 @@ VoronoiResult cells_of(const Rt& rt, std::size_t n, const VoronoiBox& box, doubl
   // certificate: their polygons may hold the meaningless dual of a flat tetrahedron.
   // Faces are gathered from each real site's incident edges (CGAL's all-edges iterator
   // circles every edge, images' included, to pick the cell that reports it: most of the
-  // cost), over threads in contiguous ranges of sites; an edge between two real sites is
+  // cost), sites taken in the triangulation's memory order (spatially sorted on insertion,
+  // so the walks stay in cache) and split over threads; an edge between two real sites is
   // visited from both, each side its own face. The result must not depend on where CGAL's
   // handles sit in memory nor on the thread count: each polygon starts at its lowest cell
   // index and turns from owner to neighbour, and each particle sums its faces in the order
@@ -180,22 +181,24 @@ VoronoiResult cells_of(const Rt& rt, std::size_t n, const VoronoiBox& box, doubl
   const double tiny_area = 1e-9 * rmax2;
   const int real = static_cast<int>(n);
   struct Face {
-    int owner, other;  // other: vertex id (its order is deterministic)
+    int other;  // vertex id (its order is deterministic)
     double volume, area;
     Eigen::Vector3d grad_self, grad_other, grad_box;
   };
   auto particle_of = [&](int v) { return v < real ? v : image_of[v - real]; };
   auto flip_of = [&](int v) { return v < real ? std::uint8_t{0} : image_flip[v - real]; };
-  std::vector<Rt::Vertex_handle> site(n);
+  std::vector<Rt::Vertex_handle> sites;
+  sites.reserve(n);
   for (auto v = rt.finite_vertices_begin(); v != rt.finite_vertices_end(); ++v)
-    if (v->info() < real) site[v->info()] = v;
-  const int chunks = chunk_count(threads, n);
-  std::vector<std::vector<Face>> part(chunks);
+    if (v->info() < real) sites.push_back(v);
+  const int chunks = chunk_count(threads, sites.size());
+  // Per chunk: the particles' faces as CellFace records, and where each particle's run of
+  // them starts.
+  std::vector<std::vector<CellFace>> part(chunks);
+  std::vector<std::vector<std::pair<int, std::size_t>>> runs(chunks);
   std::vector<double> part_needed(chunks, 0.0);
   std::vector<char> part_open(chunks, 0);
-  for_chunks(threads, n, [&](int t, std::size_t first, std::size_t last) {
-    auto& faces = part[t];
-    faces.reserve(16 * (last - first));
+  for_chunks(threads, sites.size(), [&](int t, std::size_t first, std::size_t last) {
     double need = 0.0;
     // Certificate at a vertex q of the cell of site p (weight w).
     auto certify = [&](const Eigen::Vector3d& q, const Eigen::Vector3d& p, double w) {
@@ -206,11 +209,13 @@ VoronoiResult cells_of(const Rt& rt, std::size_t n, const VoronoiBox& box, doubl
     std::vector<int> poly;
     std::vector<Rt::Cell_handle> cells;
     std::vector<Rt::Edge> edges;
-    for (int ia = static_cast<int>(first); ia < static_cast<int>(last); ++ia) {
-      const auto a = site[ia];
-      if (a == Rt::Vertex_handle()) continue;  // hidden: its empty cell is reported below
+    std::vector<Face> own;
+    for (std::size_t k_site = first; k_site < last; ++k_site) {
+      const auto a = sites[k_site];
+      const int ia = a->info();
       incident_edges(rt, a, cells, edges);
       const Eigen::Vector3d pa = to_eigen(a->point().point());
+      own.clear();
       for (const auto& e : edges) {
         const bool a_first = e.first->vertex(e.second) == a;
         const auto b = a_first ? e.first->vertex(e.third) : e.first->vertex(e.second);
@@ -244,10 +249,20 @@ VoronoiResult cells_of(const Rt& rt, std::size_t n, const VoronoiBox& box, doubl
         const double w = real_face ? face / (pb - pa).norm() : 0.0;
         const Eigen::Vector3d ga = w * (centroid - pa), gb = w * (centroid - pb);
         // Signed height: a site may lie outside its own power cell.
-        faces.push_back({ia, b->info(), (q0 - pa).dot(nrm) * face / 3.0, face, ga, -gb,
-                         ga.cwiseProduct(pa - box.lo) - gb.cwiseProduct(pb - box.lo)});
+        own.push_back({b->info(), (q0 - pa).dot(nrm) * face / 3.0, face, ga, -gb,
+                       ga.cwiseProduct(pa - box.lo) - gb.cwiseProduct(pb - box.lo)});
         if (real_face)
           for (int k : poly) certify(dual[k], pa, a->point().weight());
+      }
+      // Only this thread writes particle ia's sums.
+      std::sort(own.begin(), own.end(), [](const Face& x, const Face& y) { return x.other < y.other; });
+      runs[t].emplace_back(ia, part[t].size());
+      for (const Face& f : own) {
+        res.volume[ia] += f.volume;
+        res.surface[ia] += f.area;
+        res.grad_self[ia] += f.grad_self;
+        res.grad_box[ia] += f.grad_box;
+        part[t].push_back({particle_of(f.other), flip_of(f.other), f.grad_other});
       }
     }
     part_needed[t] = need;
@@ -259,33 +274,23 @@ VoronoiResult cells_of(const Rt& rt, std::size_t n, const VoronoiBox& box, doubl
     }
     needed = std::max(needed, part_needed[t]);
   }
-  std::vector<Face> faces;
-  if (chunks == 1) {
-    faces = std::move(part[0]);
-  } else {
-    for (auto& p : part) faces.insert(faces.end(), p.begin(), p.end());
-  }
-  std::vector<int> start(n + 1, 0);
-  for (const auto& f : faces) ++start[f.owner + 1];
-  for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
-  std::vector<Face> sorted(faces.size());
-  {
-    std::vector<int> fill(start.begin(), start.end() - 1);
-    for (const auto& f : faces) sorted[fill[f.owner]++] = f;
-  }
-  res.face_start = start;
-  res.faces.resize(faces.size());
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto first = sorted.begin() + start[i], last = sorted.begin() + start[i + 1];
-    std::sort(first, last, [](const Face& x, const Face& y) { return x.other < y.other; });
-    for (auto f = first; f != last; ++f) {
-      res.volume[i] += f->volume;
-      res.surface[i] += f->area;
-      res.grad_self[i] += f->grad_self;
-      res.grad_box[i] += f->grad_box;
-      res.faces[f - sorted.begin()] = {particle_of(f->other), flip_of(f->other), f->grad_other};
+  // The faces in particle order (CSR); a hidden particle has none.
+  std::vector<int> count(n, 0);
+  for (int t = 0; t < chunks; ++t)
+    for (std::size_t r = 0; r < runs[t].size(); ++r) {
+      const std::size_t end = r + 1 < runs[t].size() ? runs[t][r + 1].second : part[t].size();
+      count[runs[t][r].first] = static_cast<int>(end - runs[t][r].second);
     }
-  }
+  res.face_start.assign(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) res.face_start[i + 1] = res.face_start[i] + count[i];
+  res.faces.resize(res.face_start[n]);
+  for (int t = 0; t < chunks; ++t)
+    for (std::size_t r = 0; r < runs[t].size(); ++r) {
+      const std::size_t begin = runs[t][r].second;
+      const std::size_t end = r + 1 < runs[t].size() ? runs[t][r + 1].second : part[t].size();
+      std::copy(part[t].begin() + begin, part[t].begin() + end,
+                res.faces.begin() + res.face_start[runs[t][r].first]);
+    }
   for (std::size_t i = 0; i < n; ++i) {
     if (!(res.volume[i] > 0.0))
       throw SimulationError(fmt::format("voronoi: particle {} has an empty power cell (its sphere "
