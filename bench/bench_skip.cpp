@@ -11,7 +11,9 @@
 //    refreshes); thresholds with and without the first-order cell update, against a
 //    tessellation every 20 steps (the final stress's deviation from that run is also shown;
 //    random packings are chaotic, so it mixes the policy's error with scatter).
-// Writes bench/logs/skip-DATE.txt. Usage: bench_skip [log folder]
+// 3. The paper's second scene (4000 copper spheres, periodic, to 0.95) at the default policy on
+//    one and two threads: the tessellation's share of a real run.
+// Writes bench/logs/skip-DATE.txt (about 9 minutes). Usage: bench_skip [log folder]
 #include <fmt/format.h>
 
 #include "bench/bench_log.hpp"
@@ -144,5 +146,30 @@ int main(int argc, char** argv) {
   log.out("# drift: |rho the law read - rho of the new tessellation| at each refresh, max and rms "
           "over particles and refreshes; updates: first-order cell updates between refreshes; "
           "dev: final mean stress against the every-20-steps run; * the default\n");
+
+  // 3. The paper's second scene at the default policy: the tessellation's share on one and two
+  //    threads (its cells are split over threads, its triangulation is not).
+  log.out("\n## 3. 4000 copper spheres, periodic, isostatic to 0.95 (the paper's second scene), default policy\n");
+  log.out(fmt::format("{:>7} {:>9} {:>9} {:>7} {:>8} {:>7} {:>10} {:>10}\n", "threads", "seconds",
+                      "steps", "tess", "tess_s", "tess_%", "drift_max", "drift_rms"));
+  const Material copper{"copper", 500e6, 3.33, 120e9, 0.34, 8960, "bench"};
+  dem::PackOptions pc;
+  pc.count = 4000;
+  pc.radius = 0.1e-3;
+  pc.density = 0.5;
+  pc.periodic = {true, true, true};
+  const auto p4000 = dem::random_packing(pc);
+  for (int threads : {1, 2}) {
+    dem::CompactionOptions o;
+    o.rho_max = 0.95;
+    o.threads = threads;
+    o.progress_seconds = 0;
+    LawOptions law;
+    law.kind = laws::LawKind::harthong;
+    const auto r = dem::run_compaction(p4000, copper, law, o);
+    log.out(fmt::format("{:>7} {:>9.2f} {:>9} {:>7} {:>8.2f} {:>7.1f} {:>10.2e} {:>10.2e}\n", threads,
+                        r.wall_seconds, r.steps, r.tessellations, r.voronoi_seconds,
+                        100 * r.voronoi_seconds / r.wall_seconds, r.rho_jump_max, r.rho_jump_rms));
+  }
   log.write(dir, "skip");
 }
