@@ -146,9 +146,10 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
                                                : std::string()));
   f.meta.emplace_back("tessellations", fmt::format("{} ({:.2f} s; refresh skipped on {} steps, every cell below rho0)",
                                                    r.tessellations, r.voronoi_seconds, r.refreshes_skipped));
-  f.meta.emplace_back("rho_drift_at_refresh", fmt::format("max {:.2e} rms {:.2e} (rho the law read, against the new cells; "
-                                                          "{} first-order updates in between)",
-                                                          r.rho_jump_max, r.rho_jump_rms, r.predictions));
+  f.meta.emplace_back("rho_drift_at_refresh", fmt::format("max {:.2e} rms {:.2e} mean {:+.2e} (rho of the new cells minus the "
+                                                          "rho the law read; {} first-order updates in between)",
+                                                          r.rho_jump_max, r.rho_jump_rms, r.rho_jump_mean,
+                                                          r.predictions));
   f.meta.emplace_back("wall_seconds", fmt::format("{:.2f}", r.wall_seconds));
   f.meta.emplace_back("stress_convention", "compression positive; s.. = Love-Weber, wall_.. = wall force / area");
   f.columns = {"rho", "sxx_MPa", "syy_MPa", "szz_MPa", "p_MPa"};

@@ -52,7 +52,7 @@ struct State {
   long predictions = 0;
   // rho jump at refreshes (the value the law used against the new tessellation's): max, sum of
   // squares, particles counted
-  double rho_jump_max = 0.0, rho_jump_sum2 = 0.0;
+  double rho_jump_max = 0.0, rho_jump_sum2 = 0.0, rho_jump_sum = 0.0;
   long rho_jump_count = 0;
   double voronoi_margin = 0.0;  // image layer the last tessellation needed
   long refreshes_skipped = 0;  // steps whose refresh was not needed: cells certainly below rho0
@@ -251,6 +251,7 @@ void tessellate(State& s) {
       const double jump = std::abs(s.rho_tess[i] - s.rho_local[i]);
       s.rho_jump_max = std::max(s.rho_jump_max, jump);
       s.rho_jump_sum2 += jump * jump;
+      s.rho_jump_sum += s.rho_tess[i] - s.rho_local[i];
       ++s.rho_jump_count;
     }
   s.cells = res;
@@ -669,7 +670,7 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
     w.put_vec(s.cells.grad_box);
     w.put_vec(s.cells.face_start);
     w.put_vec(s.cells.faces);
-    for (double v : {s.rho_jump_max, s.rho_jump_sum2, s.volume_pred}) w.put(v);
+    for (double v : {s.rho_jump_max, s.rho_jump_sum2, s.rho_jump_sum, s.volume_pred}) w.put(v);
     w.put(s.rho_jump_count);
     w.put(s.predictions);
     w.put_vec(s.u_pred);
@@ -717,6 +718,7 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
     s.cells.faces = rd.get_vec<CellFace>();
     s.rho_jump_max = rd.get<double>();
     s.rho_jump_sum2 = rd.get<double>();
+    s.rho_jump_sum = rd.get<double>();
     s.volume_pred = rd.get<double>();
     s.rho_jump_count = rd.get<long>();
     s.predictions = rd.get<long>();
@@ -961,6 +963,7 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
   res.rho_jump_max = s.rho_jump_max;
   res.predictions = s.predictions;
   res.rho_jump_rms = s.rho_jump_count > 0 ? std::sqrt(s.rho_jump_sum2 / double(s.rho_jump_count)) : 0.0;
+  res.rho_jump_mean = s.rho_jump_count > 0 ? s.rho_jump_sum / double(s.rho_jump_count) : 0.0;
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

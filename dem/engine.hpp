@@ -99,6 +99,7 @@ struct CompactionResult {
   // How far the rho the law read had drifted from the truth when a tessellation refreshed it
   // (largest and rms over particles and refreshes): the error of the refresh policy.
   double rho_jump_max = 0.0, rho_jump_rms = 0.0;
+  double rho_jump_mean = 0.0;  // signed (new cells - read): > 0 when the law read rho too low
   long predictions = 0;  // first-order updates of the cells between tessellations
   double voronoi_seconds = 0.0;
 };
