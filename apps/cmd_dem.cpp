@@ -43,6 +43,7 @@ void run_pack(const PackArgs& a, const Context& ctx) {
   o.box = parse_triplet(a.box_mm, "--box-mm") * 1e-3;
   o.periodic = {a.periodic, a.periodic, a.periodic};
   o.seed = a.seed;
+  o.progress_seconds = 5.0;
   const auto p = dem::random_packing(o);
   io::write_packing_file(a.out, p, io::provenance("densa pack", ctx.command_line));
   std::fprintf(stderr, "densa pack: %zu spheres, density %.4f, %s, seed %u -> %s\n", p.centres.size(),

@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <optional>
 #include <random>
@@ -178,7 +180,19 @@ std::optional<Packing> try_packing(const PackOptions& o, unsigned attempt) {
   // Grow the radii in stages, pushing overlapping pairs apart (each by half the overlap).
   std::vector<double> r(full.size());
   const int stages = 120;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto last_progress = t0;
   for (int s = 1; s <= stages + 60; ++s) {
+    if (o.progress_seconds > 0) {
+      const auto now = std::chrono::steady_clock::now();
+      if (std::chrono::duration<double>(now - last_progress).count() > o.progress_seconds) {
+        std::fprintf(stderr, "densa pack: attempt %u, stage %d (radii grown over %d, then relaxed "
+                     "at full size), radii at %.0f %%, %.0f s\n",
+                     attempt + 1, s, stages, 100 * std::min(1.0, 0.3 + 0.7 * s / stages),
+                     std::chrono::duration<double>(now - t0).count());
+        last_progress = now;
+      }
+    }
     const double scale = std::min(1.0, 0.3 + 0.7 * s / stages);
     for (std::size_t i = 0; i < r.size(); ++i) {
       r[i] = full[i] * scale;

@@ -31,6 +31,7 @@ struct PackOptions {
   Eigen::Vector3d box{1e-3, 1e-3, 1e-3};  // edge lengths [m] (ignored when density > 0: cube)
   std::array<bool, 3> periodic{false, false, false};
   unsigned seed = 1;
+  double progress_seconds = 0.0;  // > 0: a progress line on stderr at most this often
   void validate() const;
 };
 
