@@ -182,6 +182,35 @@ TEST_CASE("First-order cell volumes follow a re-tessellation to second order", "
   }
 }
 
+TEST_CASE("First-order volumes of lattice cells under an unequal stretch are exact", "[voronoi]") {
+  // Equal spheres on a simple-cubic lattice, carried by a box stretch e: every cell stays a
+  // box of the stretched spacing, V = a^3 (1+e_x)(1+e_y)(1+e_z), which the first-order update
+  // reproduces exactly (its affine part is J V plus a deviation that vanishes here). One
+  // sphere in a periodic cube (every face is one with its own image) and a 2x2x2 lattice
+  // between walls (faces with mirrors); a uniform displacement u changes nothing either.
+  const double a = 0.3e-3, r = 0.12e-3;
+  const Eigen::Vector3d e(0.01, -0.02, 0.005);
+  const double J = (1 + e[0]) * (1 + e[1]) * (1 + e[2]);
+  for (int k : {1, 2}) {
+    std::vector<Eigen::Vector3d> c;
+    for (int i = 0; i < k; ++i)
+      for (int j = 0; j < k; ++j)
+        for (int l = 0; l < k; ++l) c.emplace_back(a * (i + 0.5), a * (j + 0.5), a * (l + 0.5));
+    const bool periodic = k == 1;
+    const VoronoiBox box{{0, 0, 0}, {k * a, k * a, k * a}, {periodic, periodic, periodic}};
+    const auto t = power_cells(c, std::vector<double>(c.size(), r), box);
+    const std::vector<Eigen::Vector3d> none(c.size(), Eigen::Vector3d::Zero());
+    // Walls: a uniform shift would move spheres against a wall, so only the periodic cell
+    // takes one.
+    const std::vector<Eigen::Vector3d> shift(c.size(), Eigen::Vector3d(0.01 * a, -0.02 * a, 0.03 * a));
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      INFO("lattice " << k << " particle " << i);
+      CHECK(first_order_volume(t, i, e, none) == Approx(a * a * a * J).epsilon(1e-12));
+      if (periodic) CHECK(first_order_volume(t, i, e, shift) == Approx(a * a * a * J).epsilon(1e-12));
+    }
+  }
+}
+
 TEST_CASE("Power cells on two threads are those on one", "[voronoi]") {
   // 1200 spheres: the cells split at 512 sites per thread. Each cell's faces are summed in
   // the neighbours' order whatever thread gathered them, so the results agree bit for bit.
