@@ -45,7 +45,8 @@ struct State {
   std::vector<double> r, m, stiffness, rho_local, rho_tess;
   VoronoiResult cells;  // power cells at the last tessellation, with their derivatives
   std::vector<Eigen::Vector3d> u;  // displacement off the box's affine map since then
-  // The last first-order update: u then, rho then, box volume then; updates made.
+  // The last first-order update (at a tessellation: its own cells): u then, rho then, box
+  // volume then; updates made.
   std::vector<Eigen::Vector3d> u_pred;
   std::vector<double> rho_pred;
   double volume_pred = 0.0;
@@ -258,8 +259,8 @@ void tessellate(State& s) {
   s.rho_local = s.rho_tess;
   s.rho_pred = s.rho_tess;
   s.u_pred.assign(s.x.size(), Eigen::Vector3d::Zero());
-  s.volume_pred = size_of(s).prod();
   s.volume_tess = size_of(s).prod();
+  s.volume_pred = s.volume_tess;
   s.lo_tess = s.lo;
   s.hi_tess = s.hi;
   s.x_tess = s.x;
@@ -772,6 +773,7 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
       bool refresh = s.tessellations == 0;
       const double volume = size_of(s).prod();
       const Eigen::Vector3d scale = size_of(s).cwiseQuotient(s.hi_tess - s.lo_tess);
+      const double J = volume / s.volume_tess;
       double moved = 0.0;
       if (!refresh && (opt.voronoi_every == 0 || opt.voronoi_predict)) {
         // The periodic remap already carries x_tess along; walls scale the box about its
@@ -792,7 +794,6 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
         // The law reads rho only through max(0, rho - rho0): no refresh while every cell is
         // certainly below rho0 (rho_upper_bound, to first order in the motion).
         if (refresh && opt.voronoi_skip_below_rho0 && s.tessellations > 0 && rho0 > 0) {
-          const double J = volume / s.volume_tess;
           const double upper = largest_of(s.threads, n, 0.0, [&](std::size_t i) {
             return rho_upper_bound(s.rho_tess[i], s.cells.volume[i], s.cells.surface[i], J, moved,
                                    s.r_max);
@@ -813,7 +814,6 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
         }));
         if (since > 0.1 * opt.voronoi_displacement * s.r_min) {
           const Eigen::Vector3d e = scale - Eigen::Vector3d::Ones();
-          const double J = volume / s.volume_tess;
           // A cell predicted to lose half its affine volume: first order is no guide there.
           refresh = largest_of(s.threads, n, 0.0, [&](std::size_t i) {
                       const double v = first_order_volume(s.cells, i, e, s.u);
@@ -825,16 +825,12 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
           s.volume_pred = volume;
           ++s.predictions;
         }
-        if (!refresh) {
-          const double ratio = s.volume_pred / volume;
-          for_chunks(s.threads, n, [&](int, std::size_t b, std::size_t e) {
-            for (std::size_t i = b; i < e; ++i) s.rho_local[i] = s.rho_pred[i] * ratio;
-          });
-        }
-      } else if (!refresh) {
-        const double ratio = s.volume_tess / volume;
+      }
+      // The last update (without voronoi_predict: the tessellation itself) scaled with the box.
+      if (!refresh) {
+        const double ratio = s.volume_pred / volume;
         for_chunks(s.threads, n, [&](int, std::size_t b, std::size_t e) {
-          for (std::size_t i = b; i < e; ++i) s.rho_local[i] = s.rho_tess[i] * ratio;
+          for (std::size_t i = b; i < e; ++i) s.rho_local[i] = s.rho_pred[i] * ratio;
         });
       }
       if (refresh) tessellate(s);
