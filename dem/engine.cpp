@@ -447,6 +447,11 @@ struct Writer {
     put(v.size());
     for (const auto& e : v) put(e);
   }
+  // One field of the state (the same list serves Reader::field).
+  template <class T>
+  void field(const T& v) { put(v); }
+  template <class T>
+  void field(const std::vector<T>& v) { put_vec(v); }
 };
 
 struct Reader {
@@ -480,6 +485,10 @@ struct Reader {
     for (auto& e : v) e = get<T>();
     return v;
   }
+  template <class T>
+  void field(T& v) { v = get<T>(); }
+  template <class T>
+  void field(std::vector<T>& v) { v = get_vec<T>(); }
 };
 
 std::uint64_t input_hash(const Packing& p, const Material& m, const LawOptions& law,
@@ -644,42 +653,42 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
       hooks.on_measure(m, in_input_order(s.x), in_input_order(s.r), in_input_order(s.rho_local));
   };
   const std::uint64_t key = input_hash(packing, mat, law, opt);
+  // Everything a resumed run needs, in file order; written by a Writer, read back by a Reader.
+  auto state_fields = [&](auto& ar) {
+    for (double* v : {&time, &dt, &wall_work, &next_output, &s.strain, &s.strain_build,
+                      &s.strain_tess, &s.volume_tess, &s.voronoi_seconds})
+      ar.field(*v);
+    ar.field(step);
+    ar.field(s.builds);
+    ar.field(s.tessellations);
+    int contact_seen = have_contact;
+    ar.field(contact_seen);
+    have_contact = contact_seen != 0;
+    for (Eigen::Vector3d* v : {&s.lo, &s.hi, &s.lo_tess, &s.hi_tess}) ar.field(*v);
+    for (auto* v : {&s.x, &s.v, &s.x_tess, &s.x_build}) ar.field(*v);
+    ar.field(s.rho_tess);
+    ar.field(s.rho_local);
+    ar.field(s.cells.volume);
+    ar.field(s.cells.surface);
+    ar.field(s.cells.grad_self);
+    ar.field(s.cells.grad_box);
+    ar.field(s.cells.face_start);
+    ar.field(s.cells.faces);
+    for (double* v : {&s.rho_jump_max, &s.rho_jump_sum2, &s.rho_jump_sum, &s.volume_pred}) ar.field(*v);
+    ar.field(s.rho_jump_count);
+    ar.field(s.predictions);
+    ar.field(s.u_pred);
+    ar.field(s.rho_pred);
+    ar.field(s.refreshes_skipped);
+    ar.field(s.voronoi_margin);
+    ar.field(s.contacts);
+    ar.field(res.curve);
+  };
   auto save_checkpoint = [&] {
     Writer w;
     w.buf = "DENSACK3";
     w.put(key);
-    for (double v : {time, dt, wall_work, next_output, s.strain, s.strain_build, s.strain_tess,
-                     s.volume_tess, s.voronoi_seconds})
-      w.put(v);
-    w.put(step);
-    w.put(s.builds);
-    w.put(s.tessellations);
-    w.put(static_cast<int>(have_contact));
-    w.put(s.lo);
-    w.put(s.hi);
-    w.put(s.lo_tess);
-    w.put(s.hi_tess);
-    w.put_vec(s.x);
-    w.put_vec(s.v);
-    w.put_vec(s.x_tess);
-    w.put_vec(s.x_build);
-    w.put_vec(s.rho_tess);
-    w.put_vec(s.rho_local);
-    w.put_vec(s.cells.volume);
-    w.put_vec(s.cells.surface);
-    w.put_vec(s.cells.grad_self);
-    w.put_vec(s.cells.grad_box);
-    w.put_vec(s.cells.face_start);
-    w.put_vec(s.cells.faces);
-    for (double v : {s.rho_jump_max, s.rho_jump_sum2, s.rho_jump_sum, s.volume_pred}) w.put(v);
-    w.put(s.rho_jump_count);
-    w.put(s.predictions);
-    w.put_vec(s.u_pred);
-    w.put_vec(s.rho_pred);
-    w.put(s.refreshes_skipped);
-    w.put(s.voronoi_margin);
-    w.put_vec(s.contacts);
-    w.put_vec(res.curve);
+    state_fields(w);
     io::write_text_atomic(opt.checkpoint, w.buf);
   };
   if (opt.resume && std::filesystem::exists(opt.checkpoint)) {
@@ -694,41 +703,7 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
       throw InputError(opt.checkpoint + ": checkpoint of a run with other inputs (packing, "
                                         "material, law or options differ); remove it or use "
                                         "the same inputs");
-    for (double* v : {&time, &dt, &wall_work, &next_output, &s.strain, &s.strain_build,
-                      &s.strain_tess, &s.volume_tess, &s.voronoi_seconds})
-      *v = rd.get<double>();
-    step = rd.get<long>();
-    s.builds = rd.get<long>();
-    s.tessellations = rd.get<long>();
-    have_contact = rd.get<int>() != 0;
-    s.lo = rd.get<Eigen::Vector3d>();
-    s.hi = rd.get<Eigen::Vector3d>();
-    s.lo_tess = rd.get<Eigen::Vector3d>();
-    s.hi_tess = rd.get<Eigen::Vector3d>();
-    s.x = rd.get_vec<Eigen::Vector3d>();
-    s.v = rd.get_vec<Eigen::Vector3d>();
-    s.x_tess = rd.get_vec<Eigen::Vector3d>();
-    s.x_build = rd.get_vec<Eigen::Vector3d>();
-    s.rho_tess = rd.get_vec<double>();
-    s.rho_local = rd.get_vec<double>();
-    s.cells.volume = rd.get_vec<double>();
-    s.cells.surface = rd.get_vec<double>();
-    s.cells.grad_self = rd.get_vec<Eigen::Vector3d>();
-    s.cells.grad_box = rd.get_vec<Eigen::Vector3d>();
-    s.cells.face_start = rd.get_vec<int>();
-    s.cells.faces = rd.get_vec<CellFace>();
-    s.rho_jump_max = rd.get<double>();
-    s.rho_jump_sum2 = rd.get<double>();
-    s.rho_jump_sum = rd.get<double>();
-    s.volume_pred = rd.get<double>();
-    s.rho_jump_count = rd.get<long>();
-    s.predictions = rd.get<long>();
-    s.u_pred = rd.get_vec<Eigen::Vector3d>();
-    s.rho_pred = rd.get_vec<double>();
-    s.refreshes_skipped = rd.get<long>();
-    s.voronoi_margin = rd.get<double>();
-    s.contacts = rd.get_vec<Contact>();
-    res.curve = rd.get_vec<Measurement>();
+    state_fields(rd);
     res.resumed_from_step = step;
     if (opt.progress_seconds > 0)
       std::fprintf(stderr, "densa compact: resumed from %s at step %ld\n", opt.checkpoint.c_str(), step);
