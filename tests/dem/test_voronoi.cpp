@@ -25,6 +25,14 @@ Packing random_spheres(int count, double polydispersity, double density, bool pe
   o.seed = seed;
   return random_packing(o);
 }
+
+// c wrapped into the periodic box [lo, hi) along every axis.
+void wrap_into(Eigen::Vector3d& c, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  for (int a = 0; a < 3; ++a) {
+    const double L = hi[a] - lo[a];
+    c[a] = lo[a] + std::fmod(std::fmod(c[a] - lo[a], L) + L, L);
+  }
+}
 }  // namespace
 
 TEST_CASE("A 2x2x2 simple-cubic lattice has cubic cells of the lattice spacing", "[voronoi]") {
@@ -107,10 +115,7 @@ TEST_CASE("The rho upper bound holds after the packing moved and the box shrank"
       for (auto& c : x) {
         Eigen::Vector3d d(u01(rng), u01(rng), u01(rng));
         c = p.lo + (c - p.lo) * l + u * d / std::max(1.0, d.norm());
-        for (int a = 0; a < 3; ++a) {  // wrap into the shrunk box
-          const double L = (p.hi[a] - p.lo[a]) * l;
-          c[a] = p.lo[a] + std::fmod(std::fmod(c[a] - p.lo[a], L) + L, L);
-        }
+        wrap_into(c, p.lo, p.lo + (p.hi - p.lo) * l);  // into the shrunk box
       }
       const Eigen::Vector3d hi = p.lo + (p.hi - p.lo) * l;
       const auto after = power_cells(x, p.radii, {p.lo, hi, p.periodic});
@@ -153,11 +158,7 @@ TEST_CASE("First-order cell volumes follow a re-tessellation to second order", "
       for (std::size_t i = 0; i < x.size(); ++i) {
         u[i] = h * kRadius * dir[i];
         x[i] = p.lo + (p.centres[i] - p.lo).cwiseProduct(Eigen::Vector3d::Ones() + e) + u[i];
-        for (int a = 0; a < 3; ++a)
-          if (periodic) {
-            const double L = hi[a] - p.lo[a];
-            x[i][a] = p.lo[a] + std::fmod(std::fmod(x[i][a] - p.lo[a], L) + L, L);
-          }
+        if (periodic) wrap_into(x[i], p.lo, hi);
       }
       const auto after = power_cells(x, p.radii, {p.lo, hi, p.periodic});
       const double J = (1 + e[0]) * (1 + e[1]) * (1 + e[2]);
