@@ -81,7 +81,7 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
   const Material mat = resolve_material(a.material);
   const LawOptions law = resolve_law(a.law);
   dem::CompactionOptions o;
-  o.loading = parse_two_path(a.path) == TwoPath::isostatic ? dem::Loading::isostatic : dem::Loading::die;
+  o.loading = parse_name(kPathNames, a.path, "--path");
   const bool periodic = packing.periodic[0];
   if (!a.boundary.empty() && a.boundary != "walls" && a.boundary != "periodic")
     throw InputError(fmt::format("--boundary: unknown value '{}' (allowed: walls, periodic)", a.boundary));
@@ -130,16 +130,11 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
   f.meta.emplace_back("particles", fmt::format("{}", packing.centres.size()));
   f.meta.emplace_back("boundary", periodic ? "periodic" : "walls");
   f.meta.emplace_back("path", a.path);
-  f.meta.emplace_back("options", fmt::format("strain_per_step={} dt_safety={} local_damping={} "
-                                             "mass_scale={} voronoi_displacement={} "
-                                             "voronoi_volume={} voronoi_every={} "
-                                             "voronoi_skip_below_rho0={} voronoi_predict={} "
-                                             "threads={} servo={}",
-                                             o.strain_per_step, o.dt_safety, o.local_damping,
-                                             o.mass_scale, o.voronoi_displacement,
-                                             o.voronoi_volume, o.voronoi_every,
-                                             o.voronoi_skip_below_rho0, o.voronoi_predict,
-                                             o.threads, o.servo));
+  {
+    std::string options;
+    for (const auto& [name, value] : o.describe()) options += (options.empty() ? "" : " ") + name + "=" + value;
+    f.meta.emplace_back("options", options);
+  }
   f.meta.emplace_back("result", r.reached_target ? "reached rho_max" : "stopped: " + r.stop_reason);
   f.meta.emplace_back("steps", fmt::format("{}{}", r.steps,
                                            r.resumed_from_step >= 0
@@ -151,6 +146,12 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
                                                           "rho the law read; {} first-order updates in between)",
                                                           r.rho_jump_max, r.rho_jump_rms, r.rho_jump_mean,
                                                           r.predictions));
+  f.meta.emplace_back("contacts_at_rho_cap",
+                      r.rho_cap_steps == 0
+                          ? std::string("none")
+                          : fmt::format("{} steps from step {}, at most {} contacts in one step: the "
+                                        "law read rho at rho_cap there (its stiffness capped)",
+                                        r.rho_cap_steps, r.rho_cap_first_step, r.rho_cap_contacts_max));
   f.meta.emplace_back("wall_seconds", fmt::format("{:.2f}", r.wall_seconds));
   f.meta.emplace_back("stress_convention", "compression positive; s.. = Love-Weber, wall_.. = wall force / area");
   f.columns = {"rho", "sxx_MPa", "syy_MPa", "szz_MPa", "p_MPa"};
@@ -159,7 +160,8 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
                           "wall_zlo_MPa", "wall_zhi_MPa"})
       f.columns.push_back(w);
   for (const char* c : {"coordination", "inertial_number", "kinetic_J", "wall_work_J",
-                        "contact_work_J", "damping_work_J", "step", "time_s", "dt_s", "max_rho_local"})
+                        "contact_work_J", "damping_work_J", "step", "time_s", "dt_s", "max_rho_local",
+                        "contacts_at_rho_cap"})
     f.columns.push_back(c);
   for (const auto& m : r.curve) {
     std::vector<double> row{m.density, m.love_weber[0] * 1e-6, m.love_weber[1] * 1e-6,
@@ -168,11 +170,16 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
     if (!periodic)
       for (double w : m.wall_stress) row.push_back(w * 1e-6);
     for (double v : {m.coordination, m.inertial_number, m.kinetic_energy, m.wall_work,
-                     m.contact_work, m.damping_work, double(m.step), m.time, m.dt, m.max_rho_local})
+                     m.contact_work, m.damping_work, double(m.step), m.time, m.dt, m.max_rho_local,
+                     double(m.contacts_at_rho_cap)})
       row.push_back(v);
     f.rows.push_back(std::move(row));
   }
   io::write_curve_file(a.out, f);
+  if (r.rho_cap_steps > 0)
+    std::fprintf(stderr, "densa compact: warning: contacts read rho at rho_cap = %g on %ld steps "
+                         "(from step %ld, at most %ld at once); see the curve's metadata\n",
+                 law.rho_cap, r.rho_cap_steps, r.rho_cap_first_step, r.rho_cap_contacts_max);
   std::fprintf(stderr, "densa compact: %s in %ld steps, %.1f s (%ld tessellations, %.2f s) -> %s\n",
                r.reached_target ? "reached rho_max" : r.stop_reason.c_str(), r.steps, r.wall_seconds,
                r.tessellations, r.voronoi_seconds, a.out.c_str());

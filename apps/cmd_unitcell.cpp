@@ -72,7 +72,7 @@ void run(const UnitcellArgs& a, const Context& ctx) {
   f.meta.emplace_back("radius_mm", fmt::format("{}", a.radius_mm));
   f.meta.emplace_back("seed", "none (deterministic)");
   f.meta.emplace_back("stress_convention", "compression positive; Love-Weber stress of the cell");
-  f.meta.emplace_back("h_reported", law.kind == laws::LawKind::harthong
+  f.meta.emplace_back("h_reported", law.kind == laws::kind_of<laws::Harthong>
                                         ? std::string(h_convention_name(law.h_convention))
                                         : std::string("delta/2"));
   if (curve.rho_capped)

@@ -73,7 +73,7 @@ void run(const ValidateArgs& a, const Context& ctx) {
 
   std::vector<LawCase> cases(3);
   cases[0].name = "storakers";
-  cases[0].law.kind = laws::LawKind::storakers;
+  cases[0].law.kind = laws::kind_of<laws::Storakers>;
   cases[1].name = "harthong-published";
   cases[2].name = "harthong-fitted";
   cases[2].law.coeffs = fit::coeffs_from_parameters(fitted.mode, fitted.x.data(), mat.m);
@@ -113,7 +113,7 @@ void run(const ValidateArgs& a, const Context& ctx) {
         const std::string pf = (fs::path(a.out) / fmt::format("packing_{}_seed{}.txt", a.count, seed)).string();
         if (!fs::exists(pf)) io::write_packing_file(pf, packing, prov);
         dem::CompactionOptions o;
-        o.loading = std::string(path) == "isostatic" ? dem::Loading::isostatic : dem::Loading::die;
+        o.loading = std::string(path) == "isostatic" ? PathKind::isostatic : PathKind::die;
         o.rho_max = a.rho_max;
         o.strain_per_step = a.strain_per_step;
         o.progress_seconds = 0;

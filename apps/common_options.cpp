@@ -82,7 +82,7 @@ LawOptions resolve_law(const LawArgs& a) {
     throw InputError(fmt::format("--rho-cap = {} is outside the allowed range (0, 1)", a.rho_cap));
   o.rho_cap = a.rho_cap;
   if (!a.coeffs_file.empty()) {
-    if (o.kind != laws::LawKind::harthong)
+    if (o.kind != laws::kind_of<laws::Harthong>)
       throw InputError("--coeffs applies to --law harthong only");
     const auto f = io::read_coeffs_file(a.coeffs_file);
     o.coeffs = f.coeffs;

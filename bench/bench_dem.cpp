@@ -100,7 +100,7 @@ int main(int argc, char** argv) {
       if (only > 0) o.max_steps = 400;
       o.progress_seconds = 0;
       LawOptions law;
-      law.kind = laws::LawKind::hertz;
+      law.kind = laws::kind_of<laws::Hertz>;
       std::vector<std::pair<double, long>> marks;  // (wall time, step) at each measurement
       std::vector<double> coord, dens;
       dem::RunHooks hooks;

@@ -50,7 +50,7 @@ double at(const Curve& c, double r) {
 // yet jammed (stress near zero, where a relative deviation means nothing).
 // The defaults of a path, and the converged reference: a quarter of the strain per step, a
 // third of the time step, tessellation at 1e-3 volume change or 0.002 R non-affine motion.
-dem::CompactionOptions defaults(dem::Loading load) {
+dem::CompactionOptions defaults(PathKind load) {
   dem::CompactionOptions o;
   o.loading = load;
   o.rho_max = 0.95;
@@ -59,7 +59,7 @@ dem::CompactionOptions defaults(dem::Loading load) {
   return o;
 }
 
-dem::CompactionOptions reference(dem::Loading load) {
+dem::CompactionOptions reference(PathKind load) {
   dem::CompactionOptions o = defaults(load);
   o.strain_per_step = 5e-7;
   o.dt_safety = 0.1;
@@ -109,8 +109,8 @@ int main(int argc, char** argv) {
   };
   io::PlotSpec spec{"DEM run time against error (32 lead spheres, Harthong)", "wall time [s]",
                     "max relative deviation of szz from the reference, rho 0.6-0.95", true, {}};
-  for (auto load : {dem::Loading::isostatic, dem::Loading::die}) {
-    const std::string path = load == dem::Loading::isostatic ? "isostatic" : "die";
+  for (auto load : {PathKind::isostatic, PathKind::die}) {
+    const std::string path = load == PathKind::isostatic ? "isostatic" : "die";
     const dem::CompactionOptions base = defaults(load), ref_opt = reference(load);
     const Curve ref = run(packing, ref_opt);
     out(fmt::format("{:<10} {:<28} {:>10.2f} {:>10} {:>8} {:>12}\n", path, "reference", ref.seconds,
@@ -152,8 +152,8 @@ int main(int argc, char** argv) {
   big.density = 0.5;
   big.periodic = {true, true, true};
   const auto packing_400 = dem::random_packing(big);
-  for (auto load : {dem::Loading::isostatic, dem::Loading::die}) {
-    const std::string path = load == dem::Loading::isostatic ? "isostatic" : "die";
+  for (auto load : {PathKind::isostatic, PathKind::die}) {
+    const std::string path = load == PathKind::isostatic ? "isostatic" : "die";
     const dem::CompactionOptions base = defaults(load), ref_opt = reference(load);
     std::vector<Curve> refs, defs;
     for (unsigned seed = 1; seed <= 4; ++seed) {

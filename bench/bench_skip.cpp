@@ -58,8 +58,8 @@ int main(int argc, char** argv) {
       double rho0 = laws::kDefaultRho0;
       bool skip_below_rho0 = true;
     };
-    const auto H = laws::LawKind::harthong;
-    for (const Case& c : {Case{"storakers (no tessellation)", laws::LawKind::storakers, 0, 0.2},
+    const auto H = laws::kind_of<laws::Harthong>;
+    for (const Case& c : {Case{"storakers (no tessellation)", laws::kind_of<laws::Storakers>, 0, 0.2},
                           Case{"harthong default policy", H, 0, 0.2},
                           Case{"harthong no rho0 skip", H, 0, 0.2, laws::kDefaultRho0, false},
                           Case{"harthong rho0 0.7", H, 0, 0.2, 0.7},
@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
   struct Scene {
     std::string name;
     int n;
-    dem::Loading load;
+    PathKind load;
     double rho_max, strain_per_step;
     bool all_policies;
   };
@@ -111,7 +111,7 @@ int main(int argc, char** argv) {
       {"first order, 0.5 R / 5 %", true, 0.5, 0.05},
       {"first order, 0.3 R / 10 %", true, 0.3, 0.10},
       {"box scaling, 0.3 R / 5 %", false, 0.3, 0.05}};
-  const auto iso = dem::Loading::isostatic, die = dem::Loading::die;
+  const auto iso = PathKind::isostatic, die = PathKind::die;
   for (const Scene& sc : {Scene{"32 walls isostatic", 32, iso, 0.95, 2e-6, true},
                           Scene{"32 walls die", 32, die, 0.95, 2e-6, true},
                           Scene{"2000 periodic iso 1e-5", 2000, iso, 0.8, 1e-5, true},
@@ -132,7 +132,7 @@ int main(int argc, char** argv) {
       o.voronoi_every = pol.every;
       o.progress_seconds = 0;
       LawOptions law;
-      law.kind = laws::LawKind::harthong;
+      law.kind = laws::kind_of<laws::Harthong>;
       const auto r = dem::run_compaction(p, lead, law, o);
       const double pe = mean_stress(r);
       if (pol.every > 0) p_ref = pe;
@@ -165,7 +165,7 @@ int main(int argc, char** argv) {
     o.threads = threads;
     o.progress_seconds = 0;
     LawOptions law;
-    law.kind = laws::LawKind::harthong;
+    law.kind = laws::kind_of<laws::Harthong>;
     const auto r = dem::run_compaction(p4000, copper, law, o);
     log.out(fmt::format("{:>7} {:>9.2f} {:>9} {:>7} {:>8.2f} {:>7.1f} {:>10.2e} {:>10.2e}\n", threads,
                         r.wall_seconds, r.steps, r.tessellations, r.voronoi_seconds,

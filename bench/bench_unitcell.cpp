@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
   auto out = [&](const std::string& s) { log.out(s); };
   out(fmt::format("{:<10} {:<4} {:<10} {:>12} {:>12} {:>10}\n", "law", "lat", "path", "double_us",
                   "jet6_us", "S_evals"));
-  for (auto law : {laws::LawKind::hertz, laws::LawKind::storakers, laws::LawKind::harthong})
+  for (auto law : {laws::kind_of<laws::Hertz>, laws::kind_of<laws::Storakers>, laws::kind_of<laws::Harthong>})
     for (Lattice lat : {Lattice::sc, Lattice::bcc, Lattice::fcc})
       for (PathKind pk : {PathKind::isostatic, PathKind::die}) {
         UnitCellOptions opt;

@@ -2,25 +2,22 @@
 // The DEM engine: quasi-static compaction of a sphere packing between rigid walls or in a
 // periodic cell, frictionless, with the three normal laws of dem/laws/.
 //
-// One step, in order (run_compaction):
-//   1. neighbour list: rebuilt only when a particle, the walls or the cell moved more than
-//      half the skin since the last build (pairs kept with their history);
-//   2. local solid fraction: power-Voronoi tessellation, only when the law reads it, only
-//      once contacts exist, and only when the refresh policy asks (non-affine displacement,
-//      volume change, or every k steps) and a cell may have passed rho0 (a bound from the
-//      cells' volumes and surfaces); in between the cells follow the box affinely;
-//   3. contact forces: geometry -> law kernel -> accumulate; walls by the mirror rule;
-//   4. integration: semi-implicit Euler (leapfrog velocity Verlet) with Cundall's local
-//      (non-viscous) damping and optional viscous damping and mass scaling; the walls move or
-//      the periodic cell shrinks (affine remap of the positions) by a fixed strain per step
-//      (isostatic servo: shared among the axes so that their stresses stay equal);
-//   5. the time step adapts to the largest contact stiffness: dt = safety sqrt(m_i / K_i),
-//      K_i the sum of the contacts' critical stiffnesses on particle i; stability checks
-//      (finite forces, overlaps below 1.5 R) stop the run with a diagnostic;
-//   6. measurement at density intervals: density, wall stresses, Love-Weber stress,
-//      coordination, inertial number, energies.
-// No rotation or tangential work: the scenes are frictionless (a tangential slot is left in
-// ContactHistory for a later law).
+// One step, in order (engine.cpp, class Compaction: one member function per stage):
+//   1. neighbours (neighbours.hpp): rebuilt only when a particle, the walls or the cell moved
+//      more than half the skin since the last build (pairs kept with their history);
+//   2. local solid fraction (local_density.hpp): power-Voronoi cells, only for a law that
+//      reads rho, only once contacts exist, refreshed by its policy and updated to first order
+//      in between;
+//   3. contact forces: geometry -> the law's kernel (dem/laws/registry.hpp) -> sums; walls by
+//      the mirror rule;
+//   4. integration: semi-implicit Euler with Cundall's local (non-viscous) damping, optional
+//      viscous damping and mass scaling; a non-finite position stops the run;
+//   5. boundary: the walls move or the periodic cell shrinks (affine remap) by a fixed strain
+//      per step (isostatic servo: shared among the axes so that their stresses stay equal);
+//   6. time step from the largest critical stiffness per particle: dt = safety sqrt(m_i / K_i);
+//      an overlap beyond 1.5 R or a non-finite force stops the run with the contact and step;
+//   7. measurement at density intervals; checkpoints (dem/io/checkpoint.hpp) on wall time.
+// No rotation or tangential work: the scenes are frictionless.
 #include <Eigen/Core>
 #include <array>
 #include <functional>
@@ -28,14 +25,13 @@
 #include <vector>
 
 #include "dem/law_model.hpp"
+#include "dem/loading_path.hpp"
 #include "dem/packing.hpp"
 
 namespace densa::dem {
 
-enum class Loading { isostatic, die };  // die: z compressed, x and y fixed
-
 struct CompactionOptions {
-  Loading loading = Loading::isostatic;
+  PathKind loading = PathKind::isostatic;  // isostatic or die (z compressed, x and y fixed)
   double rho_max = 0.95;            // stop at this relative density, in (initial, 1)
   bool servo = false;               // isostatic by stress: the axes share the strain so that
                                     // their stresses stay equal (the mean strain per step kept)
@@ -69,6 +65,8 @@ struct CompactionOptions {
   bool resume = false;              // continue from `checkpoint` when it exists (same inputs)
 
   void validate() const;
+  // Every option that changes a result, at full precision (provenance, checkpoint key).
+  laws::Description describe() const;
 };
 
 struct Measurement {
@@ -85,6 +83,7 @@ struct Measurement {
   double contact_work = 0.0, damping_work = 0.0;  // [J]
   long tessellations = 0, neighbour_builds = 0;
   double max_rho_local = 0.0;
+  long contacts_at_rho_cap = 0;  // contacts that read rho at the law's cap in the last step
 };
 
 struct CompactionResult {
@@ -102,6 +101,9 @@ struct CompactionResult {
   double rho_jump_mean = 0.0;  // signed (new cells - read): > 0 when the law read rho too low
   long predictions = 0;  // first-order updates of the cells between tessellations
   double voronoi_seconds = 0.0;
+  // Contacts that read rho at the law's cap (rho_cap, where the Harthong stiffness stops
+  // growing): steps with any, the most in one step, the first such step (-1: none).
+  long rho_cap_steps = 0, rho_cap_contacts_max = 0, rho_cap_first_step = -1;
 };
 
 // Optional hooks for tests and studies: initial velocities, and an observer called after every

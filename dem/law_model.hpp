@@ -1,32 +1,48 @@
 #pragma once
-// Parameter mixing (YADE's Ip2 stage): from a material and the user's law options to the
-// parameters a law kernel reads. Plain data; validate() names the field and the allowed range.
-#include <cstdio>
+// Parameter mixing (YADE's Ip2 stage), the one path from a material and the user's law options
+// to the parameters a law kernel reads: the engine, the unit cell and the fit all call
+// make_law_model. Plain data; validate() names the field and the allowed range.
 #include <optional>
 #include <string>
 #include <utility>
-#include <variant>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "dem/error.hpp"
-#include "dem/laws/harthong.hpp"
-#include "dem/laws/hertz.hpp"
-#include "dem/laws/law_table.hpp"
-#include "dem/laws/storakers.hpp"
+#include "dem/laws/registry.hpp"
 #include "dem/material.hpp"
 
 namespace densa {
 
 template <class T>
-using LawModel =
-    std::variant<laws::HertzParams<T>, laws::StorakersParams<T>, laws::HarthongParams<T>>;
+using LawModel = laws::LawModel<T>;
 
 inline const char* h_convention_name(laws::HConvention c) {
   return c == laws::HConvention::half_overlap ? "delta/2" : "delta";
 }
 
+// Refuses Harthong coefficients whose S is negative somewhere in the law's domain (the loading
+// force would turn attractive), naming the coefficients and where S fails; `what` says where
+// they come from.
+inline void check_harthong_coeffs(const laws::HarthongCoeffs<double>& c, double rho_cap,
+                                  const std::string& what) {
+  const auto s = laws::harthong_s_minimum(c, rho_cap);
+  if (s.s >= 0.0) return;
+  std::string negative;
+  for (auto [name, v] : {std::pair{"a1", c.a1}, {"a2", c.a2}, {"a3", c.a3}})
+    if (v < 0.0) negative += (negative.empty() ? "" : ", ") + std::string(name);
+  throw InputError(fmt::format(
+      "Harthong coefficients ({}) give a negative stiffness S = {:.4g} at rho = {:.4g}, h/R = "
+      "{:.4g} (a1 = {:.6g}, a2 = {:.6g}, a3 = {:.6g}, b1 = {:.6g}, b2 = {:.6g}, rho0 = {:.6g}; "
+      "negative: {}): the loading force would be attractive; S must be >= 0 for 0 <= h/R <= 1 "
+      "and rho <= rho_cap = {}",
+      what, s.s, s.rho, s.h_over_r, c.a1, c.a2, c.a3, c.b1, c.b2, c.rho0,
+      negative.empty() ? "none, but b1/b2 make the sum negative" : negative, rho_cap));
+}
+
 struct LawOptions {
-  laws::LawKind kind = laws::LawKind::harthong;
+  laws::LawKind kind = laws::kind_of<laws::Harthong>;
   // Harthong coefficients; when empty they come from the published m-formulas of the material.
   std::optional<laws::HarthongCoeffs<double>> coeffs;
   // From an m-family coefficients file: coefficients follow the material's m (rho0 in coeffs).
@@ -48,6 +64,7 @@ struct LawOptions {
                          " is outside (0, 1)");
       if (!(c.b1 >= 0.0 && c.b2 >= 0.0))
         throw InputError("Harthong coefficients b1, b2 must be >= 0");
+      if (!m_formula) check_harthong_coeffs(c, rho_cap, coeffs_source);
     }
   }
 
@@ -56,47 +73,55 @@ struct LawOptions {
     return coeffs ? *coeffs : laws::HarthongCoeffs<double>::from_m(mat.m, {}, rho0);
   }
 
-  // Provenance lines for output files: law, coefficients, h convention, rho0.
-  std::vector<std::pair<std::string, std::string>> describe(const Material& mat) const {
-    std::vector<std::pair<std::string, std::string>> d;
-    d.emplace_back("law", std::string(laws::law_info(kind).name));
-    if (kind == laws::LawKind::harthong) {
-      const auto c = harthong_coeffs(mat);
-      char buf[256];
-      std::snprintf(buf, sizeof buf, "a1=%.8g a2=%.8g a3=%.8g b1=%.8g b2=%.8g rho0=%.8g", c.a1,
-                    c.a2, c.a3, c.b1, c.b2, c.rho0);
-      d.emplace_back("coefficients", buf);
-      d.emplace_back("coefficients_source", coeffs_source);
-      d.emplace_back("h_convention", h_convention_name(h_convention));
-      d.emplace_back("rho0", std::to_string(c.rho0));
-      d.emplace_back("rho_cap", std::to_string(rho_cap));
-      d.emplace_back("unloading", "linear elastic, k = 2 E* sqrt(2 R* delta_max)");
-    } else if (kind == laws::LawKind::storakers) {
-      d.emplace_back("coefficients", "K(m)=" + std::to_string(laws::storakers_prefactor(mat.m)));
-      d.emplace_back("unloading", "Hertzian elastic (Mesarovic & Johnson 2000)");
-    }
-    return d;
-  }
+  // Provenance lines for output files: the law and every parameter it was mixed to.
+  laws::Description describe(const Material& mat, int digits = 8) const;
+  // Every input of the law that changes a result, at full precision (the checkpoint key).
+  laws::Description key(const Material& mat) const;
 };
 
-// Equal materials on both sides (the paper's case); walls are the mirror image.
+// What mixing hands the laws, with the Harthong coefficients as given (T: the fit's Jets).
+template <class T>
+laws::LawInputs<T> law_inputs(const LawOptions& opt, const Material& mat,
+                              const laws::HarthongCoeffs<T>& coeffs) {
+  return {mat.sigma0, mat.m, laws::effective_modulus(mat.young, mat.poisson, mat.young, mat.poisson),
+          coeffs, opt.h_convention, opt.rho_cap};
+}
+
 template <class T>
 LawModel<T> make_law_model(const LawOptions& opt, const Material& mat,
                            const laws::HarthongCoeffs<T>& coeffs) {
-  const T e_star = T(laws::effective_modulus(mat.young, mat.poisson, mat.young, mat.poisson));
-  switch (opt.kind) {
-    case laws::LawKind::hertz:
-      return laws::HertzParams<T>{e_star};
-    case laws::LawKind::storakers:
-      return laws::with_cache(laws::StorakersParams<T>{T(mat.sigma0), T(mat.m), e_star});
-    case laws::LawKind::harthong:
-      break;
-  }
-  return laws::HarthongParams<T>{coeffs, T(mat.sigma0), e_star, opt.h_convention, opt.rho_cap};
+  return laws::make_model<T>(opt.kind, law_inputs<T>(opt, mat, coeffs));
 }
 
+// The coefficients of the options for this material, checked (an m-formula gives them only
+// here, once m is known).
 inline LawModel<double> make_law_model(const LawOptions& opt, const Material& mat) {
-  return make_law_model<double>(opt, mat, opt.harthong_coeffs(mat));
+  const auto c = opt.harthong_coeffs(mat);
+  if (opt.kind == laws::kind_of<laws::Harthong>)
+    check_harthong_coeffs(c, opt.rho_cap,
+                          opt.m_formula ? fmt::format("{} for m = {}", opt.coeffs_source, mat.m)
+                                        : opt.coeffs_source);
+  return make_law_model<double>(opt, mat, c);
+}
+
+inline laws::Description LawOptions::describe(const Material& mat, int digits) const {
+  laws::Description d{{"law", law_info(kind).name}};
+  laws::visit_law<double>(make_law_model(*this, mat), [&](auto law, const auto& p) {
+    for (auto& kv : decltype(law)::describe(p, digits)) d.push_back(std::move(kv));
+  });
+  if (kind == laws::kind_of<laws::Harthong>) d.emplace_back("coefficients_source", coeffs_source);
+  return d;
+}
+
+inline laws::Description LawOptions::key(const Material& mat) const {
+  laws::Description d = describe(mat, 17);
+  if (kind != laws::kind_of<laws::Harthong>) return d;
+  d.pop_back();  // the coefficients' source is a label, not an input
+  std::string k;
+  if (m_formula)
+    for (double v : m_formula->k) k += laws::number(v, 17) + " ";
+  d.emplace_back("m_formula", m_formula ? k : "published");
+  return d;
 }
 
 }  // namespace densa

@@ -30,6 +30,14 @@ struct CellFace {
   Eigen::Vector3d grad_other = Eigen::Vector3d::Zero();  // dV_owner / d(site across) [m^2]
 };
 
+// Checkpoint fields (dem/io/checkpoint.hpp).
+template <class A>
+void serialize(A& ar, CellFace& f) {
+  ar.field(f.other);
+  ar.field(f.flip);
+  ar.field(f.grad_other);
+}
+
 struct VoronoiResult {
   std::vector<double> volume;   // power-cell volume per particle [m^3]
   std::vector<double> surface;  // its surface area [m^2] (bounds how fast it can shrink)

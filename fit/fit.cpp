@@ -24,11 +24,10 @@ struct Prepared {
   unitcell::StrainPath path;
   unitcell::UnitCellOptions cell;
   double weight;          // w_c: residual multiplier
-  double e_star;
 };
 
 Prepared prepare(const ReferenceCurve& c, const FitOptions& opt, bool all_points = false) {
-  Prepared p{&c, {}, {}, {}, 1.0, 0.0};
+  Prepared p{&c, {}, {}, {}, 1.0};
   p.cell.lattice = c.lattice;
   p.cell.rel_tol = 1e-10;
   const double rho_start = unitcell::lattice_info(c.lattice).touching_density();
@@ -42,24 +41,28 @@ Prepared prepare(const ReferenceCurve& c, const FitOptions& opt, bool all_points
     throw InputError(fmt::format("{}: no point above the touching density {:.4f} with a stress "
                                  "above {} of the maximum",
                                  c.file, rho_start, opt.stress_floor));
-  const Eigen::Vector3d d = c.path == unitcell::PathKind::isostatic ? Eigen::Vector3d(-1, -1, -1)
-                                                                   : Eigen::Vector3d(0, 0, -1);
   std::vector<double> densities;
   for (int i : p.used) densities.push_back(c.rho[i]);
   p.path = unitcell::path_through_densities(
-      c.path == unitcell::PathKind::isostatic ? "isostatic" : "die", d, rho_start, densities);
+      std::string(path_name(c.path)), path_direction(c.path), rho_start, densities);
   p.weight = std::sqrt(c.weight / static_cast<double>(p.used.size()));
-  p.e_star = laws::effective_modulus(c.material.young, c.material.poisson, c.material.young,
-                                     c.material.poisson);
   return p;
+}
+
+// The law the fit refits, mixed like every other use of it.
+LawOptions harthong_options(const FitOptions& opt) {
+  LawOptions o;
+  o.kind = laws::kind_of<laws::Harthong>;
+  o.h_convention = opt.h_convention;
+  o.rho_cap = opt.rho_cap;
+  return o;
 }
 
 template <class T>
 std::vector<T> predicted_stress(const Prepared& p, const laws::HarthongCoeffs<T>& k,
                                 const FitOptions& opt) {
-  const laws::HarthongParams<T> hp{k, T(p.curve->material.sigma0), T(p.e_star), opt.h_convention,
-                                   opt.rho_cap};
-  const auto out = unitcell::compact<T>(p.cell, p.path, LawModel<T>(hp));
+  const auto out = unitcell::compact<T>(p.cell, p.path,
+                                        make_law_model<T>(harthong_options(opt), p.curve->material, k));
   std::vector<T> s;
   s.reserve(p.used.size());
   for (std::size_t j = 0; j < p.used.size(); ++j) s.push_back(out.points[j + 1].stress[2]);
@@ -573,6 +576,18 @@ FitResult fit(const std::vector<ReferenceCurve>& curves, const FitOptions& opt) 
   } else if (dof <= 0) {
     res.notes.push_back(fmt::format("{} residuals for {} free parameters: no error estimate",
                                     res.n_residuals, res.n_free));
+  }
+  // Per material the bounds keep a1, a2, a3 >= 0, so S >= 0; the m-family's allow a1 = k0 -
+  // k1/m < 0 for small m. Coefficients with S < 0 somewhere in the law's domain would make the
+  // loading force attractive: said here, refused where they are used (LawOptions).
+  for (const auto& c : curves) {
+    const auto k = coeffs_from_parameters(opt.mode, res.x.data(), c.material.m);
+    const auto s = laws::harthong_s_minimum(k, opt.rho_cap);
+    if (s.s < 0.0)
+      res.notes.push_back(fmt::format("the fitted coefficients give S = {:.4g} < 0 at rho = {:.4g}, "
+                                      "h/R = {:.4g} for m = {} ({}): Densa refuses them for this "
+                                      "material; tighten the bounds or fix parameters",
+                                      s.s, s.rho, s.h_over_r, c.material.m, c.file));
   }
   res.fitted_error = curve_errors(curves, opt.mode, res.x, opt);
   res.published_error = published_errors(curves, opt);

@@ -44,7 +44,7 @@ std::vector<double> stress_column(const io::CurveFile& f, const std::string& col
 
 std::string ReferenceCurve::label() const {
   return fmt::format("{} {} {} ({})", material.name, unitcell::lattice_info(lattice).name,
-                     path == unitcell::PathKind::isostatic ? "isostatic" : "die", file);
+                     std::string(path_name(path)), file);
 }
 
 ReferenceCurve reference_from_curve_file(const io::CurveFile& f, const std::string& name) {

@@ -67,7 +67,7 @@ std::string coeffs_json(const FitResult& r, const FitOptions& opt,
   for (const auto& c : curves)
     data.push_back({{"file", c.file}, {"source", c.source}, {"material", c.material.name},
                     {"m", c.material.m}, {"sigma0_MPa", c.material.sigma0 * 1e-6},
-                    {"path", c.path == unitcell::PathKind::isostatic ? "isostatic" : "die"},
+                    {"path", std::string(path_name(c.path))},
                     {"points", c.rho.size()}});
   j["data"] = data;
   j["error_fitted"] = errors_json(r.fitted_error);

@@ -17,6 +17,7 @@ target_link_libraries(densa_fe_tests PRIVATE densa_fe Catch2::Catch2WithMain den
 target_compile_definitions(densa_fe_tests PRIVATE DENSA_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 catch_discover_tests(densa_fe_tests)
 
-add_executable(densa_dem_tests dem/test_engine.cpp dem/test_voronoi.cpp dem/test_stability.cpp)
+add_executable(densa_dem_tests dem/test_engine.cpp dem/test_voronoi.cpp dem/test_stability.cpp
+               dem/test_integrity.cpp)
 target_link_libraries(densa_dem_tests PRIVATE densa_dem densa_unitcell Catch2::Catch2WithMain densa_warnings)
 catch_discover_tests(densa_dem_tests)

@@ -25,15 +25,6 @@ void StrainPath::validate() const {
   }
 }
 
-std::optional<PathKind> path_from_name(std::string_view name) {
-  if (name == "isostatic") return PathKind::isostatic;
-  if (name == "die") return PathKind::die;
-  if (name == "custom") return PathKind::custom;
-  return std::nullopt;
-}
-
-std::string path_names() { return "isostatic, die, custom"; }
-
 double length_to_density(const Eigen::Vector3d& d, double rho_start, double rho_end) {
   // rho(t) = rho_start exp(-(d_x + d_y + d_z) t)
   const double volumetric = -d.sum();
@@ -61,22 +52,10 @@ StrainPath monotone_path(PathKind kind, double rho_start, double rho_max, int po
     throw InputError(fmt::format("rho-max = {} is outside the allowed range ({:.6f}, 1): the "
                                  "lattice starts touching at rho = {:.6f}",
                                  rho_max, rho_start, rho_start));
-  Eigen::Vector3d d;
-  std::string name;
-  switch (kind) {
-    case PathKind::isostatic:
-      d = {-1.0, -1.0, -1.0};
-      name = "isostatic";
-      break;
-    case PathKind::die:
-      d = {0.0, 0.0, -1.0};
-      name = "die";
-      break;
-    case PathKind::custom:
-      d = custom_direction;
-      name = fmt::format("custom({},{},{})", d.x(), d.y(), d.z());
-      break;
-  }
+  const Eigen::Vector3d d = path_direction(kind, custom_direction);
+  const std::string name = kind == PathKind::custom
+                               ? fmt::format("custom({},{},{})", d.x(), d.y(), d.z())
+                               : std::string(path_name(kind));
   StrainPath p{name, {{d, length_to_density(d, rho_start, rho_max), points}}};
   p.validate();
   return p;

@@ -8,15 +8,17 @@
 #include <string_view>
 #include <vector>
 
+#include "dem/loading_path.hpp"
+
 namespace densa::unitcell {
+
+using densa::PathKind;  // the one loading-path type (dem/loading_path.hpp)
 
 struct PathSegment {
   Eigen::Vector3d direction{-1.0, -1.0, -1.0};  // d: log-strain rates per unit t
   double length = 0.0;                          // t range of the segment, > 0
   int points = 200;                             // output points in the segment, >= 1
 };
-
-enum class PathKind { isostatic, die, custom };
 
 struct StrainPath {
   std::string name;  // "isostatic", "die", "custom(...)"
@@ -25,8 +27,10 @@ struct StrainPath {
   void validate() const;  // throws InputError naming the segment and field
 };
 
-std::optional<PathKind> path_from_name(std::string_view name);
-std::string path_names();  // "isostatic, die, custom"
+inline std::optional<PathKind> path_from_name(std::string_view name) {
+  return from_name(kPathNames, name);
+}
+inline std::string path_names() { return names_of(kPathNames); }  // "isostatic, die, custom"
 
 // Log-strain length that takes the density from rho_start to rho_end along direction d.
 double length_to_density(const Eigen::Vector3d& d, double rho_start, double rho_end);

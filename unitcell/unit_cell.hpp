@@ -68,13 +68,9 @@ namespace detail {
 struct CellGeometry {
   const LatticeInfo* info;
   double radius;
-  Eigen::Vector3d edges;      // L at the start of the current segment
-  Eigen::Vector3d direction;  // d of the current segment
+  PeriodicCell cell;  // edges at the start of the current segment, its direction as the rate
 
-  Eigen::Vector3d edges_at(double t) const {
-    return {edges[0] * std::exp(direction[0] * t), edges[1] * std::exp(direction[1] * t),
-            edges[2] * std::exp(direction[2] * t)};
-  }
+  Eigen::Vector3d edges_at(double t) const { return cell.size_after(t); }
   double rho_of(const Eigen::Vector3d& e) const {
     return info->basis * (4.0 / 3.0) * laws::kPi * radius * radius * radius / e.prod();
   }
@@ -89,8 +85,8 @@ struct CellGeometry {
     auto key = [&](int c) {
       std::array<std::pair<double, double>, 3> v;
       for (int i = 0; i < 3; ++i) {
-        const double l = edges[i] * info->contacts[c][i];
-        v[i] = {direction[i], l * l};
+        const double l = cell.size[i] * info->contacts[c][i];
+        v[i] = {cell.strain_rate[i], l * l};
       }
       std::sort(v.begin(), v.end());
       return v;
@@ -100,7 +96,7 @@ struct CellGeometry {
   // d delta / dt = -d|l|/dt = -(sum_i d_i l_i^2)/|l|
   double overlap_rate(int k, double t) const {
     const Eigen::Vector3d l = branch(k, t);
-    return -(direction.dot(l.cwiseProduct(l))) / l.norm();
+    return -(cell.strain_rate.dot(l.cwiseProduct(l))) / l.norm();
   }
 };
 
@@ -116,11 +112,12 @@ inline constexpr std::array<double, 7> kKronrodW{0.1046562260264673, 0.268488089
 inline constexpr std::array<double, 7> kGauss3W{0.0, 0.5555555555555556, 0.0, 0.8888888888888888,
                                                 0.0, 0.5555555555555556, 0.0};
 
-// Integrates the Harthong law for one contact along the path geometry.
-template <class T>
-struct HarthongIntegrator {
+// Integrates an incremental law (laws::Harthong: dF = loading_slope dh above the running
+// maximum of h) for one contact along the path geometry.
+template <class L, class T>
+struct IncrementalIntegrator {
   const CellGeometry& g;
-  const laws::HarthongParams<T>& p;
+  const typename L::template Params<T>& p;
   const UnitCellOptions& opt;
   int k;
   double per;  // dh/ddelta
@@ -130,7 +127,7 @@ struct HarthongIntegrator {
   double h(double t) const { return per * g.overlap(k, t); }
   double h_rate(double t) const { return per * g.overlap_rate(k, t); }
 
-  // dF/dt = 2 sigma0 R S(h/R, rho) h'(t), geometry from one evaluation of the cell edges.
+  // dF/dt = dF/dh(h/R, rho) h'(t), geometry from one evaluation of the cell edges.
   T integrand(double t) const {
     ++*evaluations;
     const Eigen::Vector3d edges = g.edges_at(t);
@@ -138,10 +135,10 @@ struct HarthongIntegrator {
     const Eigen::Vector3d l = edges.cwiseProduct(g.info->contacts[k]);
     const double len = l.norm();
     const double hh = per * (2.0 * g.radius - len);
-    const double rate = -per * g.direction.dot(l.cwiseProduct(l)) / len;
-    if (rho >= p.rho_cap) *capped = true;
-    return T(2.0 * g.radius * rate) * p.sigma0 *
-           laws::harthong_s(p.coeffs, T(hh / g.radius), T(rho), p.rho_cap);
+    const double rate = -per * g.cell.strain_rate.dot(l.cwiseProduct(l)) / len;
+    const auto [slope, at_cap] = L::loading_slope(hh / g.radius, rho, g.radius, p);
+    if (at_cap) *capped = true;
+    return T(rate) * slope;
   }
   // Kronrod estimate of the integral over [a, b] and |Kronrod - Gauss| as its error bound.
   std::pair<T, double> rule(double a, double b) const {
@@ -169,7 +166,7 @@ struct HarthongIntegrator {
 
   // Advances the state over [a, b]. Splits where h is not monotone, so that the loading part
   // (h above its running maximum) starts at the crossing of h_max, found by bisection.
-  void advance(double a, double b, laws::HarthongState<T>& s, int depth = 0) const {
+  void advance(double a, double b, typename L::template State<T>& s, int depth = 0) const {
     const double ra = h_rate(a), rb = h_rate(b);
     if (ra * rb < 0.0 && depth < opt.max_depth) {
       const double m = 0.5 * (a + b);
@@ -195,7 +192,9 @@ struct HarthongIntegrator {
 
 }  // namespace detail
 
-// Runs the unit cell along `path` with `law` (the T-valued parameters of one law).
+// Runs the unit cell along `path` with `law` (the T-valued parameters of one law of the
+// registry): incremental laws are integrated along the path, the others evaluated at each
+// output point with their history.
 template <class T>
 UnitCellCurve<T> compact(const UnitCellOptions& opt, const StrainPath& path,
                          const LawModel<T>& law) {
@@ -204,106 +203,96 @@ UnitCellCurve<T> compact(const UnitCellOptions& opt, const StrainPath& path,
   const LatticeInfo& info = lattice_info(opt.lattice);
   const int nc = static_cast<int>(info.contacts.size());
   detail::CellGeometry g{&info, opt.radius,
-                         Eigen::Vector3d::Constant(info.edge_over_radius * opt.radius),
-                         Eigen::Vector3d::Zero()};
+                         {Eigen::Vector3d::Zero(),
+                          Eigen::Vector3d::Constant(info.edge_over_radius * opt.radius),
+                          Eigen::Vector3d::Zero()}};
   UnitCellCurve<T> curve;
   curve.labels = info.labels;
 
-  return std::visit(
-      [&](const auto& params) {
-        using P = std::decay_t<decltype(params)>;
-        constexpr bool is_hertz = std::is_same_v<P, laws::HertzParams<T>>;
-        constexpr bool is_storakers = std::is_same_v<P, laws::StorakersParams<T>>;
-        constexpr bool is_harthong = std::is_same_v<P, laws::HarthongParams<T>>;
-        std::vector<laws::StorakersState<T>> st_state(nc);
-        std::vector<laws::HarthongState<T>> ha_state(nc);
-        double per = 0.5;  // h/delta reported: delta/2 unless the Harthong law says otherwise
-        if constexpr (is_harthong) per = laws::indentation_per_overlap(params.h_convention);
-        const T r_star = T(0.5 * opt.radius);
+  return laws::visit_law<T>(law, [&](auto law_row, const auto& params) {
+    using L = decltype(law_row);
+    using State = typename L::template State<T>;
+    std::vector<State> state(nc);
+    double per = 0.5;  // h/delta reported: delta/2 unless an incremental law says otherwise
+    if constexpr (L::incremental) per = L::per_overlap(params);
+    const T r_star = T(0.5 * opt.radius);
 
-        auto record = [&](double t_local, double t_total) {
-          UnitCellPoint<T> pt;
-          pt.t = t_total;
-          const Eigen::Vector3d edges = g.edges_at(t_local);
-          pt.rho = g.rho_of(edges);
-          const double volume = edges.prod() / info.basis;
-          pt.force.resize(nc);
-          pt.h_over_r.resize(nc);
-          for (int k = 0; k < nc; ++k) {
-            const Eigen::Vector3d l = edges.cwiseProduct(info.contacts[k]);
-            const double len = l.norm();
-            const double delta = 2.0 * opt.radius - len;
-            T f = T(0.0);
-            if constexpr (is_hertz) {
-              f = laws::hertz(T(delta), r_star, params).force;
-            } else if constexpr (is_storakers) {
-              const auto out = laws::storakers(T(delta), r_star, params, st_state[k]);
-              st_state[k] = out.state;
-              f = out.force;
-            } else if constexpr (is_harthong) {
-              auto& s = ha_state[k];
-              f = per * delta >= laws::scalar_of(s.h_max) && delta > 0.0
-                      ? s.f_max
-                      : laws::harthong_elastic_force(s, T(delta), r_star, params);
-            }
-            pt.force[k] = f;
-            pt.h_over_r[k] = per * delta / opt.radius;
-            for (int i = 0; i < 3; ++i) pt.stress[i] += f * T(l[i] * l[i] / (len * volume));
-          }
-          curve.points.push_back(std::move(pt));
-        };
-
-        auto check_geometry = [&](double t_local) {
-          const Eigen::Vector3d L = g.edges_at(t_local);
-          for (const auto& u : info.third_shell)
-            if (L.cwiseProduct(u).norm() < 2.0 * opt.radius)
-              throw SimulationError(
-                  "unit cell: on path '" + path.name + "' third-neighbour images of the " +
-                  std::string(info.name) + " lattice come into contact at rho = " +
-                  std::to_string(g.rho(t_local)) + "; only the first two neighbour shells are modelled");
-          if (g.rho(t_local) >= 1.0)
-            throw SimulationError("unit cell: path '" + path.name +
-                                  "' reaches rho >= 1 at t = " + std::to_string(t_local));
-        };
-
-        double t_total = 0.0;
-        record(0.0, 0.0);
-        for (const auto& seg : path.segments) {
-          g.direction = seg.direction;
-          // Contacts equal by symmetry in this segment (same geometry, same history) are
-          // integrated once: 3x fewer evaluations for SC isostatic, 4x for BCC.
-          std::vector<int> rep(nc);
-          for (int k = 0; k < nc; ++k) {
-            rep[k] = k;
-            for (int q = 0; q < k && rep[k] == k; ++q)
-              if (rep[q] == q && g.same_history_geometry(k, q) &&
-                  laws::scalar_of(ha_state[k].h_max) == laws::scalar_of(ha_state[q].h_max) &&
-                  laws::scalar_of(ha_state[k].f_max) == laws::scalar_of(ha_state[q].f_max))
-                rep[k] = q;
-          }
-          for (int j = 1; j <= seg.points; ++j) {
-            const double ta = seg.length * (j - 1) / seg.points;
-            const double tb = seg.length * j / seg.points;
-            check_geometry(tb);
-            if constexpr (is_harthong) {
-              for (int k = 0; k < nc; ++k) {
-                if (rep[k] != k) {
-                  ha_state[k] = ha_state[rep[k]];
-                  continue;
-                }
-                detail::HarthongIntegrator<T> integ{g,   params, opt, k, per, &curve.evaluations,
-                                                    &curve.rho_capped};
-                integ.advance(ta, tb, ha_state[k]);
-              }
-            }
-            record(tb, t_total + tb);
-          }
-          t_total += seg.length;
-          g.edges = g.edges_at(seg.length);
+    auto record = [&](double t_local, double t_total) {
+      UnitCellPoint<T> pt;
+      pt.t = t_total;
+      const Eigen::Vector3d edges = g.edges_at(t_local);
+      pt.rho = g.rho_of(edges);
+      const double volume = edges.prod() / info.basis;
+      pt.force.resize(nc);
+      pt.h_over_r.resize(nc);
+      for (int k = 0; k < nc; ++k) {
+        const Eigen::Vector3d l = edges.cwiseProduct(info.contacts[k]);
+        const double len = l.norm();
+        const double delta = 2.0 * opt.radius - len;
+        T f;
+        if constexpr (L::incremental) {
+          f = L::path_force(state[k], delta, r_star, params);
+        } else {
+          const laws::ContactGeometry<T> geom{T(delta), r_star};
+          f = L::evaluate(geom, T(pt.rho), params, state[k]).force;
         }
-        return curve;
-      },
-      law);
-}
+        pt.force[k] = f;
+        pt.h_over_r[k] = per * delta / opt.radius;
+        for (int i = 0; i < 3; ++i) pt.stress[i] += f * T(l[i] * l[i] / (len * volume));
+      }
+      curve.points.push_back(std::move(pt));
+    };
 
+    auto check_geometry = [&](double t_local) {
+      const Eigen::Vector3d L_now = g.edges_at(t_local);
+      for (const auto& u : info.third_shell)
+        if (L_now.cwiseProduct(u).norm() < 2.0 * opt.radius)
+          throw SimulationError(
+              "unit cell: on path '" + path.name + "' third-neighbour images of the " +
+              std::string(info.name) + " lattice come into contact at rho = " +
+              std::to_string(g.rho(t_local)) + "; only the first two neighbour shells are modelled");
+      if (g.rho(t_local) >= 1.0)
+        throw SimulationError("unit cell: path '" + path.name +
+                              "' reaches rho >= 1 at t = " + std::to_string(t_local));
+    };
+
+    double t_total = 0.0;
+    record(0.0, 0.0);
+    for (const auto& seg : path.segments) {
+      g.cell.strain_rate = seg.direction;
+      // Contacts equal by symmetry in this segment (same geometry, same history) are
+      // integrated once: 3x fewer evaluations for SC isostatic, 4x for BCC.
+      std::vector<int> rep(nc);
+      for (int k = 0; k < nc; ++k) {
+        rep[k] = k;
+        if constexpr (L::incremental)
+          for (int q = 0; q < k && rep[k] == k; ++q)
+            if (rep[q] == q && g.same_history_geometry(k, q) &&
+                laws::scalar_of(state[k].h_max) == laws::scalar_of(state[q].h_max) &&
+                laws::scalar_of(state[k].f_max) == laws::scalar_of(state[q].f_max))
+              rep[k] = q;
+      }
+      for (int j = 1; j <= seg.points; ++j) {
+        [[maybe_unused]] const double ta = seg.length * (j - 1) / seg.points;
+        const double tb = seg.length * j / seg.points;
+        check_geometry(tb);
+        if constexpr (L::incremental) {
+          for (int k = 0; k < nc; ++k) {
+            if (rep[k] != k) {
+              state[k] = state[rep[k]];
+              continue;
+            }
+            detail::IncrementalIntegrator<L, T> integ{g,   params, opt, k, per, &curve.evaluations,
+                                                      &curve.rho_capped};
+            integ.advance(ta, tb, state[k]);
+          }
+        }
+        record(tb, t_total + tb);
+      }
+      t_total += seg.length;
+      g.cell.size = g.edges_at(seg.length);
+    }
+    return curve;
+  });
+}
 }  // namespace densa::unitcell

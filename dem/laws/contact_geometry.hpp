@@ -31,15 +31,3 @@ ContactGeometry<T> wall_geometry(const T& radius, const T& gap) {
 
 }  // namespace densa::laws
 
-namespace densa::laws {
-
-// What every normal law returns.
-template <class T>
-struct LawOutput {
-  T force;               // normal force [N], >= 0 (compression positive)
-  T stiffness;           // tangent dF/ddelta [N/m] of the current branch, w.r.t. total overlap
-  T critical_stiffness;  // largest tangent the next step may see (loading or elastic
-                         // unloading): what the stable time step must use
-};
-
-}  // namespace densa::laws

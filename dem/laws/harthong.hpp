@@ -28,9 +28,13 @@
 //   The force never goes negative; reloading returns along the same line to (h_max, F_max)
 //   and continues on the incremental loading curve.
 // Units: SI. delta total overlap [m], R* [m], sigma0 and E* [Pa], F [N].
+#include <algorithm>
 #include <array>
+#include <cmath>
+#include <utility>
 
 #include "dem/laws/contact_geometry.hpp"
+#include "dem/laws/law.hpp"
 #include "dem/laws/scalar.hpp"
 
 namespace densa::laws {
@@ -86,7 +90,6 @@ struct HarthongState {
 template <class T>
 struct HarthongOutput : LawOutput<T> {
   HarthongState<T> state;
-  bool rho_capped = false;  // rho >= rho_cap was seen in S
 };
 
 // h from the total overlap, and dh/ddelta.
@@ -134,7 +137,7 @@ T harthong_elastic_force(const HarthongState<T>& s, const T& delta, const T& r_s
 template <class T>
 HarthongOutput<T> harthong(const T& delta, const T& r_star, const T& rho,
                            const HarthongParams<T>& p, HarthongState<T> state) {
-  HarthongOutput<T> out{{T(0.0), T(0.0), T(0.0)}, state, false};
+  HarthongOutput<T> out{{T(0.0), T(0.0), T(0.0), false}, state};
   const T radius = T(2.0) * r_star;
   const T h = indentation(delta, p.h_convention);
   const T per = T(indentation_per_overlap(p.h_convention));
@@ -157,5 +160,90 @@ HarthongOutput<T> harthong(const T& delta, const T& r_star, const T& rho,
   out.rho_capped = scalar_of(rho) >= p.rho_cap;
   return out;
 }
+
+// Where S is smallest over the law's domain 0 <= h/R <= 1, 0 <= rho <= rho_cap (h <= R: beyond
+// it the centres would cross): a negative S makes the loading force attractive, so such
+// coefficients are refused (LawOptions, fit). The density term is >= 0 for a3 >= 0 (smallest
+// at rho <= rho0) and most negative at rho_cap otherwise; a1 e^(b1 x) + a2 e^(-b2 x) is smallest
+// at an end of [0, 1] or where its derivative vanishes, e^((b1 + b2) x) = a2 b2 / (a1 b1).
+struct SMinimum {
+  double s, h_over_r, rho;
+};
+inline SMinimum harthong_s_minimum(const HarthongCoeffs<double>& c, double rho_cap) {
+  const double rho = c.a3 >= 0.0 ? std::min(c.rho0, rho_cap) : rho_cap;
+  auto at = [&](double x) { return SMinimum{harthong_s(c, x, rho, rho_cap), x, rho}; };
+  SMinimum best = at(0.0);
+  const SMinimum end = at(1.0);
+  if (end.s < best.s) best = end;
+  const double ratio = c.a1 * c.b1 != 0.0 ? c.a2 * c.b2 / (c.a1 * c.b1) : 0.0;
+  if (ratio > 0.0 && c.b1 + c.b2 > 0.0) {
+    const double x = std::log(ratio) / (c.b1 + c.b2);
+    if (x > 0.0 && x < 1.0) {
+      const SMinimum mid = at(x);
+      if (mid.s < best.s) best = mid;
+    }
+  }
+  return best;
+}
+
+// The registry's row (law.hpp lists what a row provides). Incremental: the unit cell
+// integrates loading_slope() along its path instead of stepping evaluate().
+struct Harthong {
+  static constexpr const char* name = "harthong";
+  static constexpr const char* summary =
+      "Harthong et al. 2009 high-density incremental law (Voronoi local solid fraction)";
+  static constexpr bool reads_rho = true;
+  static constexpr bool incremental = true;
+  template <class T>
+  using Params = HarthongParams<T>;
+  template <class T>
+  using State = HarthongState<T>;
+
+  template <class T, class Inputs>
+  static Params<T> mix(const Inputs& in) {
+    return {in.coeffs, T(in.sigma0), T(in.e_star), in.h_convention, in.rho_cap};
+  }
+  template <class T>
+  static LawOutput<T> evaluate(const ContactGeometry<T>& g, const T& rho, const Params<T>& p,
+                               State<T>& state) {
+    auto o = harthong(g.delta, g.r_star, rho, p, state);
+    state = o.state;
+    return o;
+  }
+  static double rho_threshold(const Params<double>& p) { return p.coeffs.rho0; }
+
+  // dh/ddelta, and dF/dh = 2 sigma0 R S(h/R, rho) on the loading curve (R = 2 R*), with
+  // whether rho reached the cap.
+  template <class T>
+  static double per_overlap(const Params<T>& p) {
+    return indentation_per_overlap(p.h_convention);
+  }
+  template <class T>
+  static std::pair<T, bool> loading_slope(double h_over_r, double rho, double radius,
+                                          const Params<T>& p) {
+    return {T(2.0 * radius) * p.sigma0 * harthong_s(p.coeffs, T(h_over_r), T(rho), p.rho_cap),
+            rho >= p.rho_cap};
+  }
+  // Force at overlap delta of a contact whose loading history is `state`.
+  template <class T>
+  static T path_force(const State<T>& s, double delta, const T& r_star, const Params<T>& p) {
+    return per_overlap(p) * delta >= scalar_of(s.h_max) && delta > 0.0
+               ? s.f_max
+               : harthong_elastic_force(s, T(delta), r_star, p);
+  }
+
+  static Description describe(const Params<double>& p, int digits) {
+    const auto& c = p.coeffs;
+    return {{"coefficients", "a1=" + number(c.a1, digits) + " a2=" + number(c.a2, digits) +
+                                 " a3=" + number(c.a3, digits) + " b1=" + number(c.b1, digits) +
+                                 " b2=" + number(c.b2, digits) + " rho0=" + number(c.rho0, digits)},
+            {"h_convention", p.h_convention == HConvention::half_overlap ? "delta/2" : "delta"},
+            {"rho0", number(c.rho0, digits)},
+            {"rho_cap", number(p.rho_cap, digits)},
+            {"sigma0_Pa", number(p.sigma0, digits)},
+            {"e_star_Pa", number(p.e_star, digits)},
+            {"unloading", "linear elastic, k = 2 E* sqrt(2 R* delta_max)"}};
+  }
+};
 
 }  // namespace densa::laws

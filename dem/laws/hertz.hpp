@@ -9,6 +9,7 @@
 // Reference: H. Hertz, J. reine angew. Math. 92 (1882) 156; K.L. Johnson, Contact Mechanics
 // (1985), ch. 4.
 #include "dem/laws/contact_geometry.hpp"
+#include "dem/laws/law.hpp"
 #include "dem/laws/scalar.hpp"
 
 namespace densa::laws {
@@ -25,10 +26,36 @@ inline double effective_modulus(double e_i, double nu_i, double e_j, double nu_j
 template <class T>
 LawOutput<T> hertz(const T& delta, const T& r_star, const HertzParams<T>& p) {
   using std::sqrt;
-  if (!(scalar_of(delta) > 0.0)) return {T(0.0), T(0.0), T(0.0)};
+  if (!(scalar_of(delta) > 0.0)) return {T(0.0), T(0.0), T(0.0), false};
   const T a = sqrt(r_star * delta);
   const T k = T(2.0) * p.e_star * a;
-  return {T(4.0 / 3.0) * p.e_star * a * delta, k, k};
+  return {T(4.0 / 3.0) * p.e_star * a * delta, k, k, false};
 }
+
+// The registry's row (law.hpp lists what a row provides).
+struct Hertz {
+  static constexpr const char* name = "hertz";
+  static constexpr const char* summary = "Hertz elastic contact";
+  static constexpr bool reads_rho = false;
+  static constexpr bool incremental = false;
+  template <class T>
+  using Params = HertzParams<T>;
+  template <class T>
+  using State = NoState<T>;
+
+  template <class T, class Inputs>
+  static Params<T> mix(const Inputs& in) {
+    return {T(in.e_star)};
+  }
+  template <class T>
+  static LawOutput<T> evaluate(const ContactGeometry<T>& g, const T& /*rho*/, const Params<T>& p,
+                               State<T>& /*state*/) {
+    return hertz(g.delta, g.r_star, p);
+  }
+  static double rho_threshold(const Params<double>&) { return 0.0; }
+  static Description describe(const Params<double>& p, int digits) {
+    return {{"e_star_Pa", number(p.e_star, digits)}};
+  }
+};
 
 }  // namespace densa::laws

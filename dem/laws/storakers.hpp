@@ -19,6 +19,7 @@
 // Valid while contacts are independent: relative density up to about 0.8-0.85.
 // Units: SI; delta total overlap [m], R* [m], sigma0 and E* [Pa], F [N].
 #include "dem/laws/contact_geometry.hpp"
+#include "dem/laws/law.hpp"
 #include "dem/laws/scalar.hpp"
 
 namespace densa::laws {
@@ -127,7 +128,7 @@ template <class T>
 StorakersOutput<T> storakers(const T& delta, const T& r_star, const StorakersParams<T>& p,
                              StorakersState<T> state) {
   using std::sqrt;
-  StorakersOutput<T> out{{T(0.0), T(0.0), T(0.0)}, state};
+  StorakersOutput<T> out{{T(0.0), T(0.0), T(0.0), false}, state};
   if (scalar_of(delta) >= scalar_of(state.delta_max)) {  // on the loading curve
     out.state.delta_max = delta;
     if (!(scalar_of(delta) > 0.0)) return out;
@@ -147,5 +148,38 @@ StorakersOutput<T> storakers(const T& delta, const T& r_star, const StorakersPar
   out.stiffness = out.critical_stiffness * sx;
   return out;
 }
+
+// The registry's row (law.hpp lists what a row provides).
+struct Storakers {
+  static constexpr const char* name = "storakers";
+  static constexpr const char* summary =
+      "Storakers rigid-plastic power-law hardening, elastic unloading";
+  static constexpr bool reads_rho = false;
+  static constexpr bool incremental = false;
+  template <class T>
+  using Params = StorakersParams<T>;
+  template <class T>
+  using State = StorakersState<T>;
+
+  template <class T, class Inputs>
+  static Params<T> mix(const Inputs& in) {
+    return with_cache(StorakersParams<T>{T(in.sigma0), T(in.m), T(in.e_star)});
+  }
+  template <class T>
+  static LawOutput<T> evaluate(const ContactGeometry<T>& g, const T& /*rho*/, const Params<T>& p,
+                               State<T>& state) {
+    const auto o = storakers(g.delta, g.r_star, p, state);
+    state = o.state;
+    return o;
+  }
+  static double rho_threshold(const Params<double>&) { return 0.0; }
+  static Description describe(const Params<double>& p, int digits) {
+    return {{"coefficients", "K(m)=" + number(cached_prefactor(p), digits)},
+            {"sigma0_Pa", number(p.sigma0, digits)},
+            {"m_law", number(p.m, digits)},
+            {"e_star_Pa", number(p.e_star, digits)},
+            {"unloading", "Hertzian elastic (Mesarovic & Johnson 2000)"}};
+  }
+};
 
 }  // namespace densa::laws

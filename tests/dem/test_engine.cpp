@@ -38,8 +38,8 @@ Packing lattice(int cells, bool periodic) {
 }
 
 // The exact unit cell at the DEM's measured densities: szz [Pa].
-std::vector<double> unit_cell_szz(const CompactionResult& r, laws::LawKind k, Loading load) {
-  const Eigen::Vector3d d = load == Loading::isostatic ? Eigen::Vector3d(-1, -1, -1)
+std::vector<double> unit_cell_szz(const CompactionResult& r, laws::LawKind k, PathKind load) {
+  const Eigen::Vector3d d = load == PathKind::isostatic ? Eigen::Vector3d(-1, -1, -1)
                                                        : Eigen::Vector3d(0, 0, -1);
   std::vector<double> densities;
   for (std::size_t i = 1; i < r.curve.size(); ++i) densities.push_back(r.curve[i].density);
@@ -61,7 +61,7 @@ Packing paper_packing(unsigned seed) {
   return random_packing(po);
 }
 
-CompactionOptions quick(Loading load, double rho_max) {
+CompactionOptions quick(PathKind load, double rho_max) {
   CompactionOptions o;
   o.loading = load;
   o.rho_max = rho_max;
@@ -74,8 +74,8 @@ CompactionOptions quick(Loading load, double rho_max) {
 
 TEST_CASE("One sphere in a periodic cell or between six walls is the unit cell", "[dem]") {
   for (bool periodic : {true, false})
-    for (auto k : {laws::LawKind::storakers, laws::LawKind::harthong})
-      for (Loading load : {Loading::isostatic, Loading::die}) {
+    for (auto k : {laws::kind_of<laws::Storakers>, laws::kind_of<laws::Harthong>})
+      for (PathKind load : {PathKind::isostatic, PathKind::die}) {
         const auto r = run_compaction(lattice(1, periodic), lead, law_of(k), quick(load, 0.9));
         REQUIRE(r.reached_target);
         const auto ref = unit_cell_szz(r, k, load);
@@ -90,9 +90,9 @@ TEST_CASE("One sphere in a periodic cell or between six walls is the unit cell",
 
 TEST_CASE("A 2x2x2 simple-cubic lattice gives the unit-cell curve", "[dem]") {
   for (bool periodic : {true, false}) {
-    const auto r = run_compaction(lattice(2, periodic), lead, law_of(laws::LawKind::harthong),
-                                  quick(Loading::isostatic, 0.9));
-    const auto ref = unit_cell_szz(r, laws::LawKind::harthong, Loading::isostatic);
+    const auto r = run_compaction(lattice(2, periodic), lead, law_of(laws::kind_of<laws::Harthong>),
+                                  quick(PathKind::isostatic, 0.9));
+    const auto ref = unit_cell_szz(r, laws::kind_of<laws::Harthong>, PathKind::isostatic);
     for (std::size_t i = 2; i < r.curve.size(); ++i) {
       INFO((periodic ? "periodic" : "walls") << " rho " << r.curve[i].density);
       CHECK(r.curve[i].love_weber[2] == Approx(ref[i]).epsilon(5e-3));
@@ -128,7 +128,7 @@ TEST_CASE("Two Hertz spheres collide head-on: energy conserved, Hertz contact ti
   o.dt_safety = 0.005;
   o.progress_seconds = 0;
   o.max_steps = 2000000;
-  run_compaction(p, lead, law_of(laws::LawKind::hertz), o, hooks);
+  run_compaction(p, lead, law_of(laws::kind_of<laws::Hertz>), o, hooks);
   REQUIRE(t_out > t_in);
   CHECK(ke_after / (2 * v0 * v0) == Approx(1.0).epsilon(1e-4));
   // Hertz: t_c = 2.8683 (m*^2 / (R* E*^2 v_rel))^(1/5), m* = m/2, v_rel = 2 v0.
@@ -142,9 +142,9 @@ TEST_CASE("Quasi-static compaction between walls: wall stresses equal Love-Weber
   // The paper's set-up: 32 lead spheres, R = 0.15 mm, 1 mm box, six walls.
   const auto packing = paper_packing(3);
   REQUIRE(packing.density() == Approx(0.452).margin(0.001));
-  CompactionOptions o = quick(Loading::isostatic, 0.8);
+  CompactionOptions o = quick(PathKind::isostatic, 0.8);
   o.strain_per_step = 2e-6;
-  const auto r = run_compaction(packing, lead, law_of(laws::LawKind::storakers), o);
+  const auto r = run_compaction(packing, lead, law_of(laws::kind_of<laws::Storakers>), o);
   REQUIRE(r.reached_target);
   int checked = 0;
   for (const auto& m : r.curve) {
@@ -172,10 +172,10 @@ TEST_CASE("Stress-controlled isostatic compaction: the six wall stresses agree",
   const auto packing = paper_packing(3);
   double worst_of[2] = {0.0, 0.0};
   for (bool servo : {false, true}) {
-    CompactionOptions o = quick(Loading::isostatic, 0.8);
+    CompactionOptions o = quick(PathKind::isostatic, 0.8);
     o.strain_per_step = 2e-6;
     o.servo = servo;
-    const auto r = run_compaction(packing, lead, law_of(laws::LawKind::storakers), o);
+    const auto r = run_compaction(packing, lead, law_of(laws::kind_of<laws::Storakers>), o);
     REQUIRE(r.reached_target);
     double worst = 0.0;
     int checked = 0;
@@ -198,12 +198,12 @@ TEST_CASE("Stress-controlled isostatic compaction: the six wall stresses agree",
 }
 
 TEST_CASE("A time step above the critical one is caught with a diagnostic", "[dem]") {
-  CompactionOptions o = quick(Loading::isostatic, 0.9);
+  CompactionOptions o = quick(PathKind::isostatic, 0.9);
   o.fixed_dt = 1e-5;  // about ten times sqrt(m/k) of these contacts
   o.local_damping = 0.0;
   PackOptions po;
   po.seed = 5;
-  CHECK_THROWS_WITH(run_compaction(random_packing(po), lead, law_of(laws::LawKind::hertz), o),
+  CHECK_THROWS_WITH(run_compaction(random_packing(po), lead, law_of(laws::kind_of<laws::Hertz>), o),
                     Catch::Contains("unstable") || Catch::Contains("non-finite"));
 }
 
@@ -223,22 +223,22 @@ TEST_CASE("Packings are validated", "[dem]") {
   CHECK_THROWS_WITH(p.validate(), Catch::Contains("empty"));
   CompactionOptions o;
   o.rho_max = 0.4;
-  CHECK_THROWS_WITH(run_compaction(lattice(1, true), lead, law_of(laws::LawKind::hertz), o),
+  CHECK_THROWS_WITH(run_compaction(lattice(1, true), lead, law_of(laws::kind_of<laws::Hertz>), o),
                     Catch::Contains("must exceed"));
 }
 
 TEST_CASE("A run stopped by its step budget resumes from its checkpoint to the same curve", "[dem]") {
   const auto packing = paper_packing(2);
-  CompactionOptions o = quick(Loading::isostatic, 0.7);
-  const auto whole = run_compaction(packing, lead, law_of(laws::LawKind::harthong), o);
+  CompactionOptions o = quick(PathKind::isostatic, 0.7);
+  const auto whole = run_compaction(packing, lead, law_of(laws::kind_of<laws::Harthong>), o);
   o.checkpoint = (std::filesystem::temp_directory_path() / "densa_test_checkpoint.bin").string();
   std::filesystem::remove(o.checkpoint);
   o.max_steps = whole.steps / 2;
-  const auto first = run_compaction(packing, lead, law_of(laws::LawKind::harthong), o);
+  const auto first = run_compaction(packing, lead, law_of(laws::kind_of<laws::Harthong>), o);
   REQUIRE_FALSE(first.reached_target);
   o.max_steps = 50000000;
   o.resume = true;
-  const auto second = run_compaction(packing, lead, law_of(laws::LawKind::harthong), o);
+  const auto second = run_compaction(packing, lead, law_of(laws::kind_of<laws::Harthong>), o);
   CHECK(second.resumed_from_step == whole.steps / 2);
   REQUIRE(second.reached_target);
   CHECK(second.steps == whole.steps);
@@ -246,14 +246,14 @@ TEST_CASE("A run stopped by its step budget resumes from its checkpoint to the s
   CHECK(second.curve.back().love_weber[2] == Approx(whole.curve.back().love_weber[2]).epsilon(1e-12));
   // Other inputs are refused.
   o.rho_max = 0.72;
-  CHECK_THROWS_WITH(run_compaction(packing, lead, law_of(laws::LawKind::harthong), o),
+  CHECK_THROWS_WITH(run_compaction(packing, lead, law_of(laws::kind_of<laws::Harthong>), o),
                     Catch::Contains("other inputs"));
 }
 
 TEST_CASE("A compaction can stop at a target mean stress", "[dem]") {
-  CompactionOptions o = quick(Loading::isostatic, 0.95);
+  CompactionOptions o = quick(PathKind::isostatic, 0.95);
   o.stress_max = 5e6;
-  const auto r = run_compaction(lattice(1, true), lead, law_of(laws::LawKind::storakers), o);
+  const auto r = run_compaction(lattice(1, true), lead, law_of(laws::kind_of<laws::Storakers>), o);
   REQUIRE(r.reached_target);
   const auto& m = r.curve.back();
   const double p = (m.love_weber[0] + m.love_weber[1] + m.love_weber[2]) / 3;
@@ -276,11 +276,11 @@ TEST_CASE("Two threads give the one-thread result", "[dem]") {
   const auto p = random_packing(po);
   double lw[2][3];
   for (int threads : {1, 2}) {
-    CompactionOptions o = quick(Loading::isostatic, 0.95);
+    CompactionOptions o = quick(PathKind::isostatic, 0.95);
     o.threads = threads;
     o.strain_per_step = 1e-4;
     o.max_steps = 600;
-    const auto r = run_compaction(p, lead, law_of(laws::LawKind::hertz), o);
+    const auto r = run_compaction(p, lead, law_of(laws::kind_of<laws::Hertz>), o);
     REQUIRE(r.curve.back().coordination > 2.0);
     REQUIRE(r.neighbour_builds > 1);
     for (int a = 0; a < 3; ++a) lw[threads - 1][a] = r.curve.back().love_weber[a];
@@ -293,11 +293,11 @@ TEST_CASE("Skipping Voronoi refreshes below rho0 saves tessellations and keeps t
   // volume change can go while the bound proves every cell below it. A 3x3x3 periodic lattice
   // moves affinely (u = 0), where the bound is tight; in random packings the non-affine motion
   // soon makes it vacuous (bench_skip measures how often it helps there).
-  LawOptions law = law_of(laws::LawKind::harthong);
+  LawOptions law = law_of(laws::kind_of<laws::Harthong>);
   law.rho0 = 0.7;
   CompactionResult run[2];
   for (int skip : {0, 1}) {
-    CompactionOptions o = quick(Loading::isostatic, 0.85);
+    CompactionOptions o = quick(PathKind::isostatic, 0.85);
     o.voronoi_skip_below_rho0 = skip == 1;
     run[skip] = run_compaction(lattice(3, true), lead, law, o);
   }
@@ -317,14 +317,14 @@ TEST_CASE("Skipping Voronoi refreshes below rho0 saves tessellations and keeps t
 TEST_CASE("The first-order cell update keeps rho closer to the cells than box scaling", "[dem]") {
   // Same packing and refresh policy; each tessellation measures how far the rho the law read
   // had drifted from the new cells (the truth at that step), in both runs.
-  for (Loading load : {Loading::isostatic, Loading::die}) {
+  for (PathKind load : {PathKind::isostatic, PathKind::die}) {
     CompactionResult run[2];
     for (int predict : {0, 1}) {
       CompactionOptions o = quick(load, 0.9);
       o.voronoi_displacement = 0.1;
       o.voronoi_volume = 0.02;
       o.voronoi_predict = predict == 1;
-      run[predict] = run_compaction(paper_packing(1), lead, law_of(laws::LawKind::harthong), o);
+      run[predict] = run_compaction(paper_packing(1), lead, law_of(laws::kind_of<laws::Harthong>), o);
     }
     INFO("path " << int(load) << " drift max " << run[0].rho_jump_max << " -> " << run[1].rho_jump_max
                  << ", rms " << run[0].rho_jump_rms << " -> " << run[1].rho_jump_rms);

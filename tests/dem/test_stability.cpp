@@ -87,7 +87,7 @@ TEST_CASE("Energy bookkeeping closes: boundary work = kinetic + contact work + d
   // Stated tolerance: 1 % of the boundary work (the boundary and contact work are each
   // integrated with first- or second-order rules over about 1e5 steps).
   for (bool periodic : {false, true})
-    for (auto k : {laws::LawKind::storakers, laws::LawKind::harthong}) {
+    for (auto k : {laws::kind_of<laws::Storakers>, laws::kind_of<laws::Harthong>}) {
       PackOptions po;
       po.count = periodic ? 64 : 32;
       po.radius = 0.15e-3;

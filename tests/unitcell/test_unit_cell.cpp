@@ -39,7 +39,7 @@ TEST_CASE("Lattices start at their touching densities", "[unitcell]") {
   CHECK(lattice_info(Lattice::bcc).touching_density() == Approx(0.6802).margin(1e-4));
   CHECK(lattice_info(Lattice::fcc).touching_density() == Approx(0.7405).margin(1e-4));
   for (Lattice l : {Lattice::sc, Lattice::bcc, Lattice::fcc}) {
-    const auto c = run(l, PathKind::isostatic, laws::LawKind::storakers, 0.9, 10);
+    const auto c = run(l, PathKind::isostatic, laws::kind_of<laws::Storakers>, 0.9, 10);
     CHECK(c.points.front().rho == Approx(lattice_info(l).touching_density()).epsilon(1e-12));
     CHECK(c.points.front().pressure() == 0.0);
     CHECK(c.points.back().rho == Approx(0.9).epsilon(1e-12));
@@ -47,7 +47,7 @@ TEST_CASE("Lattices start at their touching densities", "[unitcell]") {
 }
 
 TEST_CASE("SC isostatic Storakers equals F(2R - L)/L^2 to 1e-6", "[unitcell]") {
-  const auto c = run(Lattice::sc, PathKind::isostatic, laws::LawKind::storakers, 0.95, 50);
+  const auto c = run(Lattice::sc, PathKind::isostatic, laws::kind_of<laws::Storakers>, 0.95, 50);
   for (const auto& p : c.points) {
     const double L = std::cbrt(sphere_volume() / p.rho);
     const double f = laws::storakers_loading_force(2 * R - L, R / 2, lead.sigma0, lead.m);
@@ -57,7 +57,7 @@ TEST_CASE("SC isostatic Storakers equals F(2R - L)/L^2 to 1e-6", "[unitcell]") {
 }
 
 TEST_CASE("SC die Storakers: axial F/(2R)^2, no lateral stress", "[unitcell]") {
-  const auto c = run(Lattice::sc, PathKind::die, laws::LawKind::storakers, 0.9, 40);
+  const auto c = run(Lattice::sc, PathKind::die, laws::kind_of<laws::Storakers>, 0.9, 40);
   for (const auto& p : c.points) {
     const double lz = sphere_volume() / (p.rho * 4 * R * R);
     const double f = laws::storakers_loading_force(2 * R - lz, R / 2, lead.sigma0, lead.m);
@@ -69,7 +69,7 @@ TEST_CASE("SC die Storakers: axial F/(2R)^2, no lateral stress", "[unitcell]") {
 
 TEST_CASE("BCC isostatic Hertz equals 4F/(sqrt(3) L^2) with delta = 2R - sqrt(3)L/2",
           "[unitcell]") {
-  const auto c = run(Lattice::bcc, PathKind::isostatic, laws::LawKind::hertz, 0.75, 20);
+  const auto c = run(Lattice::bcc, PathKind::isostatic, laws::kind_of<laws::Hertz>, 0.75, 20);
   const double e_star = laws::effective_modulus(lead.young, lead.poisson, lead.young, lead.poisson);
   for (const auto& p : c.points) {
     const double L = std::cbrt(2 * sphere_volume() / p.rho);
@@ -81,7 +81,7 @@ TEST_CASE("BCC isostatic Hertz equals 4F/(sqrt(3) L^2) with delta = 2R - sqrt(3)
 }
 
 TEST_CASE("SC isostatic Harthong matches an independent trapezoid integration", "[unitcell]") {
-  const auto c = run(Lattice::sc, PathKind::isostatic, laws::LawKind::harthong, 0.95, 20);
+  const auto c = run(Lattice::sc, PathKind::isostatic, laws::kind_of<laws::Harthong>, 0.95, 20);
   // Independent: h = (2R - L)/2, rho = V/L^3, F = int 2 sigma0 R S dh, fine trapezoid in L.
   const auto k = laws::HarthongCoeffs<double>::from_m(lead.m);
   auto s = [&](double L) {
@@ -104,8 +104,8 @@ TEST_CASE("SC isostatic Harthong matches an independent trapezoid integration", 
 TEST_CASE("Halving the density step changes the Harthong curve by less than 0.1 %", "[unitcell]") {
   for (PathKind path : {PathKind::isostatic, PathKind::die}) {
     // A loose quadrature tolerance, so the step itself controls the error.
-    const auto coarse = run(Lattice::sc, path, laws::LawKind::harthong, 0.95, 50, 1e-3);
-    const auto fine = run(Lattice::sc, path, laws::LawKind::harthong, 0.95, 100, 1e-3);
+    const auto coarse = run(Lattice::sc, path, laws::kind_of<laws::Harthong>, 0.95, 50, 1e-3);
+    const auto fine = run(Lattice::sc, path, laws::kind_of<laws::Harthong>, 0.95, 100, 1e-3);
     for (std::size_t i = 1; i < coarse.points.size(); ++i) {
       const auto& a = coarse.points[i];
       const auto& b = fine.points[2 * i];
@@ -116,7 +116,7 @@ TEST_CASE("Halving the density step changes the Harthong curve by less than 0.1 
 }
 
 TEST_CASE("Unit cell unloads elastically and reloads onto the loading curve", "[unitcell]") {
-  for (laws::LawKind k : {laws::LawKind::storakers, laws::LawKind::harthong}) {
+  for (laws::LawKind k : {laws::kind_of<laws::Storakers>, laws::kind_of<laws::Harthong>}) {
     const double rho0 = lattice_info(Lattice::sc).touching_density();
     const Eigen::Vector3d iso{-1, -1, -1};
     const double t1 = length_to_density(iso, rho0, 0.85), t2 = length_to_density(iso, 0.85, 0.9);
@@ -147,7 +147,7 @@ TEST_CASE("Unit cell refuses paths it cannot model", "[unitcell]") {
   UnitCellOptions opt;
   opt.radius = R;
   const StrainPath too_far{"too far", {{{-1, -1, -1}, 0.5, 50}}};
-  CHECK_THROWS_AS(compact<double>(opt, too_far, make_law_model(law(laws::LawKind::harthong), lead)),
+  CHECK_THROWS_AS(compact<double>(opt, too_far, make_law_model(law(laws::kind_of<laws::Harthong>), lead)),
                   SimulationError);
   opt.radius = -1;
   CHECK_THROWS_AS(opt.validate(), InputError);
@@ -162,7 +162,7 @@ TEST_CASE("Second-shell images come into contact where geometry says", "[unitcel
   const double t_touch = std::log(2.0 / std::sqrt(2.0));  // 2R exp(-t) = sqrt(2) R
   const double rho_touch = rho0 * std::exp(-d.sum() * t_touch);
   const auto c = compact<double>(opt, monotone_path(PathKind::custom, rho0, 0.9, 100, d),
-                                 make_law_model(law(laws::LawKind::storakers), lead));
+                                 make_law_model(law(laws::kind_of<laws::Storakers>), lead));
   const auto& labels = lattice_info(Lattice::sc).labels;
   const auto k110 = std::find(labels.begin(), labels.end(), "110") - labels.begin();
   REQUIRE(k110 < static_cast<long>(labels.size()));
@@ -174,7 +174,7 @@ TEST_CASE("Second-shell images come into contact where geometry says", "[unitcel
   opt.lattice = Lattice::bcc;
   const double bcc0 = lattice_info(Lattice::bcc).touching_density();
   const auto b = compact<double>(opt, monotone_path(PathKind::die, bcc0, 0.9, 100),
-                                 make_law_model(law(laws::LawKind::harthong), lead));
+                                 make_law_model(law(laws::kind_of<laws::Harthong>), lead));
   const auto& bl = lattice_info(Lattice::bcc).labels;
   const auto k001 = std::find(bl.begin(), bl.end(), "001") - bl.begin();
   REQUIRE(k001 < static_cast<long>(bl.size()));

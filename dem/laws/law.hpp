@@ -1,0 +1,56 @@
+#pragma once
+// What every normal contact law shares: its output, its per-contact state slot and its
+// description. A law itself is one traits struct in its own header (hertz.hpp, ...), listed
+// once in registry.hpp; the engine, the unit cell and the fit reach it only through them.
+//
+// A law's traits struct has (checked by `NormalLaw` in registry.hpp, so a missing one does not
+// compile):
+//   name, summary                 CLI/file spelling and one line for --help
+//   reads_rho                     needs the Voronoi local solid fraction (else never computed)
+//   incremental                   force integrated along the loading path (dF = k dh) rather
+//                                 than a function of the overlap and the state; such a law
+//                                 also gives loading_slope() and path_force() (unitcell/)
+//   Params<T>, State<T>           parameters (templated on the scalar for the fit's Jets) and
+//                                 per-contact history (trivially copyable, fits a StateSlot)
+//   mix<T>(inputs)                material + law options -> Params<T> (the one mixing path)
+//   evaluate(g, rho, p, state)    force, tangent and critical stiffness; updates the state
+//   rho_threshold(p)              below it the law ignores rho (0: reads it everywhere)
+//   describe(p, digits)           every parameter, for provenance and the checkpoint key
+#include <array>
+#include <cstdio>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+namespace densa::laws {
+
+// What every normal law returns.
+template <class T>
+struct LawOutput {
+  T force;               // normal force [N], >= 0 (compression positive)
+  T stiffness;           // tangent dF/ddelta [N/m] of the current branch, w.r.t. total overlap
+  T critical_stiffness;  // largest tangent the next step may see (loading or elastic
+                         // unloading): what the stable time step must use
+  bool rho_capped = false;  // the law read rho at its cap (rho_cap) in this evaluation
+};
+
+// Per-contact history as the engine stores it: a few doubles, whatever the law. A law's
+// State<double> is copied in and out (trivially copyable, checked at compile time).
+using StateSlot = std::array<double, 4>;
+
+// A law without history.
+template <class T>
+struct NoState {};
+
+// Name/value lines: provenance of every output file and the checkpoint key.
+using Description = std::vector<std::pair<std::string, std::string>>;
+
+// A number with `digits` significant digits (8 for provenance, 17 for the checkpoint key).
+inline std::string number(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
+}
+
+}  // namespace densa::laws

@@ -1,0 +1,33 @@
+#pragma once
+// Stage 1 of a step: the neighbour list. Candidate contacts within r_i + r_j + skin (periodic
+// images included) and walls within r + skin, rebuilt only when a particle, the walls or the
+// cell moved more than half the skin since the last build; contact history carried over.
+#include <Eigen/Core>
+#include <vector>
+
+#include "dem/packing.hpp"
+#include "dem/scene.hpp"
+
+namespace densa::dem {
+
+struct NeighbourList {
+  std::vector<Contact> contacts;        // sorted (i, j, shift)
+  std::vector<Eigen::Vector3d> x_build;  // positions at the last build
+  double strain_build = 0.0;            // accumulated boundary strain then
+  double skin = 0.0;                    // [m]
+  long builds = 0;
+
+  // Rebuilds. Periodic positions are wrapped into the box first (the grid needs it); the
+  // contacts' image shifts follow so their history survives, and `carried` (positions kept
+  // elsewhere, e.g. at the last tessellation) is shifted with them.
+  void build(Particles& p, const Box& box, double strain, int threads,
+             std::vector<Eigen::Vector3d>& carried);
+  // A particle moved, or the boundary moved (strain since the build x box size), by more than
+  // half the skin.
+  bool needs_rebuild(const Particles& p, const Box& box, double strain, int threads) const;
+};
+
+// Particles in Morton order of a grid of cells 2 R_max wide (see neighbours.cpp).
+std::vector<int> spatial_order(const Packing& p);
+
+}  // namespace densa::dem

@@ -1,0 +1,74 @@
+#pragma once
+// The engine's plain data, struct of arrays (style.md 6): particles, the box, the contacts with
+// their history. The stages (neighbours.hpp, local_density.hpp, engine.cpp) are free functions
+// or small types working on them.
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <tuple>
+#include <vector>
+
+#include "dem/laws/law.hpp"
+#include "dem/periodic_cell.hpp"
+
+namespace densa::dem {
+
+struct Particles {
+  std::vector<Eigen::Vector3d> x, v, f;
+  std::vector<double> r, m;
+  std::vector<double> stiffness;  // sum of the contacts' critical stiffnesses [N/m]
+  std::vector<int> original;      // input index of each (spatially sorted) particle
+  double r_min = 0.0, r_max = 0.0;
+
+  int size() const { return static_cast<int>(x.size()); }
+  // What hooks and outputs see: the input order.
+  template <class V>
+  V in_input_order(const V& values) const {
+    V out(values.size());
+    for (std::size_t i = 0; i < values.size(); ++i) out[original[i]] = values[i];
+    return out;
+  }
+};
+
+// The box: six walls, or periodic along every axis.
+struct Box {
+  Eigen::Vector3d lo{0, 0, 0}, hi{1, 1, 1};
+  std::array<bool, 3> periodic{};
+  bool is_periodic = false;
+
+  Eigen::Vector3d size() const { return hi - lo; }
+  double volume() const { return size().prod(); }
+  PeriodicCell cell() const { return {lo, size(), Eigen::Vector3d::Zero()}; }
+};
+
+// Per-contact history: the law's state (laws::StateSlot; a zeroed slot is a new contact) and
+// the last overlap and force for the contact work (trapezoid in delta).
+struct ContactHistory {
+  laws::StateSlot state{};
+  double last_delta = 0.0, last_force = 0.0;
+  bool seen = false;
+};
+
+struct Contact {
+  int i = 0, j = 0;                   // particles; j < 0: wall -(j + 1) in 0..5
+  std::array<int, 3> shift{0, 0, 0};  // periodic image of j: x_j + shift * L
+  ContactHistory history;
+  bool operator<(const Contact& o) const {
+    return std::tie(i, j, shift) < std::tie(o.i, o.j, o.shift);
+  }
+  bool same_pair(const Contact& o) const { return i == o.i && j == o.j && shift == o.shift; }
+};
+
+// Checkpoint fields (dem/io/checkpoint.hpp), field by field: no padding bytes in the file.
+template <class A>
+void serialize(A& ar, Contact& c) {
+  ar.field(c.i);
+  ar.field(c.j);
+  ar.field(c.shift);
+  ar.field(c.history.state);
+  ar.field(c.history.last_delta);
+  ar.field(c.history.last_force);
+  ar.field(c.history.seen);
+}
+
+}  // namespace densa::dem
