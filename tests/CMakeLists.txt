@@ -1,7 +1,9 @@
-add_executable(densa_tests
-  laws/test_hertz.cpp laws/test_storakers.cpp laws/test_harthong.cpp laws/test_mirror_rule.cpp
+# One test file per law (a new law adds its file, nothing here).
+file(GLOB DENSA_LAW_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/laws/test_*.cpp)
+add_executable(densa_tests ${DENSA_LAW_TESTS}
   unitcell/test_unit_cell.cpp unitcell/test_unit_cell_autodiff.cpp io/test_curve_file.cpp apps/test_cli.cpp)
-target_link_libraries(densa_tests PRIVATE densa_unitcell densa_io Catch2::Catch2WithMain Ceres::ceres densa_warnings)
+target_link_libraries(densa_tests PRIVATE densa_unitcell densa_dem densa_io Catch2::Catch2WithMain Ceres::ceres
+                      densa_warnings)
 target_compile_definitions(densa_tests PRIVATE DENSA_BIN="$<TARGET_FILE:densa>")
 add_dependencies(densa_tests densa)
 catch_discover_tests(densa_tests)
