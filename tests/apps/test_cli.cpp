@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 
 #include "dem/io/curve_file.hpp"
+#include "dem/laws/registry.hpp"
 
 namespace fs = std::filesystem;
 
@@ -63,7 +64,9 @@ TEST_CASE("densa unitcell writes a complete curve with provenance", "[cli]") {
 TEST_CASE("densa unitcell rejects bad input with a clear message", "[cli]") {
   expect_error("unitcell --material unobtainium", "unknown material 'unobtainium'");
   expect_error("unitcell --material unobtainium", "copper, lead");
-  expect_error("unitcell --law coulomb", "unknown law 'coulomb' (allowed: hertz, storakers, harthong)");
+  // The allowed values are the registry's rows, whatever laws it holds.
+  expect_error("unitcell --law coulomb",
+               "unknown law 'coulomb' (allowed: " + densa::laws::law_names() + ")");
   expect_error("unitcell --path shear", "unknown path 'shear' (allowed: isostatic, die, custom)");
   expect_error("unitcell --lattice hcp", "unknown lattice 'hcp'");
   expect_error("unitcell --rho-max 0.5", "rho-max = 0.5 is outside the allowed range (0.523599, 1)");
