@@ -17,6 +17,7 @@
 #include "dem/laws/contact_geometry.hpp"
 #include "dem/laws/harthong.hpp"
 #include "dem/laws/hertz.hpp"
+#include "dem/laws/hooke.hpp"
 #include "dem/laws/law.hpp"
 #include "dem/laws/storakers.hpp"
 
@@ -26,7 +27,7 @@ template <class... L>
 struct LawList {};
 
 // The table: one row per law, in the order of --help.
-using Laws = LawList<Hertz, Storakers, Harthong>;
+using Laws = LawList<Hertz, Storakers, Harthong, Hooke>;
 
 // What mixing hands every law (model/law_spec.hpp fills it from the material and the options):
 // equal materials on both sides, walls by the mirror rule.

@@ -1,0 +1,55 @@
+#pragma once
+// Linear (Hookean) normal spring: the simplest reference law, and the check that a law is one
+// header, one row in registry.hpp and one test.
+//
+//   F = k delta,  k = E* R*   (delta the total overlap [m], R* the reduced radius [m])
+//
+// k = E* R* makes the spring scale with the pair like Hertz's contact stiffness 2 E* a does
+// (LAMMPS granular `hooke` takes k_n as a number; tying it to E* R* keeps the material the only
+// input). Reversible, no state, frictionless. Valid only for small overlaps: as a model of a
+// real contact it has neither Hertz's delta^(3/2) nor plasticity.
+// Reference: e.g. Cundall & Strack, Geotechnique 29 (1979) 47 (the linear spring of early DEM).
+#include "dem/laws/contact_geometry.hpp"
+#include "dem/laws/law.hpp"
+#include "dem/laws/scalar.hpp"
+
+namespace densa::laws {
+
+template <class T>
+struct HookeParams {
+  T e_star;  // effective modulus E* [Pa]; k = E* R*
+};
+
+template <class T>
+LawOutput<T> hooke(const T& delta, const T& r_star, const HookeParams<T>& p) {
+  if (!(scalar_of(delta) > 0.0)) return {T(0.0), T(0.0), T(0.0), false};
+  const T k = p.e_star * r_star;
+  return {k * delta, k, k, false};
+}
+
+struct Hooke {
+  static constexpr const char* name = "hooke";
+  static constexpr const char* summary = "linear spring F = E* R* delta (reference law)";
+  static constexpr bool reads_rho = false;
+  static constexpr bool incremental = false;
+  template <class T>
+  using Params = HookeParams<T>;
+  template <class T>
+  using State = NoState<T>;
+
+  template <class T, class Inputs>
+  static Params<T> mix(const Inputs& in) {
+    return {T(in.e_star)};
+  }
+  template <class T>
+  static LawOutput<T> evaluate(const ContactGeometry<T>& g, const T& /*rho*/, const Params<T>& p,
+                               State<T>& /*state*/) {
+    return hooke(g.delta, g.r_star, p);
+  }
+  static double rho_threshold(const Params<double>&) { return 0.0; }
+  static Description describe(const Params<double>& p, int digits) {
+    return {{"e_star_Pa", number(p.e_star, digits)}, {"stiffness", "k = E* R*"}};
+  }
+};
+
+}  // namespace densa::laws
