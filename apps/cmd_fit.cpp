@@ -5,6 +5,8 @@
 #include <sstream>
 
 #include "apps/commands.hpp"
+#include "dem/law_model.hpp"
+#include "dem/names.hpp"
 #include "dem/error.hpp"
 #include "dem/io/coeffs_file.hpp"
 #include "dem/io/curve_file.hpp"
@@ -31,37 +33,15 @@ struct FitArgs {
   std::string out, plot, report;
 };
 
-template <class E>
-E pick(const std::string& option, const std::string& value,
-       std::initializer_list<std::pair<const char*, E>> table) {
-  std::string allowed;
-  for (const auto& [name, e] : table) {
-    if (value == name) return e;
-    allowed += (allowed.empty() ? "" : ", ") + std::string(name);
-  }
-  throw InputError(fmt::format("{}: unknown value '{}' (allowed: {})", option, value, allowed));
-}
-
 void run(const FitArgs& a, const Context& ctx) {
   fit::FitOptions opt;
-  opt.mode = pick<fit::FitMode>("--fit", a.mode,
-                                {{"per-material", fit::FitMode::per_material},
-                                 {"m-family", fit::FitMode::m_family}});
-  opt.solver = pick<fit::Solver>("--solver", a.solver,
-                                 {{"ceres", fit::Solver::ceres}, {"nlopt", fit::Solver::nlopt},
-                                  {"both", fit::Solver::both}});
-  opt.residual = pick<fit::ResidualKind>("--residual", a.residual,
-                                         {{"log", fit::ResidualKind::log_ratio},
-                                          {"relative", fit::ResidualKind::relative}});
-  opt.loss = pick<fit::Loss>("--loss", a.loss,
-                             {{"none", fit::Loss::none}, {"huber", fit::Loss::huber},
-                              {"cauchy", fit::Loss::cauchy}});
-  opt.global = pick<fit::GlobalAlgorithm>("--global", a.global,
-                                          {{"crs2", fit::GlobalAlgorithm::crs2},
-                                           {"isres", fit::GlobalAlgorithm::isres},
-                                           {"direct", fit::GlobalAlgorithm::direct}});
+  opt.mode = parse_name(fit::kFitModeNames, a.mode, "--fit");
+  opt.solver = parse_name(fit::kSolverNames, a.solver, "--solver");
+  opt.residual = parse_name(fit::kResidualNames, a.residual, "--residual");
+  opt.loss = parse_name(fit::kLossNames, a.loss, "--loss");
+  opt.global = parse_name(fit::kGlobalNames, a.global, "--global");
   opt.loss_scale = a.loss_scale;
-  opt.h_convention = io::parse_h_convention(a.h_convention, "--h-convention");
+  opt.h_convention = parse_name(laws::kHConventionNames, a.h_convention, "--h-convention");
   opt.multistart = a.multistart;
   opt.seed = a.seed;
   opt.stress_floor = a.stress_floor;

@@ -2,6 +2,7 @@
 // Parameter mixing (YADE's Ip2 stage), the one path from a material and the user's law options
 // to the parameters a law kernel reads: the engine, the unit cell and the fit all call
 // make_law_model. Plain data; validate() names the field and the allowed range.
+#include <array>
 #include <optional>
 #include <string>
 #include <utility>
@@ -10,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "dem/error.hpp"
+#include "dem/names.hpp"
 #include "dem/laws/registry.hpp"
 #include "dem/material.hpp"
 
@@ -18,8 +20,21 @@ namespace densa {
 template <class T>
 using LawModel = laws::LawModel<T>;
 
+}  // namespace densa
+
+namespace densa::laws {
+// Spellings of the h convention in options and files (the first of each is the one written).
+inline constexpr std::array<Named<HConvention>, 4> kHConventionNames{
+    {{"delta/2", HConvention::half_overlap},
+     {"delta", HConvention::full_overlap},
+     {"half", HConvention::half_overlap},
+     {"full", HConvention::full_overlap}}};
+}  // namespace densa::laws
+
+namespace densa {
+
 inline const char* h_convention_name(laws::HConvention c) {
-  return c == laws::HConvention::half_overlap ? "delta/2" : "delta";
+  return name_of(laws::kHConventionNames, c).data();
 }
 
 // Refuses Harthong coefficients whose S is negative somewhere in the law's domain (the loading

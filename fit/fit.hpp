@@ -13,11 +13,13 @@
 //             a1 = k0 - k1/m, a2 = k2/(1 + k3/m) - k4, a3 = k5 (1 - k6/m), b1 = k7 (1 + k8/m),
 //             b2 = k9, fitted to curves of several m at once.
 // Any subset may be held fixed; bounds keep b > 0 and rho0 in (0.3, 0.99).
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "dem/laws/harthong.hpp"
+#include "dem/names.hpp"
 #include "fit/reference_curve.hpp"
 
 namespace densa::fit {
@@ -27,6 +29,18 @@ enum class Solver { ceres, nlopt, both };
 enum class ResidualKind { log_ratio, relative };
 enum class Loss { none, huber, cauchy };
 enum class GlobalAlgorithm { crs2, isres, direct };
+
+inline constexpr std::array<Named<FitMode>, 2> kFitModeNames{
+    {{"per-material", FitMode::per_material}, {"m-family", FitMode::m_family}}};
+inline constexpr std::array<Named<Solver>, 3> kSolverNames{
+    {{"ceres", Solver::ceres}, {"nlopt", Solver::nlopt}, {"both", Solver::both}}};
+inline constexpr std::array<Named<ResidualKind>, 2> kResidualNames{
+    {{"log", ResidualKind::log_ratio}, {"relative", ResidualKind::relative}}};
+inline constexpr std::array<Named<Loss>, 3> kLossNames{
+    {{"none", Loss::none}, {"huber", Loss::huber}, {"cauchy", Loss::cauchy}}};
+inline constexpr std::array<Named<GlobalAlgorithm>, 3> kGlobalNames{
+    {{"crs2", GlobalAlgorithm::crs2}, {"isres", GlobalAlgorithm::isres},
+     {"direct", GlobalAlgorithm::direct}}};
 
 struct FitOptions {
   FitMode mode = FitMode::per_material;

@@ -70,13 +70,10 @@ ReferenceCurve reference_from_curve_file(const io::CurveFile& f, const std::stri
                                  unitcell::lattice_names()));
   c.lattice = *l;
   const std::string path = text_meta(f, "path", name);
-  if (path == "isostatic") {
-    c.path = unitcell::PathKind::isostatic;
-  } else if (path == "die") {
-    c.path = unitcell::PathKind::die;
-  } else {
+  const auto kind = from_name(kPathNames, path);
+  if (!kind || *kind == PathKind::custom)
     throw InputError(fmt::format("{}: path '{}' is not one of: isostatic, die", name, path));
-  }
+  c.path = *kind;
   c.rho = f.column("rho", name);
   for (std::size_t i = 0; i < c.rho.size(); ++i) {
     if (!(c.rho[i] > 0.0 && c.rho[i] < 1.0))

@@ -70,11 +70,9 @@ const LatticeInfo& lattice_info(Lattice k) {
 }
 
 std::optional<Lattice> lattice_from_name(std::string_view name) {
-  for (Lattice k : {Lattice::sc, Lattice::bcc, Lattice::fcc})
-    if (lattice_info(k).name == name) return k;
-  return std::nullopt;
+  return from_name(kLatticeNames, name);
 }
 
-std::string lattice_names() { return "sc, bcc, fcc"; }
+std::string lattice_names() { return names_of(kLatticeNames); }
 
 }  // namespace densa::unitcell

@@ -4,14 +4,20 @@
 // set with its own images describe the whole packing exactly. Geometry is given on the
 // conventional cubic cell of edge a (basis spheres per cell), touching at the start.
 #include <Eigen/Core>
+#include <array>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "dem/names.hpp"
+
 namespace densa::unitcell {
 
 enum class Lattice { sc, bcc, fcc };
+
+inline constexpr std::array<Named<Lattice>, 3> kLatticeNames{
+    {{"sc", Lattice::sc}, {"bcc", Lattice::bcc}, {"fcc", Lattice::fcc}}};
 
 struct LatticeInfo {
   Lattice kind;

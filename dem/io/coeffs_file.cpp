@@ -7,13 +7,12 @@
 #include <sstream>
 
 #include "dem/error.hpp"
+#include "dem/law_model.hpp"
 
 namespace densa::io {
 
 laws::HConvention parse_h_convention(const std::string& s, const std::string& where) {
-  if (s == "delta/2" || s == "half") return laws::HConvention::half_overlap;
-  if (s == "delta" || s == "full") return laws::HConvention::full_overlap;
-  throw InputError(fmt::format("{}: h convention '{}' is not one of: delta/2, delta", where, s));
+  return parse_name(laws::kHConventionNames, s, where);
 }
 
 CoeffsFile parse_coeffs_text(const std::string& text, const std::string& name) {
@@ -57,7 +56,7 @@ CoeffsFile parse_coeffs_text(const std::string& text, const std::string& name) {
   if (!(f.coeffs.rho0 > 0.0 && f.coeffs.rho0 < 1.0))
     throw InputError(fmt::format("{}: rho0 = {} is outside (0, 1)", name, f.coeffs.rho0));
   if (j.contains("h_convention"))
-    f.h_convention = parse_h_convention(j["h_convention"].get<std::string>(), name);
+    f.h_convention = parse_h_convention(j["h_convention"].get<std::string>(), name + ": field h_convention");
   for (const auto& [k, v] : j.items())
     if (v.is_string()) f.provenance[k] = v.get<std::string>();
   return f;

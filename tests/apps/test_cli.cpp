@@ -79,7 +79,8 @@ TEST_CASE("densa unitcell rejects bad input with a clear message", "[cli]") {
   expect_error("unitcell --material custom --sigma0-MPa 100", "--material custom needs all of");
   expect_error("unitcell --path custom --strain 1,0,0", "does not compress the cell");
   expect_error("unitcell --path custom --strain 1,0", "must be three numbers");
-  expect_error("unitcell --h-convention delta/3", "h convention 'delta/3' is not one of");
+  expect_error("unitcell --h-convention delta/3",
+               "--h-convention: unknown value 'delta/3' (allowed: delta/2, delta");
 }
 
 TEST_CASE("densa unitcell rejects malformed coefficient files", "[cli]") {
