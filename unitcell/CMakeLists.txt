@@ -8,5 +8,6 @@ find_library(GMSH_LIBRARY gmsh REQUIRED)
 add_library(Gmsh::gmsh UNKNOWN IMPORTED)
 set_target_properties(Gmsh::gmsh PROPERTIES IMPORTED_LOCATION ${GMSH_LIBRARY}
                       INTERFACE_INCLUDE_DIRECTORIES ${GMSH_INCLUDE_DIR})
-add_library(densa_fe STATIC fe/octant_mesh.cpp fe/fe_reference.cpp)
+add_library(densa_fe STATIC fe/octant_mesh.cpp fe/fe_model.cpp fe/calculix_deck.cpp fe/ccx_run.cpp
+            fe/ccx_dat.cpp fe/process.cpp fe/fe_reference.cpp)
 target_link_libraries(densa_fe PUBLIC densa_model densa_io fmt::fmt PRIVATE Gmsh::gmsh densa_warnings)

@@ -1,0 +1,51 @@
+#pragma once
+// The FE unit cell's inputs and geometry, shared by the deck, the solver run and the
+// post-processing: the options, one converged increment, and where the faces are at a step
+// time. FE model units: mm, N, MPa (the increments are in SI).
+#include <array>
+#include <string>
+
+#include "dem/material.hpp"
+#include "unitcell/strain_path.hpp"
+
+namespace densa::fe {
+
+struct FeOptions {
+  Material material;
+  unitcell::PathKind path = unitcell::PathKind::isostatic;  // isostatic or die
+  double rho_max = 0.97;        // target density; the solver may stop before
+  double radius_mm = 0.15;      // sphere radius
+  double mesh_fraction = 0.125; // element size / R
+  double penalty_factor = 10.0; // contact slope K = factor * E / element size [MPa/mm]
+  double block_factor = 1000.0; // block modulus / E
+  double initial_increment = 0.002, min_increment = 1e-7, max_increment = 0.01;  // of the step
+  int hardening_points = 40;    // rows of the *PLASTIC table
+  double max_strain = 5.0;      // last total strain of the table
+  int threads = 2;              // CalculiX threads
+  std::string work_dir = "fe-work";
+  std::string ccx = "ccx";
+
+  void validate() const;  // names the field and the allowed range
+  // Every input that changes the result, as one line of text (recorded with a finished run and
+  // compared before it is reused); `solver` is the solver's version line.
+  std::string cache_inputs(const std::string& solver) const;
+  // Hash of cache_inputs: the run's folder under work_dir.
+  std::string cache_key(const std::string& solver) const;
+};
+
+struct FeIncrement {
+  double time;                 // step time in (0, 1]
+  double rho;                  // relative density of the cell
+  double sxx, syy, szz;        // [Pa], compression positive
+  double fx, fy, fz;           // full-sphere face forces [N]
+};
+
+double sphere_volume(double r);
+// Face displacements [mm] at the end of the step (t = 1), per axis.
+std::array<double, 3> final_displacements(const FeOptions& o);
+// Relative density at step time t (linear in t), and the amplitude of the face displacement
+// (fraction of final_displacements) that gives it.
+double density_at(const FeOptions& o, double t);
+double amplitude_at(const FeOptions& o, double t);
+
+}  // namespace densa::fe
