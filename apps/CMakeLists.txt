@@ -1,2 +1,10 @@
 add_executable(densa densa.cpp common_options.cpp cmd_unitcell.cpp cmd_fit.cpp cmd_fe.cpp cmd_dem.cpp cmd_validate.cpp)
 target_link_libraries(densa PRIVATE densa_dem densa_fe densa_fit densa_unitcell densa_io CLI11::CLI11 fmt::fmt densa_warnings)
+
+# The Gmsh mesher of densa fe-reference, a program of its own (unitcell/fe/densa_mesh.cpp) so
+# that densa links no Gmsh; built into this folder and installed next to densa, where
+# fe-reference looks for it (/proc/self/exe).
+add_executable(densa-mesh ${PROJECT_SOURCE_DIR}/unitcell/fe/densa_mesh.cpp)
+target_link_libraries(densa-mesh PRIVATE densa_fe_gmsh densa_fe densa_io densa_warnings)
+add_dependencies(densa densa-mesh)  # building densa gives a working fe-reference
+install(TARGETS densa densa-mesh RUNTIME DESTINATION bin)

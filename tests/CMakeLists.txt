@@ -14,7 +14,9 @@ catch_discover_tests(densa_fit_tests)
 
 add_executable(densa_fe_tests fe/test_fe.cpp)
 target_link_libraries(densa_fe_tests PRIVATE densa_fe Catch2::Catch2WithMain densa_warnings)
-target_compile_definitions(densa_fe_tests PRIVATE DENSA_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+target_compile_definitions(densa_fe_tests PRIVATE DENSA_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+                           DENSA_MESH_BIN="$<TARGET_FILE:densa-mesh>")
+add_dependencies(densa_fe_tests densa-mesh)
 catch_discover_tests(densa_fe_tests)
 
 add_executable(densa_dem_tests dem/test_engine.cpp dem/test_voronoi.cpp dem/test_stability.cpp)

@@ -63,6 +63,7 @@ TEST_CASE("A coarse FE unit cell approaches Storakers at small indentation", "[f
   o.max_increment = 0.1;
   o.initial_increment = 0.05;
   o.work_dir = (std::filesystem::temp_directory_path() / "densa_test_fe").string();
+  o.mesher = DENSA_MESH_BIN;  // the test binary is not next to densa-mesh
   std::filesystem::remove_all(o.work_dir);  // a real run, not the cache
   const auto r = fe::run_fe_reference(o, false);
   REQUIRE(r.completed);

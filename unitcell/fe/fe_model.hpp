@@ -24,6 +24,7 @@ struct FeOptions {
   int threads = 2;              // CalculiX threads
   std::string work_dir = "fe-work";
   std::string ccx = "ccx";
+  std::string mesher;           // the densa-mesh program; empty: next to the running executable
 
   void validate() const;  // names the field and the allowed range
   // Every input that changes the result, as one line of text (recorded with a finished run and

@@ -30,7 +30,9 @@ FeResult run_fe_reference(const FeOptions& o, bool verbose) {
   } else {
     fs::create_directories(job.dir);
     if (verbose) std::fprintf(stderr, "densa fe-reference: meshing (Gmsh, size %.3g R)\n", o.mesh_fraction);
-    const OctantMesh mesh = mesh_octant(o.radius_mm, o.mesh_fraction * o.radius_mm);
+    const std::string mesher = o.mesher.empty() ? default_mesher_path() : o.mesher;
+    const OctantMesh mesh = mesh_octant_program(mesher, o.radius_mm, o.mesh_fraction * o.radius_mm,
+                                                (fs::path(job.dir) / "octant.mesh").string());
     if (verbose)
       std::fprintf(stderr, "densa fe-reference: %zu nodes, %zu tetrahedra; running CalculiX in %s\n",
                    mesh.nodes.size(), mesh.tets.size(), job.dir.c_str());

@@ -10,9 +10,10 @@
 // stress = force / full face area (current cell); rho = undeformed sphere volume / cell.
 // FE model units: mm, N, MPa.
 //
-// The parts, each its own file: fe_model (options, cell geometry), octant_mesh (the Gmsh
-// mesh), calculix_deck (the input text), ccx_run (the solver run and its cache), ccx_dat (the
-// .dat parser and the increments). This file joins them and makes the curve.
+// The parts, each its own file: fe_model (options, cell geometry), octant_mesh (the mesh and
+// the densa-mesh program that makes it with Gmsh), calculix_deck (the input text), ccx_run (the
+// solver run and its cache), ccx_dat (the .dat parser and the increments). This file joins
+// them and makes the curve.
 #include <string>
 #include <vector>
 
@@ -36,7 +37,7 @@ struct FeResult {
   bool from_cache = false;
 };
 
-// Meshes, writes the deck, runs ccx (or reuses a finished run with the same
+// Meshes (densa-mesh), writes the deck, runs ccx (or reuses a finished run with the same
 // inputs, solver version included), parses.
 FeResult run_fe_reference(const FeOptions& opt, bool verbose = true);
 

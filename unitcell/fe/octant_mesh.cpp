@@ -1,32 +1,91 @@
+// The Gmsh-free half of the octant mesh: its volume, the mesh file densa-mesh and densa
+// exchange, and running densa-mesh.
 #include "unitcell/fe/octant_mesh.hpp"
 
-#include <algorithm>
-#include <cmath>
+#include <charconv>
+#include <cstring>
+#include <filesystem>
 #include <fmt/format.h>
-#include <gmsh.h>
-#include <map>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
 
 #include "dem/error.hpp"
+#include "dem/io/curve_file.hpp"
+#include "unitcell/fe/process.hpp"
 
 namespace densa::fe {
+namespace fs = std::filesystem;
 namespace {
 
-// C3D10 (Abaqus/CalculiX) mid-side nodes 4..9 sit on corner edges (0,1) (1,2) (2,0) (0,3)
-// (1,3) (2,3); faces 1..4 have corners (0,1,2) (0,3,1) (1,3,2) (2,3,0).
-constexpr int kEdges[6][2] = {{0, 1}, {1, 2}, {2, 0}, {0, 3}, {1, 3}, {2, 3}};
-constexpr int kFaces[4][3] = {{0, 1, 2}, {0, 3, 1}, {1, 3, 2}, {2, 3, 0}};
+constexpr const char* kMagic = "densa octant mesh 1";
+constexpr const char* kSymName[3] = {"x", "y", "z"};
+
+// Reads whitespace-separated numbers line by line, naming the file and line on every error.
+class MeshReader {
+ public:
+  MeshReader(const std::string& text, const std::string& name) : in_(text), name_(name) {}
+
+  [[noreturn]] void fail(const std::string& what) const {
+    throw InputError(fmt::format("{}, line {}: {}", name_, line_no_, what));
+  }
+  // Next line split into fields; fails at the end of the file, expecting `what`.
+  std::vector<std::string_view> next(const std::string& what) {
+    if (!std::getline(in_, line_)) {
+      ++line_no_;
+      fail(fmt::format("the file ends where {} was expected", what));
+    }
+    ++line_no_;
+    std::vector<std::string_view> f;
+    std::string_view s(line_);
+    while (!s.empty()) {
+      const auto b = s.find_first_not_of(" \t\r");
+      if (b == std::string_view::npos) break;
+      s.remove_prefix(b);
+      const auto e = s.find_first_of(" \t\r");
+      f.push_back(s.substr(0, e));
+      s.remove_prefix(e == std::string_view::npos ? s.size() : e);
+    }
+    return f;
+  }
+  template <class T>
+  T number(std::string_view s, const std::string& what) const {
+    T v{};
+    const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (ec != std::errc{} || p != s.data() + s.size())
+      fail(fmt::format("{} '{}' is not a number", what, s));
+    return v;
+  }
+  // A "<keyword> <count>" section header.
+  std::size_t section(const std::string& keyword) {
+    const auto f = next("'" + keyword + " <count>'");
+    if (f.size() != 2 || f[0] != keyword)
+      fail(fmt::format("expected '{} <count>', found '{}'", keyword, line_));
+    return number<std::size_t>(f[1], keyword + " count");
+  }
+  // Exactly n fields on the next line.
+  std::vector<std::string_view> fields(std::size_t n, const std::string& what) {
+    auto f = next(what);
+    if (f.size() != n) fail(fmt::format("{} needs {} values, found {}", what, n, f.size()));
+    return f;
+  }
+  int index(std::string_view s, std::size_t limit, const std::string& what) const {
+    const int i = number<int>(s, what);
+    if (i < 0 || static_cast<std::size_t>(i) >= limit)
+      fail(fmt::format("{} {} is outside [0, {})", what, i, limit));
+    return i;
+  }
+  const std::string& line() const { return line_; }
+
+ private:
+  std::istringstream in_;
+  std::string name_, line_;
+  int line_no_ = 0;
+};
 
 double signed_volume(const std::vector<Eigen::Vector3d>& x, const std::array<int, 10>& t) {
   return (x[t[1]] - x[t[0]]).cross(x[t[2]] - x[t[0]]).dot(x[t[3]] - x[t[0]]) / 6.0;
 }
-
-struct GmshSession {
-  GmshSession() {
-    gmsh::initialize(0, nullptr, false);  // never parse our argv (Gmsh exits on unknown ones)
-    gmsh::option::setNumber("General.Terminal", 0);
-  }
-  ~GmshSession() { gmsh::finalize(); }
-};
 
 }  // namespace
 
@@ -36,100 +95,105 @@ double OctantMesh::volume() const {
   return v;
 }
 
-OctantMesh mesh_octant(double radius, double mesh_size) {
-  OctantMesh m;
-  m.radius = radius;
-  m.mesh_size = mesh_size;
-  GmshSession session;
-  try {
-    gmsh::model::add("octant");
-    const int sphere = gmsh::model::occ::addSphere(0, 0, 0, radius);
-    const int box = gmsh::model::occ::addBox(0, 0, 0, 2 * radius, 2 * radius, 2 * radius);
-    std::vector<std::pair<int, int>> out;
-    std::vector<std::vector<std::pair<int, int>>> map;
-    gmsh::model::occ::intersect({{3, sphere}}, {{3, box}}, out, map);
-    gmsh::model::occ::synchronize();
-    gmsh::option::setNumber("Mesh.MeshSizeMax", mesh_size);
-    gmsh::option::setNumber("Mesh.MeshSizeMin", 0.5 * mesh_size);
-    gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
-    gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 0);
-    gmsh::option::setNumber("Mesh.ElementOrder", 2);
-    gmsh::option::setNumber("Mesh.Optimize", 1);
-    gmsh::option::setNumber("Mesh.HighOrderOptimize", 1);
-    gmsh::model::mesh::generate(3);
-
-    std::vector<std::size_t> tags;
-    std::vector<double> xyz, param;
-    gmsh::model::mesh::getNodes(tags, xyz, param, -1, -1, true, false);
-    std::map<std::size_t, int> index;
-    for (std::size_t i = 0; i < tags.size(); ++i) {
-      index[tags[i]] = static_cast<int>(i);
-      m.nodes.emplace_back(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
-    }
-    std::vector<std::size_t> etags, enodes;
-    gmsh::model::mesh::getElementsByType(11, etags, enodes);  // 10-node tetrahedra
-    if (etags.empty()) throw SimulationError("Gmsh produced no 10-node tetrahedra");
-    std::map<std::array<int, 3>, std::pair<int, int>> face_of;  // sorted corners -> (tet, face)
-    for (std::size_t e = 0; e < etags.size(); ++e) {
-      std::array<int, 10> g;
-      for (int k = 0; k < 10; ++k) g[k] = index.at(enodes[10 * e + k]);
-      std::array<int, 10> t;
-      std::copy(g.begin(), g.begin() + 4, t.begin());
-      if (signed_volume(m.nodes, t) < 0) std::swap(t[1], t[2]);
-      // Mid-side nodes by geometry: the one nearest to each corner edge's midpoint.
-      for (int k = 0; k < 6; ++k) {
-        const Eigen::Vector3d mid = 0.5 * (m.nodes[t[kEdges[k][0]]] + m.nodes[t[kEdges[k][1]]]);
-        int best = g[4];
-        for (int q = 4; q < 10; ++q)
-          if ((m.nodes[g[q]] - mid).norm() < (m.nodes[best] - mid).norm()) best = g[q];
-        t[4 + k] = best;
-      }
-      const int ti = static_cast<int>(m.tets.size());
-      m.tets.push_back(t);
-      for (int f = 0; f < 4; ++f) {
-        std::array<int, 3> c{t[kFaces[f][0]], t[kFaces[f][1]], t[kFaces[f][2]]};
-        std::sort(c.begin(), c.end());
-        face_of[c] = {ti, f + 1};
-      }
-    }
-    // Curved surface: the 2D entities whose nodes all lie on the sphere.
-    std::vector<std::pair<int, int>> surfaces;
-    gmsh::model::getEntities(surfaces, 2);
-    for (const auto& [dim, tag] : surfaces) {
-      std::vector<int> types;
-      std::vector<std::vector<std::size_t>> el, nd;
-      gmsh::model::mesh::getElements(types, el, nd, dim, tag);
-      bool spherical = true;
-      std::vector<std::array<int, 3>> tris;
-      for (std::size_t k = 0; k < types.size(); ++k) {
-        if (types[k] != 9) continue;  // 6-node triangles
-        for (std::size_t e = 0; e < el[k].size(); ++e) {
-          std::array<int, 3> c{index.at(nd[k][6 * e]), index.at(nd[k][6 * e + 1]),
-                               index.at(nd[k][6 * e + 2])};
-          for (int q : c)
-            if (std::abs(m.nodes[q].norm() - radius) > 1e-6 * radius) spherical = false;
-          std::sort(c.begin(), c.end());
-          tris.push_back(c);
-        }
-      }
-      if (!spherical) continue;
-      for (const auto& c : tris) {
-        const auto it = face_of.find(c);
-        if (it == face_of.end()) throw SimulationError("Gmsh surface triangle without a tetrahedron");
-        m.sphere_faces.push_back(it->second);
-      }
-    }
-  } catch (const SimulationError&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw SimulationError(fmt::format("Gmsh failed to mesh the octant (R = {}, size = {}): {}",
-                                      radius, mesh_size, e.what()));
+std::string format_mesh_text(const OctantMesh& m) {
+  std::string s = fmt::format("{}\nradius {} size {}\nnodes {}\n", kMagic, m.radius, m.mesh_size,
+                              m.nodes.size());
+  for (const auto& x : m.nodes) s += fmt::format("{} {} {}\n", x.x(), x.y(), x.z());
+  s += fmt::format("tets {}\n", m.tets.size());
+  for (const auto& t : m.tets)
+    s += fmt::format("{} {} {} {} {} {} {} {} {} {}\n", t[0], t[1], t[2], t[3], t[4], t[5], t[6],
+                     t[7], t[8], t[9]);
+  s += fmt::format("faces {}\n", m.sphere_faces.size());
+  for (const auto& [t, f] : m.sphere_faces) s += fmt::format("{} {}\n", t, f);
+  for (int a = 0; a < 3; ++a) {
+    s += fmt::format("sym{} {}\n", kSymName[a], m.symmetry_nodes[a].size());
+    for (const int i : m.symmetry_nodes[a]) s += fmt::format("{}\n", i);
   }
-  if (m.sphere_faces.empty()) throw SimulationError("Gmsh mesh has no spherical surface");
-  for (std::size_t i = 0; i < m.nodes.size(); ++i)
-    for (int a = 0; a < 3; ++a)
-      if (std::abs(m.nodes[i][a]) < 1e-9 * radius) m.symmetry_nodes[a].push_back(static_cast<int>(i));
+  return s;
+}
+
+OctantMesh parse_mesh_text(const std::string& text, const std::string& name) {
+  MeshReader r(text, name);
+  OctantMesh m;
+  r.next("the first line");
+  if (r.line() != kMagic)
+    r.fail(fmt::format("expected '{}' (a mesh written by densa-mesh), found '{}'", kMagic, r.line()));
+  {
+    const auto f = r.fields(4, "'radius <R> size <h>'");
+    if (f[0] != "radius" || f[2] != "size") r.fail("expected 'radius <R> size <h>'");
+    m.radius = r.number<double>(f[1], "radius");
+    m.mesh_size = r.number<double>(f[3], "size");
+  }
+  const std::size_t n_nodes = r.section("nodes");
+  m.nodes.reserve(n_nodes);
+  for (std::size_t i = 0; i < n_nodes; ++i) {
+    const auto f = r.fields(3, "a node");
+    m.nodes.emplace_back(r.number<double>(f[0], "x"), r.number<double>(f[1], "y"),
+                         r.number<double>(f[2], "z"));
+  }
+  const std::size_t n_tets = r.section("tets");
+  m.tets.reserve(n_tets);
+  for (std::size_t e = 0; e < n_tets; ++e) {
+    const auto f = r.fields(10, "a tetrahedron");
+    std::array<int, 10> t{};
+    for (int k = 0; k < 10; ++k) t[k] = r.index(f[k], n_nodes, "node index");
+    m.tets.push_back(t);
+  }
+  const std::size_t n_faces = r.section("faces");
+  for (std::size_t i = 0; i < n_faces; ++i) {
+    const auto f = r.fields(2, "a surface face");
+    const int t = r.index(f[0], n_tets, "tetrahedron index");
+    const int face = r.number<int>(f[1], "face");
+    if (face < 1 || face > 4) r.fail(fmt::format("face {} is not a C3D10 face 1..4", face));
+    m.sphere_faces.emplace_back(t, face);
+  }
+  for (int a = 0; a < 3; ++a) {
+    const std::size_t n = r.section(fmt::format("sym{}", kSymName[a]));
+    for (std::size_t i = 0; i < n; ++i)
+      m.symmetry_nodes[a].push_back(r.index(r.fields(1, "a node index")[0], n_nodes, "node index"));
+  }
+  if (m.tets.empty() || m.sphere_faces.empty()) r.fail("the mesh has no tetrahedra or no surface");
   return m;
+}
+
+void write_mesh_file(const std::string& path, const OctantMesh& mesh) {
+  io::write_text_atomic(path, format_mesh_text(mesh));
+}
+
+OctantMesh read_mesh_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(fmt::format("{}: cannot read the mesh", path));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_mesh_text(ss.str(), path);
+}
+
+std::string default_mesher_path() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw SimulationError(fmt::format("cannot find the running executable (/proc/self/exe): {}",
+                                            ec.message()));
+  return (self.parent_path() / "densa-mesh").string();
+}
+
+OctantMesh mesh_octant_program(const std::string& mesher, double radius, double mesh_size,
+                               const std::string& out) {
+  // Shortest-exact text: the mesher meshes exactly the numbers given here.
+  const auto r = run_process({mesher, "--radius", fmt::format("{}", radius), "--size",
+                              fmt::format("{}", mesh_size), "--out", out});
+  if (r.spawn_error != 0)
+    throw InputError(fmt::format("fe-reference: cannot run the mesher '{}' ({}); it is built and "
+                                 "installed next to densa",
+                                 mesher, std::strerror(r.spawn_error)));
+  if (r.exit_code != 0) {
+    std::string msg = r.output;
+    while (!msg.empty() && (msg.back() == '\n' || msg.back() == '\r')) msg.pop_back();
+    throw SimulationError(fmt::format("fe-reference: the mesher '{}' failed ({}): {}", mesher,
+                                      r.signal ? fmt::format("signal {}", r.signal)
+                                               : fmt::format("exit {}", r.exit_code),
+                                      msg.empty() ? "no message" : msg));
+  }
+  return read_mesh_file(out);
 }
 
 }  // namespace densa::fe

@@ -1,7 +1,11 @@
 #pragma once
-// The finite-element mesh of one eighth of a sphere (centre at the origin, x, y, z >= 0), by
-// Gmsh (OpenCASCADE sphere intersected with a box), second-order tetrahedra in CalculiX's
-// C3D10 node order, with the curved surface as element faces and the symmetry-plane nodes.
+// The finite-element mesh of one eighth of a sphere (centre at the origin, x, y, z >= 0),
+// second-order tetrahedra in CalculiX's C3D10 node order, with the curved surface as element
+// faces and the symmetry-plane nodes.
+//
+// Gmsh makes it (mesh_octant, in densa_fe_gmsh), but only the small densa-mesh program links
+// Gmsh and its OpenCASCADE/X11/OpenGL stack: densa runs that program (mesh_octant_program) and
+// reads the mesh back from a text file, so commands that do not mesh load none of it.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
@@ -20,8 +24,24 @@ struct OctantMesh {
   double volume() const;                              // of the straight-sided tets
 };
 
-// Meshes the octant with target element size `mesh_size`; throws SimulationError (naming
-// Gmsh) when meshing fails.
+// Meshes the octant with Gmsh at target element size `mesh_size`; throws SimulationError
+// (naming Gmsh) when meshing fails. Defined in densa_fe_gmsh (linked by densa-mesh only).
 OctantMesh mesh_octant(double radius, double mesh_size);
+
+// The mesh file densa-mesh writes and densa reads: a "densa octant mesh 1" line, then counted
+// sections (nodes, tets, faces, sym x|y|z). Numbers are written shortest-exact, so a mesh read
+// back is bit-identical to the one Gmsh made.
+std::string format_mesh_text(const OctantMesh& mesh);
+// Throws InputError naming `name`, the line and what is wrong (counts, indices out of range).
+OctantMesh parse_mesh_text(const std::string& text, const std::string& name);
+void write_mesh_file(const std::string& path, const OctantMesh& mesh);  // atomic (.part, rename)
+OctantMesh read_mesh_file(const std::string& path);
+
+// densa-mesh next to the running executable (/proc/self/exe).
+std::string default_mesher_path();
+// Runs `mesher` (argv, no shell) to mesh into `out` and reads the result back. Throws
+// InputError when the program is missing, SimulationError (with its message) when it fails.
+OctantMesh mesh_octant_program(const std::string& mesher, double radius, double mesh_size,
+                               const std::string& out);
 
 }  // namespace densa::fe

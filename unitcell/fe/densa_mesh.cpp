@@ -1,0 +1,59 @@
+// densa-mesh: meshes the FE unit cell's sphere octant with Gmsh and writes it as a mesh file
+// (octant_mesh.hpp). A program of its own so that densa does not link Gmsh: densa
+// fe-reference runs it like it runs ccx.
+//
+//   densa-mesh --radius 0.15 --size 0.0375 --out octant.mesh
+//
+// Exit 0: written (atomically); 2: bad arguments; 3: Gmsh failed. Messages go to stderr.
+#include <charconv>
+#include <cstdio>
+#include <exception>
+#include <string>
+#include <string_view>
+
+#include "dem/error.hpp"
+#include "unitcell/fe/octant_mesh.hpp"
+
+namespace {
+
+constexpr const char* kUsage = "usage: densa-mesh --radius R --size H --out FILE (R, H in mm)\n";
+
+double positive(std::string_view name, std::string_view s) {
+  double v = 0.0;
+  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc{} || p != s.data() + s.size() || !(v > 0))
+    throw densa::InputError(std::string(name) + " '" + std::string(s) + "' must be a number > 0");
+  return v;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    double radius = 0.0, size = 0.0;
+    std::string out;
+    for (int i = 1; i < argc; ++i) {
+      const std::string_view a = argv[i];
+      if (a == "-h" || a == "--help") {
+        std::fputs(kUsage, stdout);
+        return 0;
+      }
+      if (i + 1 >= argc) throw densa::InputError(std::string(a) + " needs a value");
+      const std::string_view v = argv[++i];
+      if (a == "--radius") radius = positive(a, v);
+      else if (a == "--size") size = positive(a, v);
+      else if (a == "--out") out = v;
+      else throw densa::InputError("unknown option " + std::string(a));
+    }
+    if (!(radius > 0) || !(size > 0) || out.empty())
+      throw densa::InputError("--radius, --size and --out are required");
+    densa::fe::write_mesh_file(out, densa::fe::mesh_octant(radius, size));
+  } catch (const densa::InputError& e) {
+    std::fprintf(stderr, "densa-mesh: error: %s\n%s", e.what(), kUsage);
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "densa-mesh: %s\n", e.what());
+    return 3;
+  }
+  return 0;
+}
