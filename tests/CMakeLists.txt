@@ -12,7 +12,7 @@ target_include_directories(densa_fit_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(densa_fit_tests PRIVATE densa_fit Ceres::ceres Catch2::Catch2WithMain densa_warnings)
 catch_discover_tests(densa_fit_tests)
 
-add_executable(densa_fe_tests fe/test_fe.cpp)
+add_executable(densa_fe_tests fe/test_fe.cpp fe/test_fe_parts.cpp)
 target_link_libraries(densa_fe_tests PRIVATE densa_fe Catch2::Catch2WithMain densa_warnings)
 target_compile_definitions(densa_fe_tests PRIVATE DENSA_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
                            DENSA_MESH_BIN="$<TARGET_FILE:densa-mesh>")
