@@ -17,7 +17,7 @@ target_link_libraries(densa_fe_tests PRIVATE densa_fe Catch2::Catch2WithMain den
 target_compile_definitions(densa_fe_tests PRIVATE DENSA_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
                            DENSA_MESH_BIN="$<TARGET_FILE:densa-mesh>")
 add_dependencies(densa_fe_tests densa-mesh)
-catch_discover_tests(densa_fe_tests)
+catch_discover_tests(densa_fe_tests TEST_PREFIX "fe:")  # so that ctest -R fe selects them
 
 add_executable(densa_dem_tests dem/test_engine.cpp dem/test_voronoi.cpp dem/test_stability.cpp)
 target_link_libraries(densa_dem_tests PRIVATE densa_dem densa_unitcell Catch2::Catch2WithMain densa_warnings)
