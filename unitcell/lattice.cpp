@@ -6,6 +6,10 @@
 #include <numbers>
 #include <numeric>
 
+#include <fmt/format.h>
+
+#include "dem/error.hpp"
+
 namespace densa::unitcell {
 namespace {
 
@@ -26,7 +30,7 @@ std::string label_of(const Eigen::Vector3d& u) {
 // and 2 are the contacts (one of each +-u pair), shell 3 the images that must stay apart.
 LatticeInfo make(Lattice kind, std::string_view name, double edge_over_radius,
                  const std::vector<Eigen::Vector3d>& basis) {
-  LatticeInfo info{kind, name, static_cast<int>(basis.size()), edge_over_radius, {}, {}, {}};
+  LatticeInfo info{kind, name, static_cast<int>(basis.size()), edge_over_radius, {}, {}, {}, basis};
   std::vector<Eigen::Vector3d> pts;
   for (int i = -2; i <= 2; ++i)
     for (int j = -2; j <= 2; ++j)
@@ -67,6 +71,21 @@ const LatticeInfo& lattice_info(Lattice k) {
       make(Lattice::fcc, "fcc", 2.0 * std::sqrt(2.0),
            {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}})};
   return table[static_cast<int>(k)];
+}
+
+LatticeBlock lattice_block(Lattice k, int cells, double radius) {
+  if (cells < 1) throw InputError(fmt::format("lattice block: cells = {} must be >= 1", cells));
+  if (!(radius > 0.0 && std::isfinite(radius)))
+    throw InputError(fmt::format("lattice block: radius = {} must be in (0, inf)", radius));
+  const auto& info = lattice_info(k);
+  const double a = info.edge_over_radius * radius;
+  LatticeBlock b{{}, radius, cells * a};
+  for (int i = 0; i < cells; ++i)
+    for (int j = 0; j < cells; ++j)
+      for (int l = 0; l < cells; ++l)
+        for (const auto& o : info.offsets)
+          b.centres.push_back(a * (Eigen::Vector3d(i + 0.25, j + 0.25, l + 0.25) + o));
+  return b;
 }
 
 std::optional<Lattice> lattice_from_name(std::string_view name) {

@@ -25,12 +25,27 @@ struct LatticeInfo {
   std::vector<std::string> labels;  // one per contact: direction of 2u, 'm' for minus ("1m10")
   // Third-shell branch vectors: they must stay out of contact on any path computed here.
   std::vector<Eigen::Vector3d> third_shell;
+  // The basis: offsets of the cell's spheres in units of the edge ((0,0,0) first).
+  std::vector<Eigen::Vector3d> offsets;
 
   // Solid fraction of the touching lattice: SC pi/6, BCC pi sqrt(3)/8, FCC pi/(3 sqrt(2)).
   double touching_density() const;
 };
 
 const LatticeInfo& lattice_info(Lattice k);
+
+// A periodic block of n x n x n conventional cells of touching spheres, as plain data (centres,
+// radius, edge) so that the unit cell does not depend on the DEM's packing type.
+struct LatticeBlock {
+  std::vector<Eigen::Vector3d> centres;  // in [0, edge)^3, the unit of `radius`
+  double radius = 0.0;
+  double edge = 0.0;  // cube edge, n a with a = edge_over_radius R; periodic on every axis
+};
+
+// Centres a ((i, j, k) + (1/4, 1/4, 1/4) + b) for each cell (i, j, k) and basis offset b, in
+// that order: the quarter shift keeps every sphere off the box faces. Throws InputError for
+// cells < 1 or radius not in (0, inf).
+LatticeBlock lattice_block(Lattice k, int cells, double radius);
 std::optional<Lattice> lattice_from_name(std::string_view name);
 std::string lattice_names();  // "sc, bcc, fcc"
 
