@@ -1,6 +1,7 @@
 # Option groups and helpers (interpolate) shared by the subcommands and the validate pipeline.
 add_library(densa_app_common STATIC common_options.cpp)
 target_link_libraries(densa_app_common PUBLIC densa_io CLI11::CLI11 fmt::fmt PRIVATE densa_warnings)
+add_subdirectory(validate)
 
 add_executable(densa densa.cpp cmd_unitcell.cpp cmd_fit.cpp cmd_fe.cpp cmd_dem.cpp cmd_validate.cpp)
-target_link_libraries(densa PRIVATE densa_app_common densa_dem densa_fe densa_fit densa_unitcell densa_io CLI11::CLI11 fmt::fmt densa_warnings)
+target_link_libraries(densa PRIVATE densa_validate densa_app_common densa_dem densa_fe densa_fit densa_unitcell densa_io CLI11::CLI11 fmt::fmt densa_warnings)

@@ -1,0 +1,31 @@
+#pragma once
+// Inputs of `densa validate`, already parsed: the CLI (apps/cmd_validate.cpp) fills them, the
+// pipeline (run_validation) reads them.
+#include <string>
+#include <vector>
+
+#include "dem/material.hpp"
+
+namespace densa::app::validate {
+
+struct ValidationOptions {
+  Material material;               // resolved and validated
+  std::string reference_material;  // the name the FE references must carry (the --material
+                                   // name: a material modified on the command line keeps it)
+  std::vector<std::string> data;   // reference curves; empty: default_reference_files()
+  int seeds = 3;                   // random packings per law and path
+  int count = 32;                  // spheres per random packing
+  double radius_mm = 0.15;
+  double box_mm = 1.0;             // cubic box edge, six walls
+  int large = 0;                   // > 0: also an isostatic periodic packing of this many
+  double rho_max = 0.95;
+  double strain_per_step = 2e-6;   // random packings (the lattices and the large run use their own)
+  std::vector<double> densities{0.7, 0.8, 0.85, 0.9, 0.95};  // where the DEM is compared
+  std::string out = "out/validate";
+  std::string command_line;        // recorded in every file
+
+  // Throws InputError naming the field (its CLI option) and the allowed range.
+  void validate() const;
+};
+
+}  // namespace densa::app::validate

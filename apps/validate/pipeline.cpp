@@ -1,0 +1,198 @@
+#include "apps/validate/pipeline.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fmt/format.h>
+
+#include "apps/common_options.hpp"
+#include "apps/validate/references.hpp"
+#include "dem/engine.hpp"
+#include "dem/io/curve_file.hpp"
+#include "dem/io/packing_file.hpp"
+#include "fit/report.hpp"
+#include "unitcell/unit_cell.hpp"
+
+namespace densa::app::validate {
+namespace fs = std::filesystem;
+namespace {
+
+Spread spread(const std::vector<SeedRun>& seeds, std::size_t k) {
+  Spread s{0.0, INFINITY, -INFINITY, 0};
+  for (const auto& run : seeds)
+    if (const double x = run.szz_at[k]; std::isfinite(x)) {
+      s.mean += x;
+      s.min = std::min(s.min, x);
+      s.max = std::max(s.max, x);
+      ++s.n;
+    }
+  if (s.n) s.mean /= s.n;
+  return s;
+}
+
+DemCurve dem_curve(const dem::CompactionResult& r) {
+  DemCurve c;
+  for (const auto& m : r.curve) {
+    c.rho.push_back(m.density);
+    c.szz_wall.push_back(0.5 * (m.wall_stress[4] + m.wall_stress[5]) * 1e-6);
+    c.szz.push_back(m.love_weber[2] * 1e-6);
+    c.p.push_back((m.love_weber[0] + m.love_weber[1] + m.love_weber[2]) / 3e6);
+    c.coordination.push_back(m.coordination);
+    c.inertial_number.push_back(m.inertial_number);
+  }
+  return c;
+}
+
+// Seed `seed`'s random packing, written once to the report folder for reruns.
+std::pair<dem::Packing, std::string> seed_packing(const ValidationOptions& opt, int seed,
+                                                    const io::Meta& prov) {
+  dem::PackOptions po;
+  po.count = opt.count;
+  po.radius = opt.radius_mm * 1e-3;
+  po.box = Eigen::Vector3d::Constant(opt.box_mm * 1e-3);
+  po.seed = static_cast<unsigned>(seed);
+  auto packing = dem::random_packing(po);
+  const std::string pf = (fs::path(opt.out) / fmt::format("packing_{}_seed{}.txt", opt.count, seed)).string();
+  if (!fs::exists(pf)) io::write_packing_file(pf, packing, prov);
+  return {std::move(packing), pf};
+}
+
+PathComparison compare_path(unitcell::PathKind kind, std::size_t reference, const ValidationReport& rep) {
+  const auto& opt = rep.options;
+  const auto& ref = rep.references[reference];
+  PathComparison pc;
+  pc.path = kind == unitcell::PathKind::isostatic ? "isostatic" : "die";
+  pc.reference = reference;
+  std::vector<double> ref_mpa;
+  for (double s : ref.szz) ref_mpa.push_back(s * 1e-6);
+  for (double at : opt.densities) pc.fe_szz_at.push_back(interpolate(ref.rho, ref_mpa, at));
+  for (const auto& lc : rep.laws) {
+    LawOnPath lp;
+    lp.law = lc.name;
+    for (int seed = 1; seed <= opt.seeds; ++seed) {
+      const auto [packing, pf] = seed_packing(opt, seed, rep.provenance);
+      dem::CompactionOptions o;
+      o.loading = kind == unitcell::PathKind::isostatic ? dem::Loading::isostatic : dem::Loading::die;
+      o.rho_max = opt.rho_max;
+      o.strain_per_step = opt.strain_per_step;
+      o.progress_seconds = 0;
+      const auto r = dem::run_compaction(packing, rep.material, lc.law, o);
+      SeedRun run{seed, pf, dem_curve(r), {}, r.steps, r.wall_seconds};
+      for (double at : opt.densities) run.szz_at.push_back(interpolate(run.curve.rho, run.curve.szz_wall, at));
+      lp.steps += r.steps;
+      lp.seconds += r.wall_seconds;
+      lp.seeds.push_back(std::move(run));
+      std::fprintf(stderr, "densa validate: %s %s seed %d: %ld steps, %.1f s\n", pc.path.c_str(),
+                   lc.name.c_str(), seed, r.steps, r.wall_seconds);
+    }
+    for (std::size_t k = 0; k < opt.densities.size(); ++k) lp.spread.push_back(spread(lp.seeds, k));
+    pc.laws.push_back(std::move(lp));
+  }
+  return pc;
+}
+
+// A periodic block of the lattice compacted isostatically; a lattice held by symmetry alone
+// must follow the exact unit cell at the DEM's own densities.
+LatticeCheck check_lattice(unitcell::Lattice lat, const LawOptions& law, const ValidationReport& rep) {
+  const auto& info = unitcell::lattice_info(lat);
+  const int cells = lat == unitcell::Lattice::sc ? 3 : 2;
+  const auto block = unitcell::lattice_block(lat, cells, rep.options.radius_mm * 1e-3);
+  dem::Packing p;
+  p.centres = block.centres;
+  p.radii.assign(block.centres.size(), block.radius);
+  p.hi = Eigen::Vector3d::Constant(block.edge);
+  p.periodic = {true, true, true};
+  dem::CompactionOptions o;
+  o.rho_max = rep.options.rho_max;
+  o.strain_per_step = 2e-5;
+  o.progress_seconds = 0;
+  const auto res = dem::run_compaction(p, rep.material, law, o);
+  std::vector<double> densities;
+  for (std::size_t i = 1; i < res.curve.size(); ++i) densities.push_back(res.curve[i].density);
+  const auto path = unitcell::path_through_densities("isostatic", {-1, -1, -1},
+                                                     info.touching_density(), densities);
+  unitcell::UnitCellOptions uo;
+  uo.radius = block.radius;
+  uo.lattice = lat;
+  const auto uc = unitcell::compact<double>(uo, path, make_law_model(law, rep.material));
+  double worst = 0;
+  for (std::size_t i = 2; i < res.curve.size(); ++i)
+    worst = std::max(worst, std::abs(res.curve[i].love_weber[2] / uc.points[i].stress[2] - 1));
+  return {std::string(info.name), p.centres.size(), res.steps, worst, res.curve.back().density};
+}
+
+LargeRun run_large(const ValidationReport& rep) {
+  LargeRun lr;
+  lr.count = rep.options.large;
+  dem::PackOptions po;
+  po.count = lr.count;
+  po.radius = rep.options.radius_mm * 1e-3;
+  po.density = 0.45;
+  po.periodic = {true, true, true};
+  const auto packing = dem::random_packing(po);
+  for (const auto& lc : rep.laws) {
+    dem::CompactionOptions o;
+    o.rho_max = rep.options.rho_max;
+    o.strain_per_step = 1e-5;
+    o.threads = 2;
+    o.progress_seconds = 30;
+    const auto r = dem::run_compaction(packing, rep.material, lc.law, o);
+    const auto c = dem_curve(r);
+    LargeLaw ll{lc.name, c.rho, c.p, {}, r.steps, r.wall_seconds};
+    for (double at : lr.densities) ll.p_at.push_back(interpolate(ll.rho, ll.p, at));
+    lr.laws.push_back(std::move(ll));
+    std::fprintf(stderr, "densa validate: %d spheres %s: %.0f s\n", lr.count, lc.name.c_str(), r.wall_seconds);
+  }
+  return lr;
+}
+
+// Reads the references and chooses the two compared with the DEM, before any output.
+ReferenceRoles read_references(ValidationReport& rep) {
+  const auto& opt = rep.options;
+  const auto files = opt.data.empty() ? default_reference_files(opt.reference_material) : opt.data;
+  for (const auto& f : files) rep.references.push_back(fit::read_reference_curve(f));
+  sort_references(rep.references);
+  return select_references(rep.references, opt.reference_material);
+}
+
+// Fits the Harthong law on every reference, writes coeffs.json, sets up the three laws.
+void fit_and_set_laws(ValidationReport& rep) {
+  std::fprintf(stderr, "densa validate: fitting the Harthong law on %zu reference curves\n",
+               rep.references.size());
+  rep.fit_options.multistart = 4;
+  rep.fit = fit::fit(rep.references, rep.fit_options);
+  rep.coeffs_file = (fs::path(rep.options.out) / "coeffs.json").string();
+  io::write_text_atomic(rep.coeffs_file,
+                        fit::coeffs_json(rep.fit, rep.fit_options, rep.references, rep.provenance));
+  rep.laws.resize(3);
+  rep.laws[0].name = "storakers";
+  rep.laws[0].law.kind = laws::LawKind::storakers;
+  rep.laws[1].name = "harthong-published";
+  rep.laws[2].name = "harthong-fitted";
+  rep.laws[2].law.coeffs = fit::coeffs_from_parameters(rep.fit.mode, rep.fit.x.data(), rep.material.m);
+  rep.laws[2].law.coeffs_source = "file " + rep.coeffs_file;
+}
+
+}  // namespace
+
+ValidationReport run_validation(const ValidationOptions& opt) {
+  const auto t_start = std::chrono::steady_clock::now();
+  opt.validate();
+  ValidationReport rep;
+  rep.options = opt;
+  rep.material = opt.material;
+  rep.provenance = io::provenance("densa validate", opt.command_line);
+  const auto roles = read_references(rep);
+  fs::create_directories(opt.out);
+  fit_and_set_laws(rep);
+  rep.paths.push_back(compare_path(unitcell::PathKind::isostatic, roles.isostatic, rep));
+  rep.paths.push_back(compare_path(unitcell::PathKind::die, roles.die, rep));
+  for (auto lat : {unitcell::Lattice::sc, unitcell::Lattice::bcc, unitcell::Lattice::fcc})
+    rep.lattices.push_back(check_lattice(lat, rep.laws[2].law, rep));
+  if (opt.large > 0) rep.large = run_large(rep);
+  rep.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return rep;
+}
+
+}  // namespace densa::app::validate
