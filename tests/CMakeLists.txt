@@ -21,6 +21,6 @@ add_executable(densa_dem_tests dem/test_engine.cpp dem/test_voronoi.cpp dem/test
 target_link_libraries(densa_dem_tests PRIVATE densa_dem densa_unitcell Catch2::Catch2WithMain densa_warnings)
 catch_discover_tests(densa_dem_tests)
 
-add_executable(densa_validate_tests validate/test_lattice_block.cpp)
-target_link_libraries(densa_validate_tests PRIVATE densa_unitcell Catch2::Catch2WithMain densa_warnings)
+add_executable(densa_validate_tests validate/test_validate.cpp validate/test_lattice_block.cpp)
+target_link_libraries(densa_validate_tests PRIVATE densa_validate Catch2::Catch2WithMain densa_warnings)
 catch_discover_tests(densa_validate_tests)

@@ -138,3 +138,21 @@ TEST_CASE("densa fe-reference rejects bad input before running the solver", "[cl
   expect_error("fe-reference --rho-max 0.5", "outside the allowed range");
   expect_error("fe-reference --mesh-size R/x", "--mesh-size 'R/x' must be 'R/N'");
 }
+
+TEST_CASE("densa validate chooses its references by metadata and rejects bad input", "[cli]") {
+  // Small reference files: the command stops at the references, before the fit or any DEM run.
+  auto reference = [](const std::string& name, const std::string& material, const std::string& path) {
+    const auto f = (scratch() / name).string();
+    std::ofstream(f) << "# source: test\n# material: " << material
+                     << "\n# sigma0_MPa: 20.5\n# m: 4.17\n# E_GPa: 16\n# nu: 0.44\n# lattice: sc\n"
+                     << "# path: " << path << "\nrho,szz_MPa\n0.6,1\n0.7,2\n";
+    return f;
+  };
+  const auto die = reference("ref_lead_die.csv", "lead", "die");
+  const auto iso_copper = reference("ref_copper_iso.csv", "copper", "isostatic");
+  expect_error("validate --material lead --data " + die, "no isostatic reference curve for 'lead'");
+  expect_error("validate --material lead --data " + die, "ref_lead_die.csv");
+  expect_error("validate --material lead --data " + iso_copper + " " + die,
+               "ref_copper_iso.csv: reference curve of material 'copper', not of --material 'lead'");
+  expect_error("validate --seeds 0", "--seeds = 0 is outside the allowed range [1, inf)");
+}
