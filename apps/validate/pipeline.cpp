@@ -18,19 +18,6 @@ namespace densa::app::validate {
 namespace fs = std::filesystem;
 namespace {
 
-Spread spread(const std::vector<SeedRun>& seeds, std::size_t k) {
-  Spread s{0.0, INFINITY, -INFINITY, 0};
-  for (const auto& run : seeds)
-    if (const double x = run.szz_at[k]; std::isfinite(x)) {
-      s.mean += x;
-      s.min = std::min(s.min, x);
-      s.max = std::max(s.max, x);
-      ++s.n;
-    }
-  if (s.n) s.mean /= s.n;
-  return s;
-}
-
 DemCurve dem_curve(const dem::CompactionResult& r) {
   DemCurve c;
   for (const auto& m : r.curve) {
@@ -46,7 +33,7 @@ DemCurve dem_curve(const dem::CompactionResult& r) {
 
 // Seed `seed`'s random packing, written once to the report folder for reruns.
 std::pair<dem::Packing, std::string> seed_packing(const ValidationOptions& opt, int seed,
-                                                    const io::Meta& prov) {
+                                                  const io::Meta& prov) {
   dem::PackOptions po;
   po.count = opt.count;
   po.radius = opt.radius_mm * 1e-3;
@@ -86,7 +73,11 @@ PathComparison compare_path(unitcell::PathKind kind, std::size_t reference, cons
       std::fprintf(stderr, "densa validate: %s %s seed %d: %ld steps, %.1f s\n", pc.path.c_str(),
                    lc.name.c_str(), seed, r.steps, r.wall_seconds);
     }
-    for (std::size_t k = 0; k < opt.densities.size(); ++k) lp.spread.push_back(spread(lp.seeds, k));
+    for (std::size_t k = 0; k < opt.densities.size(); ++k) {
+      std::vector<double> at_k;
+      for (const auto& run : lp.seeds) at_k.push_back(run.szz_at[k]);
+      lp.spread.push_back(spread(at_k));
+    }
     pc.laws.push_back(std::move(lp));
   }
   return pc;
@@ -175,6 +166,19 @@ void fit_and_set_laws(ValidationReport& rep) {
 }
 
 }  // namespace
+
+Spread spread(const std::vector<double>& values) {
+  Spread s{0.0, INFINITY, -INFINITY, 0};
+  for (double x : values)
+    if (std::isfinite(x)) {
+      s.mean += x;
+      s.min = std::min(s.min, x);
+      s.max = std::max(s.max, x);
+      ++s.n;
+    }
+  if (s.n) s.mean /= s.n;
+  return s;
+}
 
 ValidationReport run_validation(const ValidationOptions& opt) {
   const auto t_start = std::chrono::steady_clock::now();

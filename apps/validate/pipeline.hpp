@@ -13,4 +13,7 @@ namespace densa::app::validate {
 // SimulationError when a compaction goes unstable.
 ValidationReport run_validation(const ValidationOptions& opt);
 
+// Mean, min and max of the finite values: the seeds whose curve reached the density (NaN).
+Spread spread(const std::vector<double>& values);
+
 }  // namespace densa::app::validate

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "apps/validate/options.hpp"
+#include "apps/validate/pipeline.hpp"
 #include "apps/validate/references.hpp"
 #include "apps/validate/render.hpp"
 #include "dem/error.hpp"
@@ -86,6 +87,16 @@ TEST_CASE("validation options name the bad field and its range", "[validate]") {
   bad([](auto& b) { b.densities = {0.8, 0.7}; }, "densities must increase (0.8 then 0.7)");
   bad([](auto& b) { b.reference_material.clear(); }, "reference_material (--material) is empty");
   bad([](auto& b) { b.material.m = 0.5; }, "m = 0.5");
+}
+
+TEST_CASE("the spread over seeds leaves out the seeds that stopped short", "[validate]") {
+  const auto s = v::spread({4.0, NAN, 1.0, 7.0});
+  CHECK(s.n == 3);
+  CHECK(s.mean == 4.0);
+  CHECK(s.min == 1.0);
+  CHECK(s.max == 7.0);
+  CHECK(v::spread({NAN, NAN}).n == 0);
+  CHECK(v::spread({}).n == 0);
 }
 
 TEST_CASE("render_markdown puts the report's numbers in its tables", "[validate]") {
