@@ -81,7 +81,7 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
   const Material mat = resolve_material(a.material);
   const LawOptions law = resolve_law(a.law);
   dem::CompactionOptions o;
-  o.loading = parse_name(kPathNames, a.path, "--path");
+  o.loading = parse_name(kAxialPathNames, a.path, "--path");
   const bool periodic = packing.periodic[0];
   if (!a.boundary.empty() && a.boundary != "walls" && a.boundary != "periodic")
     throw InputError(fmt::format("--boundary: unknown value '{}' (allowed: walls, periodic)", a.boundary));

@@ -59,14 +59,13 @@ std::pair<double, double> mesh_difference(const fe::FeResult& a, const fe::FeRes
 void run(const FeArgs& a, const Context& ctx) {
   fe::FeOptions o;
   o.material = resolve_material(a.material);
-  o.path = parse_two_path(a.path) == TwoPath::isostatic ? unitcell::PathKind::isostatic
-                                                         : unitcell::PathKind::die;
+  o.path = parse_name(kAxialPathNames, a.path, "--path");
   o.rho_max = a.rho_max;
   o.mesh_fraction = parse_mesh_size(a.mesh_size);
   o.work_dir = a.work_dir;
   o.threads = a.threads;
   o.max_increment = a.max_increment > 0 ? a.max_increment
-                    : o.path == unitcell::PathKind::isostatic ? 0.02 : 0.005;
+                    : o.path == PathKind::isostatic ? 0.02 : 0.005;
   o.validate();
   auto r = fe::run_fe_reference(o);
   // A run that stops well before the last pores close is retried with increments four times
@@ -91,7 +90,7 @@ void run(const FeArgs& a, const Context& ctx) {
                r.wall_seconds);
   std::fprintf(stderr, "densa fe-reference: check: F_FE / F_Storakers = %.3f at u/R = %.4f\n",
                checks.storakers_ratio, checks.storakers_at);
-  if (o.path == unitcell::PathKind::isostatic)
+  if (o.path == PathKind::isostatic)
     std::fprintf(stderr, "densa fe-reference: check: the three face forces agree within %.2f %%\n",
                  100 * checks.face_spread);
   if (!a.mesh_study.empty()) {

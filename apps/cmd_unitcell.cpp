@@ -40,22 +40,16 @@ Eigen::Vector3d parse_direction(const std::string& s) {
 void run(const UnitcellArgs& a, const Context& ctx) {
   const Material mat = resolve_material(a.material);
   const LawOptions law = resolve_law(a.law);
-  const auto lattice = unitcell::lattice_from_name(a.lattice);
-  if (!lattice)
-    throw InputError(fmt::format("--lattice: unknown lattice '{}' (allowed: {})", a.lattice,
-                                 unitcell::lattice_names()));
-  const auto kind = unitcell::path_from_name(a.path);
-  if (!kind)
-    throw InputError(fmt::format("--path: unknown path '{}' (allowed: {})", a.path,
-                                 unitcell::path_names()));
+  const auto lattice = parse_name(unitcell::kLatticeNames, a.lattice, "--lattice");
+  const auto kind = parse_name(kPathNames, a.path, "--path");
   unitcell::UnitCellOptions opt;
-  opt.lattice = *lattice;
+  opt.lattice = lattice;
   opt.radius = a.radius_mm * 1e-3;
   opt.rel_tol = a.rel_tol;
   opt.validate();
-  const double rho_start = unitcell::lattice_info(*lattice).touching_density();
+  const double rho_start = unitcell::lattice_info(lattice).touching_density();
   if (a.points < 1) throw InputError(fmt::format("--points = {} must be >= 1", a.points));
-  const auto path = unitcell::monotone_path(*kind, rho_start, a.rho_max, a.points,
+  const auto path = unitcell::monotone_path(kind, rho_start, a.rho_max, a.points,
                                             parse_direction(a.strain));
 
   const auto t0 = std::chrono::steady_clock::now();
@@ -66,7 +60,7 @@ void run(const UnitcellArgs& a, const Context& ctx) {
   f.meta = io::provenance("densa unitcell", ctx.command_line);
   for (auto& kv : law.describe(mat)) f.meta.push_back(kv);
   for (auto& kv : material_meta(mat)) f.meta.push_back(kv);
-  f.meta.emplace_back("lattice", std::string(unitcell::lattice_info(*lattice).name));
+  f.meta.emplace_back("lattice", std::string(unitcell::lattice_info(lattice).name));
   f.meta.emplace_back("path", path.name);
   f.meta.emplace_back("rho_start", fmt::format("{:.8f}", rho_start));
   f.meta.emplace_back("radius_mm", fmt::format("{}", a.radius_mm));

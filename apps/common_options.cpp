@@ -118,10 +118,5 @@ double interpolate(const std::vector<double>& x, const std::vector<double>& y, d
   return NAN;
 }
 
-TwoPath parse_two_path(const std::string& value) {
-  if (value == "isostatic") return TwoPath::isostatic;
-  if (value == "die") return TwoPath::die;
-  throw InputError(fmt::format("--path: unknown path '{}' (allowed: isostatic, die)", value));
-}
 
 }  // namespace densa::app

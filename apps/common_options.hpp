@@ -38,8 +38,4 @@ io::Meta material_meta(const Material& m);
 // Linear interpolation of y(x) at `at` for increasing x; NaN outside the range.
 double interpolate(const std::vector<double>& x, const std::vector<double>& y, double at);
 
-// "isostatic" or "die", for the tools that know only those two paths (FE, DEM).
-enum class TwoPath { isostatic, die };
-TwoPath parse_two_path(const std::string& value);
-
 }  // namespace densa::app

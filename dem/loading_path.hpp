@@ -14,6 +14,10 @@ enum class PathKind { isostatic, die, custom };
 inline constexpr std::array<Named<PathKind>, 3> kPathNames{
     {{"isostatic", PathKind::isostatic}, {"die", PathKind::die}, {"custom", PathKind::custom}}};
 
+// The paths the DEM and the FE cell run (no custom direction there).
+inline constexpr std::array<Named<PathKind>, 2> kAxialPathNames{
+    {{"isostatic", PathKind::isostatic}, {"die", PathKind::die}}};
+
 // The direction of a named path (`custom` for PathKind::custom).
 inline Eigen::Vector3d path_direction(PathKind kind, const Eigen::Vector3d& custom = {-1, -1, -1}) {
   switch (kind) {

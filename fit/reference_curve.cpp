@@ -70,10 +70,7 @@ ReferenceCurve reference_from_curve_file(const io::CurveFile& f, const std::stri
                                  unitcell::lattice_names()));
   c.lattice = *l;
   const std::string path = text_meta(f, "path", name);
-  const auto kind = from_name(kPathNames, path);
-  if (!kind || *kind == PathKind::custom)
-    throw InputError(fmt::format("{}: path '{}' is not one of: isostatic, die", name, path));
-  c.path = *kind;
+  c.path = parse_name(kAxialPathNames, path, name + ": field path");
   c.rho = f.column("rho", name);
   for (std::size_t i = 0; i < c.rho.size(); ++i) {
     if (!(c.rho[i] > 0.0 && c.rho[i] < 1.0))

@@ -20,7 +20,7 @@ struct ReferenceCurve {
   std::string source;
   Material material;
   unitcell::Lattice lattice = unitcell::Lattice::sc;
-  unitcell::PathKind path = unitcell::PathKind::isostatic;
+  PathKind path = PathKind::isostatic;
   std::vector<double> rho;
   std::vector<double> szz, sxx, syy;  // [Pa]; sxx/syy empty when the file has none
   double weight = 1.0;                // user weight of the whole curve

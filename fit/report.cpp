@@ -144,7 +144,7 @@ bool plot_fit(const std::string& png, const FitResult& r, const FitOptions& opt,
       return v;
     };
     const std::string name = fmt::format("{} {}", c.material.name,
-                                         c.path == unitcell::PathKind::isostatic ? "iso" : "die");
+                                         c.path == PathKind::isostatic ? "iso" : "die");
     std::vector<double> rr, ss;
     const auto fitted = predict(c, coeffs_from_parameters(r.mode, r.x.data(), c.material.m), opt);
     const auto published = predict(c, laws::HarthongCoeffs<double>::from_m(c.material.m), pub);

@@ -12,7 +12,6 @@
 
 namespace densa::unitcell {
 
-using densa::PathKind;  // the one loading-path type (dem/loading_path.hpp)
 
 struct PathSegment {
   Eigen::Vector3d direction{-1.0, -1.0, -1.0};  // d: log-strain rates per unit t

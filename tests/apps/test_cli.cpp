@@ -67,8 +67,8 @@ TEST_CASE("densa unitcell rejects bad input with a clear message", "[cli]") {
   // The allowed values are the registry's rows, whatever laws it holds.
   expect_error("unitcell --law coulomb",
                "unknown law 'coulomb' (allowed: " + densa::laws::law_names() + ")");
-  expect_error("unitcell --path shear", "unknown path 'shear' (allowed: isostatic, die, custom)");
-  expect_error("unitcell --lattice hcp", "unknown lattice 'hcp'");
+  expect_error("unitcell --path shear", "--path: unknown value 'shear' (allowed: isostatic, die, custom)");
+  expect_error("unitcell --lattice hcp", "--lattice: unknown value 'hcp' (allowed: sc, bcc, fcc)");
   expect_error("unitcell --rho-max 0.5", "rho-max = 0.5 is outside the allowed range (0.523599, 1)");
   expect_error("unitcell --rho-max 1.0", "outside the allowed range");
   expect_error("unitcell --lattice fcc --rho-max 0.7", "(0.740480, 1)");
@@ -136,7 +136,7 @@ TEST_CASE("densa pack, compact and voronoi run and reject bad input", "[cli][dem
 }
 
 TEST_CASE("densa fe-reference rejects bad input before running the solver", "[cli][fe]") {
-  expect_error("fe-reference --path shear", "unknown path 'shear' (allowed: isostatic, die)");
+  expect_error("fe-reference --path shear", "--path: unknown value 'shear' (allowed: isostatic, die)");
   expect_error("fe-reference --m 0", "m = 0");
   expect_error("fe-reference --rho-max 0.999", "outside the allowed range");
   expect_error("fe-reference --rho-max 0.5", "outside the allowed range");

@@ -169,7 +169,7 @@ TEST_CASE("The cache key holds every input that changes the result", "[fe]") {
   b.material.name = "renamed";
   CHECK(a.cache_key("v") == b.cache_key("v"));
   for (auto change : {+[](fe::FeOptions& o) { o.material.poisson = 0.3; },
-                      +[](fe::FeOptions& o) { o.path = unitcell::PathKind::die; },
+                      +[](fe::FeOptions& o) { o.path = PathKind::die; },
                       +[](fe::FeOptions& o) { o.mesh_fraction = 0.25; },
                       +[](fe::FeOptions& o) { o.min_increment = 1e-6; },
                       +[](fe::FeOptions& o) { o.hardening_points = 41; }}) {

@@ -8,7 +8,7 @@
 
 namespace densa::fit::testing {
 
-inline ReferenceCurve synthetic_curve(double m, unitcell::PathKind path,
+inline ReferenceCurve synthetic_curve(double m, PathKind path,
                                       const laws::HarthongCoeffs<double>& truth, double rho_max,
                                       int points, double noise = 0.0, unsigned seed = 0) {
   ReferenceCurve c;

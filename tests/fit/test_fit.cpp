@@ -7,7 +7,7 @@
 using namespace densa;
 using namespace densa::fit;
 using densa::fit::testing::synthetic_curve;
-using unitcell::PathKind;
+using densa::PathKind;
 
 namespace {
 laws::HarthongCoeffs<double> lead_truth() {

@@ -27,7 +27,7 @@ TEST_CASE("A well-formed reference curve is read in SI units", "[fit][dataset]")
   CHECK(c.material.sigma0 == Approx(20.5e6));
   CHECK(c.material.young == Approx(16e9));
   CHECK(c.szz[1] == Approx(3e6));
-  CHECK(c.path == unitcell::PathKind::isostatic);
+  CHECK(c.path == PathKind::isostatic);
 }
 
 TEST_CASE("Bad reference curves give clear errors", "[fit][dataset]") {
@@ -42,7 +42,7 @@ TEST_CASE("Bad reference curves give clear errors", "[fit][dataset]") {
   std::string shear = kMeta;
   shear.replace(shear.find("isostatic"), 9, "shear");
   CHECK_THAT(error_of(shear + "rho,szz_MPa\n0.6,1\n"),
-             Catch::Contains("path 'shear' is not one of: isostatic, die"));
+             Catch::Contains("field path: unknown value 'shear' (allowed: isostatic, die)"));
   std::string bad_m = kMeta;
   bad_m.replace(bad_m.find("4.17"), 4, "0.5");
   CHECK_THAT(error_of(bad_m + "rho,szz_MPa\n0.6,1\n"), Catch::Contains("m = 0.5"));

@@ -57,7 +57,7 @@ std::string calculix_deck(const OctantMesh& mesh, const FeOptions& o) {
   std::string s = fmt::format(
       "*HEADING\nDensa FE unit cell: 1/8 sphere R={} mm, {} to rho {}, sigma0={} MPa m={} E={} MPa "
       "nu={}\n",
-      R, o.path == unitcell::PathKind::isostatic ? "isostatic" : "closed die", o.rho_max, s0, m, E,
+      R, o.path == PathKind::isostatic ? "isostatic" : "closed die", o.rho_max, s0, m, E,
       nu);
   const int n_sphere = static_cast<int>(mesh.nodes.size());
   s += "*NODE\n";

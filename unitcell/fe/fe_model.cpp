@@ -11,7 +11,7 @@ namespace densa::fe {
 
 void FeOptions::validate() const {
   material.validate();
-  if (path != unitcell::PathKind::isostatic && path != unitcell::PathKind::die)
+  if (path != PathKind::isostatic && path != PathKind::die)
     throw InputError("fe-reference: path must be isostatic or die");
   const double rho_start = std::numbers::pi / 6;
   if (!(rho_max > rho_start && rho_max < 0.995))
@@ -42,7 +42,7 @@ std::string FeOptions::cache_inputs(const std::string& solver) const {
       "sigma0={} m={} E={} nu={} path={} rho_max={} R={} mesh={} penalty={} block={} "
       "increments={},{},{} hardening={},{} solver={} v4",
       material.sigma0, material.m, material.young, material.poisson,
-      path == unitcell::PathKind::isostatic ? "iso" : "die", rho_max, radius_mm, mesh_fraction,
+      path == PathKind::isostatic ? "iso" : "die", rho_max, radius_mm, mesh_fraction,
       penalty_factor, block_factor, initial_increment, min_increment, max_increment,
       hardening_points, max_strain, solver);
 }
@@ -61,7 +61,7 @@ double sphere_volume(double r) { return 4.0 / 3.0 * std::numbers::pi * r * r * r
 
 std::array<double, 3> final_displacements(const FeOptions& o) {
   const double R = o.radius_mm, V = sphere_volume(R);
-  if (o.path == unitcell::PathKind::isostatic) {
+  if (o.path == PathKind::isostatic) {
     const double L = std::cbrt(V / o.rho_max);
     return {R - L / 2, R - L / 2, R - L / 2};
   }
@@ -76,7 +76,7 @@ double density_at(const FeOptions& o, double t) {
 double amplitude_at(const FeOptions& o, double t) {
   const double R = o.radius_mm, V = sphere_volume(R), rho = density_at(o, t);
   const auto d = final_displacements(o);
-  if (o.path == unitcell::PathKind::isostatic) return (R - std::cbrt(V / rho) / 2) / d[0];
+  if (o.path == PathKind::isostatic) return (R - std::cbrt(V / rho) / 2) / d[0];
   return (R - V / (rho * 4 * R * R) / 2) / d[2];
 }
 

@@ -12,7 +12,7 @@ namespace densa::fe {
 
 struct FeOptions {
   Material material;
-  unitcell::PathKind path = unitcell::PathKind::isostatic;  // isostatic or die
+  PathKind path = PathKind::isostatic;  // isostatic or die
   double rho_max = 0.97;        // target density; the solver may stop before
   double radius_mm = 0.15;      // sphere radius
   double mesh_fraction = 0.125; // element size / R

@@ -81,7 +81,7 @@ FeChecks fe_checks(const FeResult& r, const FeOptions& o) {
       c.storakers_ratio = q;
       c.storakers_at = ur;
     }
-  if (o.path == unitcell::PathKind::isostatic) {
+  if (o.path == PathKind::isostatic) {
     for (const auto& inc : r.increments) {
       const double mean = (inc.fx + inc.fy + inc.fz) / 3;
       if (inc.rho < 0.55 || mean <= 0) continue;
@@ -96,7 +96,7 @@ FeChecks fe_checks(const FeResult& r, const FeOptions& o) {
 io::CurveFile fe_curve(const FeResult& r, const FeOptions& o, const io::Meta& prov) {
   io::CurveFile f;
   f.meta = prov;
-  const bool iso = o.path == unitcell::PathKind::isostatic;
+  const bool iso = o.path == PathKind::isostatic;
   f.meta.emplace_back("source", "finite-element unit cell computed by densa fe-reference "
                                 "(CalculiX), see the command above");
   f.meta.emplace_back("material", o.material.name);
