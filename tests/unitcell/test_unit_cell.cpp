@@ -1,5 +1,6 @@
 // Unit cell: closed forms for SC/BCC with Storåkers and Hertz, an independent integration of
-// the Harthong law, step-size convergence, touching densities, unloading, bad paths.
+// the Harthong law, its closed form below rho0 and the quadrature's convergence with its
+// tolerance, touching densities, unloading, bad paths.
 #include <catch2/catch.hpp>
 #include <algorithm>
 #include <cmath>
@@ -101,17 +102,106 @@ TEST_CASE("SC isostatic Harthong matches an independent trapezoid integration", 
   }
 }
 
-TEST_CASE("Halving the density step changes the Harthong curve by less than 0.1 %", "[unitcell]") {
+namespace {
+// Harthong with rho0 raised above the path, so that S does not depend on rho: then each contact's
+// force is the FE-cell integral in closed form, F(h) = 2 sigma0 R^2 [a1/b1 (e^(b1 x) - 1) -
+// a2/b2 (e^(-b2 x) - 1)], x = h/R, h = (2R - |l|)/2.
+UnitCellCurve<double> harthong_below_rho0(PathKind path, double rho_max, int n, double rel_tol) {
+  LawOptions l = law(laws::LawKind::harthong);
+  l.rho0 = 0.9;
+  UnitCellOptions opt;
+  opt.radius = R;
+  opt.rel_tol = rel_tol;
+  const auto p = monotone_path(path, lattice_info(Lattice::sc).touching_density(), rho_max, n);
+  return compact<double>(opt, p, make_law_model(l, lead));
+}
+double harthong_closed_form(double h) {
+  const auto c = laws::HarthongCoeffs<double>::from_m(lead.m);
+  const double x = h / R;
+  return 2 * lead.sigma0 * R * R * (c.a1 / c.b1 * std::expm1(c.b1 * x) - c.a2 / c.b2 * std::expm1(-c.b2 * x));
+}
+// Closed-form loaded stress of an SC point below rho0: sxx for isostatic (F/L^2), szz for the
+// die (F/(2R)^2, lateral edges stay 2R).
+double sc_closed_form_stress(PathKind path, double rho) {
+  if (path == PathKind::isostatic) {
+    const double L = std::cbrt(sphere_volume() / rho);
+    return harthong_closed_form((2 * R - L) / 2) / (L * L);
+  }
+  const double lz = sphere_volume() / (rho * 4 * R * R);
+  return harthong_closed_form((2 * R - lz) / 2) / (4 * R * R);
+}
+// Largest relative error of the loaded stress against the closed form over a curve.
+double worst_error(PathKind path, const UnitCellCurve<double>& c) {
+  double worst = 0.0;
+  const int axis = path == PathKind::isostatic ? 0 : 2;
+  for (std::size_t i = 1; i < c.points.size(); ++i)
+    worst = std::max(worst, std::abs(c.points[i].stress[axis] /
+                                         sc_closed_form_stress(path, c.points[i].rho) - 1.0));
+  return worst;
+}
+}  // namespace
+
+TEST_CASE("SC Harthong below rho0 equals the closed-form FE-cell integral", "[unitcell][quadrature]") {
+  // Few output points: the quadrature, not the output step, has to resolve the integral. At
+  // rel_tol 1e-10 the Kronrod value is exact to rounding here (see the test below); a 3-point
+  // Gauss value would be about 1e-10 off (a missing halving is caught by the test below).
   for (PathKind path : {PathKind::isostatic, PathKind::die}) {
-    // A loose quadrature tolerance, so the step itself controls the error.
-    const auto coarse = run(Lattice::sc, path, laws::LawKind::harthong, 0.95, 50, 1e-3);
-    const auto fine = run(Lattice::sc, path, laws::LawKind::harthong, 0.95, 100, 1e-3);
-    for (std::size_t i = 1; i < coarse.points.size(); ++i) {
-      const auto& a = coarse.points[i];
-      const auto& b = fine.points[2 * i];
-      REQUIRE(a.rho == Approx(b.rho).epsilon(1e-12));
-      CHECK(std::abs(a.stress[2] / b.stress[2] - 1.0) < 1e-3);
+    const auto c = harthong_below_rho0(path, 0.85, 3, 1e-10);
+    for (std::size_t i = 1; i < c.points.size(); ++i) {
+      const auto& p = c.points[i];
+      if (path == PathKind::isostatic) {
+        for (int a = 0; a < 3; ++a)
+          CHECK(p.stress[a] == Approx(sc_closed_form_stress(path, p.rho)).epsilon(1e-12));
+      } else {
+        CHECK(p.stress[2] == Approx(sc_closed_form_stress(path, p.rho)).epsilon(1e-12));
+        CHECK(p.stress[0] == 0.0);
+        CHECK(p.stress[1] == 0.0);
+      }
     }
+  }
+}
+
+TEST_CASE("Harthong quadrature error follows its tolerance", "[unitcell][quadrature]") {
+  // Below rho0, against the closed form: within each tolerance (stated relative to |F|), and
+  // smaller for a tighter one until rounding (1e-13). The halving is driven by |K7 - G3|, the
+  // error of the 3-point Gauss rule, while the value kept is the 7-point Kronrod one: it is
+  // better than 1e-3 of the tolerance (here 1e-8 to 1e-6 of it; a G3 value is not).
+  for (PathKind path : {PathKind::isostatic, PathKind::die}) {
+    double previous = 1.0;
+    long evaluations = 0;
+    for (double tol : {1e-3, 1e-5, 1e-7, 1e-9}) {
+      const auto c = harthong_below_rho0(path, 0.85, 2, tol);
+      const double err = worst_error(path, c);
+      INFO("rel_tol " << tol << ": error " << err << " after " << c.evaluations << " evaluations");
+      CHECK(err <= tol);
+      CHECK(err <= 1e-3 * tol);
+      CHECK((err < previous || previous < 1e-13));
+      CHECK(c.evaluations >= evaluations);
+      previous = err;
+      evaluations = c.evaluations;
+    }
+  }
+  // Above rho0 (the published rho0 = 0.52, S grows as rho -> 1): rel_tol 1e-4 against 1e-10
+  // differ by no more than 1e-4, 1e-6 by less, and tightening costs evaluations.
+  for (PathKind path : {PathKind::isostatic, PathKind::die}) {
+    const auto ref = run(Lattice::sc, path, laws::LawKind::harthong, 0.95, 2, 1e-10);
+    double previous = 1.0;
+    long evaluations = 0;
+    for (double tol : {1e-4, 1e-6}) {
+      const auto c = run(Lattice::sc, path, laws::LawKind::harthong, 0.95, 2, tol);
+      REQUIRE(c.points.size() == ref.points.size());
+      double worst = 0.0;
+      for (std::size_t i = 1; i < c.points.size(); ++i)
+        worst = std::max(worst, std::abs(c.points[i].stress[2] / ref.points[i].stress[2] - 1.0));
+      INFO("rel_tol " << tol << ": differs from 1e-10 by " << worst);
+      CHECK(worst <= tol);
+      CHECK(worst <= 1e-3 * tol);  // the Kronrod value, as below rho0
+      CHECK(worst < previous);
+      CHECK(c.evaluations > evaluations);
+      previous = worst;
+      evaluations = c.evaluations;
+    }
+    CHECK(ref.evaluations > evaluations);
   }
 }
 
