@@ -162,6 +162,14 @@ void write_curve_file(const std::string& path, const CurveFile& c) {
     if (c.rows[i].size() != c.columns.size())
       throw std::logic_error(fmt::format("curve row {} has {} values for {} columns", i,
                                          c.rows[i].size(), c.columns.size()));
+  // The reader refuses NaN and infinity, so writing one would make a file Densa cannot read
+  // back: refuse before anything (not even the .part file) is written.
+  for (std::size_t i = 0; i < c.rows.size(); ++i)
+    for (std::size_t j = 0; j < c.columns.size(); ++j)
+      if (!std::isfinite(c.rows[i][j]))
+        throw InputError(fmt::format("{}: column '{}', data row {}: {} is not a finite number (a "
+                                     "curve file holds finite numbers only); nothing written",
+                                     path, c.columns[j], i + 1, c.rows[i][j]));
   write_text_atomic(path, format_curve_text(c));
 }
 

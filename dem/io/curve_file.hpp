@@ -30,7 +30,9 @@ CurveFile read_curve_file(const std::string& path);
 CurveFile parse_curve_text(const std::string& text, const std::string& name);
 
 // Writes atomically (a temporary file renamed into place), so no half-written file is left
-// behind as if complete. Throws InputError when the folder is not writable.
+// behind as if complete. Throws InputError when the folder is not writable, and, before
+// writing anything, when a value is NaN or infinite (naming the column and the 1-based data
+// row): the reader would refuse the file.
 void write_curve_file(const std::string& path, const CurveFile& curve);
 std::string format_curve_text(const CurveFile& curve);
 

@@ -1,7 +1,9 @@
 // Curve files: round trip, metadata, and clear errors on malformed input.
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include "dem/error.hpp"
 #include "dem/io/coeffs_file.hpp"
@@ -61,6 +63,66 @@ TEST_CASE("Writing into a missing folder fails without leaving a file", "[io]") 
   c.columns = {"rho"};
   c.rows = {{0.5}};
   CHECK_THROWS_AS(write_curve_file("/nonexistent_dir_densa/x.csv", c), InputError);
+}
+
+namespace {
+// A curve whose second data row holds `bad` in column p_MPa.
+CurveFile curve_with(double bad) {
+  CurveFile c;
+  c.meta = {{"tool", "test"}};
+  c.columns = {"rho", "p_MPa"};
+  c.rows = {{0.5, 1.0}, {0.6, bad}, {0.7, 3.0}};
+  return c;
+}
+std::filesystem::path scratch(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / "densa_test_io";
+  std::filesystem::create_directories(dir);
+  const auto p = dir / name;
+  std::filesystem::remove(p);
+  std::filesystem::remove(p.string() + ".part");
+  return p;
+}
+std::string write_error(const std::string& path, const CurveFile& c) {
+  try {
+    write_curve_file(path, c);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+}  // namespace
+
+// The reader refuses non-finite values, so the writer must too (or Densa writes files it
+// cannot read back).
+TEST_CASE("Writing a NaN is refused, naming the file, column, data row and value", "[io]") {
+  const std::string path = scratch("nan.csv").string();
+  CHECK_THAT(write_error(path, curve_with(std::nan(""))),
+             Catch::StartsWith(path + ":") && Catch::Contains("column 'p_MPa'") &&
+                 Catch::Contains("data row 2:") && Catch::Contains("nan is not a finite number"));
+}
+
+TEST_CASE("Writing an infinity is refused, naming the file, column, data row and value", "[io]") {
+  const std::string path = scratch("inf.csv").string();
+  CHECK_THAT(write_error(path, curve_with(-std::numeric_limits<double>::infinity())),
+             Catch::StartsWith(path + ":") && Catch::Contains("column 'p_MPa'") &&
+                 Catch::Contains("data row 2:") && Catch::Contains("-inf is not a finite number"));
+  auto c = curve_with(1.0);
+  c.rows[0][0] = std::numeric_limits<double>::infinity();  // first row, first column
+  CHECK_THAT(write_error(path, c), Catch::Contains("column 'rho', data row 1: inf"));
+}
+
+TEST_CASE("A refused write leaves no file, no .part, and an existing file untouched", "[io]") {
+  const auto path = scratch("refused.csv");
+  CHECK_THROWS_AS(write_curve_file(path.string(), curve_with(std::nan(""))), InputError);
+  CHECK_FALSE(std::filesystem::exists(path));
+  CHECK_FALSE(std::filesystem::exists(path.string() + ".part"));
+  // A good file already there stays as it was.
+  write_curve_file(path.string(), curve_with(2.0));
+  CHECK_THROWS_AS(write_curve_file(path.string(), curve_with(std::nan(""))), InputError);
+  CHECK_FALSE(std::filesystem::exists(path.string() + ".part"));
+  const auto back = read_curve_file(path.string());
+  REQUIRE(back.rows.size() == 3);
+  CHECK(back.rows[1][1] == 2.0);
 }
 
 TEST_CASE("Coefficient files are read and checked", "[io]") {
