@@ -8,12 +8,13 @@ catch_discover_tests(densa_tests)
 
 add_executable(densa_fit_tests fit/test_fit.cpp fit/test_reference_curve.cpp fit/test_fit_datasets.cpp)
 target_compile_definitions(densa_fit_tests PRIVATE DENSA_DATA_DIR="${PROJECT_SOURCE_DIR}/datasets")
-target_include_directories(densa_fit_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_include_directories(densa_fit_tests PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(densa_fit_tests PRIVATE densa_fit Ceres::ceres Catch2::Catch2WithMain densa_warnings)
 catch_discover_tests(densa_fit_tests)
 
 add_executable(densa_fe_tests fe/test_fe.cpp)
 target_link_libraries(densa_fe_tests PRIVATE densa_fe Catch2::Catch2WithMain densa_warnings)
+target_include_directories(densa_fe_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # support/dependency.hpp
 target_compile_definitions(densa_fe_tests PRIVATE DENSA_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 catch_discover_tests(densa_fe_tests)
 

@@ -1,5 +1,5 @@
 // FE reference generator: the CalculiX .dat parser on stored output, the deck, and a coarse
-// real run against Storåkers (skipped, with a message, where ccx is not installed).
+// real run against Storåkers (where ccx is not installed: a failure in CI, NOT RUN elsewhere).
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
@@ -9,6 +9,7 @@
 
 #include "dem/error.hpp"
 #include "dem/laws/storakers.hpp"
+#include "support/dependency.hpp"
 #include "unitcell/fe/fe_reference.hpp"
 
 using namespace densa;
@@ -52,10 +53,11 @@ TEST_CASE("FE options are validated", "[fe]") {
 }
 
 TEST_CASE("A coarse FE unit cell approaches Storakers at small indentation", "[fe][ccx]") {
-  if (std::system("command -v ccx >/dev/null 2>&1") != 0) {
-    WARN("ccx (CalculiX) is not installed: FE integration test not run (apt-get install calculix-ccx)");
+  // Fails in CI, reports NOT RUN elsewhere: a missing ccx must not look like a pass.
+  if (!test::require_dependency(std::system("command -v ccx >/dev/null 2>&1") == 0,
+                                "ccx (CalculiX) on PATH, which the FE integration test runs",
+                                "sudo apt-get install calculix-ccx (or scripts/install-deps)"))
     return;
-  }
   fe::FeOptions o;
   o.material = lead();
   o.rho_max = 0.545;

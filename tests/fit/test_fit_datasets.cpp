@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "fit/fit.hpp"
+#include "support/dependency.hpp"
 
 using namespace densa;
 
@@ -22,11 +23,22 @@ std::vector<fit::ReferenceCurve> load(const std::string& material) {
 TEST_CASE("Per-material fits reproduce the shipped FE curves and beat the published law",
           "[fit][datasets]") {
   for (const char* material : {"lead", "copper"}) {
-    const std::string file = std::string(DENSA_DATA_DIR) + "/fe/" + material + "_sc_die.csv";
-    if (!std::filesystem::exists(file)) {
-      WARN("no shipped dataset " << file);
-      continue;
+    // Both curves are read: a missing one fails in CI and is reported NOT RUN elsewhere.
+    bool present = true;
+    std::string missing;
+    for (const char* path : {"isostatic", "die"}) {
+      const std::string file =
+          std::string(DENSA_DATA_DIR) + "/fe/" + material + "_sc_" + path + ".csv";
+      if (!std::filesystem::exists(file)) {
+        present = false;
+        missing += (missing.empty() ? "" : ", ") + file;
+      }
     }
+    if (!test::require_dependency(present, "the shipped FE dataset " + missing,
+                                  "git checkout -- datasets/fe/ (the files are tracked), or "
+                                  "regenerate them with scripts/make-fe-datasets (needs ccx, "
+                                  "about 40 minutes)"))
+      continue;
     const auto curves = load(material);
     fit::FitOptions opt;
     opt.multistart = 4;
