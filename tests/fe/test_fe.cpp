@@ -1,5 +1,5 @@
 // FE reference generator: the CalculiX .dat parser on stored output, the deck, and a coarse
-// real run against Storåkers (where ccx is not installed: a failure in CI, NOT RUN elsewhere).
+// real run against Storåkers (skipped, with a message, where ccx is not installed).
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
