@@ -4,7 +4,7 @@ target_link_libraries(densa_app_common PUBLIC densa_io CLI11::CLI11 fmt::fmt PRI
 add_subdirectory(validate)
 
 add_executable(densa densa.cpp cmd_unitcell.cpp cmd_fit.cpp cmd_fe.cpp cmd_dem.cpp cmd_validate.cpp)
-target_link_libraries(densa PRIVATE densa_validate densa_app_common densa_dem densa_fe densa_fit
+target_link_libraries(densa PRIVATE densa_validate densa_app_common densa_engine densa_fe densa_fit
                       densa_unitcell densa_io CLI11::CLI11 fmt::fmt densa_warnings)
 
 # The Gmsh mesher of densa fe-reference, a program of its own (unitcell/fe/densa_mesh.cpp) so

@@ -6,14 +6,14 @@
 
 #include "apps/commands.hpp"
 #include "apps/common_options.hpp"
-#include "dem/engine.hpp"
+#include "dem/engine/engine.hpp"
 #include "dem/io/curve_file.hpp"
 #include "dem/io/packing_file.hpp"
 #include "dem/io/plot.hpp"
 #include "dem/io/vtk.hpp"
-#include "dem/voronoi.hpp"
+#include "dem/voronoi/voronoi.hpp"
 
-namespace densa::app {
+namespace densa::apps {
 namespace {
 
 Eigen::Vector3d parse_triplet(const std::string& s, const char* option) {
@@ -35,7 +35,7 @@ struct PackArgs {
 };
 
 void run_pack(const PackArgs& a, const Context& ctx) {
-  dem::PackOptions o;
+  engine::PackOptions o;
   o.count = a.count;
   o.radius = a.radius_mm * 1e-3;
   o.polydispersity = a.polydispersity;
@@ -44,7 +44,7 @@ void run_pack(const PackArgs& a, const Context& ctx) {
   o.periodic = {a.periodic, a.periodic, a.periodic};
   o.seed = a.seed;
   o.progress_seconds = 5.0;
-  const auto p = dem::random_packing(o);
+  const auto p = engine::random_packing(o);
   io::write_packing_file(a.out, p, io::provenance("densa pack", ctx.command_line));
   std::fprintf(stderr, "densa pack: %zu spheres, density %.4f, %s, seed %u -> %s\n", p.centres.size(),
                p.density(), a.periodic ? "periodic" : "walls", a.seed, a.out.c_str());
@@ -59,12 +59,12 @@ struct CompactArgs {
   double rho_max = 0.95;
   double stress_max_mpa = 0.0;
   // Defaults are the engine's.
-  double strain_per_step = dem::CompactionOptions{}.strain_per_step;
-  double dt_safety = dem::CompactionOptions{}.dt_safety;
-  double damping = dem::CompactionOptions{}.local_damping;
-  double mass_scale = dem::CompactionOptions{}.mass_scale;
-  double voronoi_displacement = dem::CompactionOptions{}.voronoi_displacement;
-  double voronoi_volume = dem::CompactionOptions{}.voronoi_volume;
+  double strain_per_step = engine::CompactionOptions{}.strain_per_step;
+  double dt_safety = engine::CompactionOptions{}.dt_safety;
+  double damping = engine::CompactionOptions{}.local_damping;
+  double mass_scale = engine::CompactionOptions{}.mass_scale;
+  double voronoi_displacement = engine::CompactionOptions{}.voronoi_displacement;
+  double voronoi_volume = engine::CompactionOptions{}.voronoi_volume;
   int voronoi_every = 0;
   bool no_voronoi_skip = false;
   bool no_voronoi_predict = false;
@@ -77,10 +77,10 @@ struct CompactArgs {
 };
 
 void run_compact(const CompactArgs& a, const Context& ctx) {
-  const dem::Packing packing = io::read_packing_file(a.packing);
+  const Packing packing = io::read_packing_file(a.packing);
   const Material mat = resolve_material(a.material);
   const LawOptions law = resolve_law(a.law);
-  dem::CompactionOptions o;
+  engine::CompactionOptions o;
   o.loading = parse_name(kAxialPathNames, a.path, "--path");
   const bool periodic = packing.periodic[0];
   if (!a.boundary.empty() && a.boundary != "walls" && a.boundary != "periodic")
@@ -107,11 +107,11 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
   o.checkpoint_seconds = a.checkpoint_seconds;
   o.resume = a.resume;
   o.validate();
-  dem::RunHooks hooks;
+  engine::RunHooks hooks;
   int snapshot = 0;
   if (!a.vtk.empty()) {
     std::filesystem::create_directories(a.vtk);
-    hooks.on_measure = [&](const dem::Measurement& m, const auto& x, const auto& r, const auto& rho) {
+    hooks.on_measure = [&](const engine::Measurement& m, const auto& x, const auto& r, const auto& rho) {
       io::write_vtk_particles(fmt::format("{}/particles_{:04d}.vtk", a.vtk, snapshot++), x, r, rho,
                               fmt::format("densa compact step {} density {:.4f}", m.step, m.density));
     };
@@ -119,7 +119,7 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
   std::fprintf(stderr, "densa compact: %zu spheres, %s, %s, %s law, to rho %.3f\n",
                packing.centres.size(), periodic ? "periodic" : "walls", a.path.c_str(),
                a.law.law.c_str(), a.rho_max);
-  const auto r = dem::run_compaction(packing, mat, law, o, hooks);
+  const auto r = engine::run_compaction(packing, mat, law, o, hooks);
   io::CurveFile f;
   f.meta = io::provenance("densa compact", ctx.command_line);
   for (auto& kv : law.describe(mat)) f.meta.push_back(kv);
@@ -199,7 +199,7 @@ struct VoronoiArgs {
 
 void run_voronoi(const VoronoiArgs& a, const Context& ctx) {
   const auto p = io::read_packing_file(a.packing);
-  const auto res = dem::power_cells(p.centres, p.radii, {p.lo, p.hi, p.periodic});
+  const auto res = voronoi::power_cells(p.centres, p.radii, {p.lo, p.hi, p.periodic});
   io::CurveFile f;
   f.meta = io::provenance("densa voronoi", ctx.command_line);
   f.meta.emplace_back("packing", a.packing);
@@ -277,4 +277,4 @@ void register_dem(CLI::App& app, const Context& ctx) {
   }
 }
 
-}  // namespace densa::app
+}  // namespace densa::apps

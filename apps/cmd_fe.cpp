@@ -10,7 +10,7 @@
 #include "dem/io/plot.hpp"
 #include "unitcell/fe/fe_reference.hpp"
 
-namespace densa::app {
+namespace densa::apps {
 namespace {
 
 struct FeArgs {
@@ -38,7 +38,7 @@ double parse_mesh_size(const std::string& s) {
 }
 
 // Max relative difference of szz between two curves on their common density range above 0.6.
-std::pair<double, double> mesh_difference(const fe::FeResult& a, const fe::FeResult& b) {
+std::pair<double, double> mesh_difference(const unitcell::fe::FeResult& a, const unitcell::fe::FeResult& b) {
   std::vector<double> rho, szz;
   for (const auto& q : b.increments) {
     rho.push_back(q.rho);
@@ -57,7 +57,7 @@ std::pair<double, double> mesh_difference(const fe::FeResult& a, const fe::FeRes
 }
 
 void run(const FeArgs& a, const Context& ctx) {
-  fe::FeOptions o;
+  unitcell::fe::FeOptions o;
   o.material = resolve_material(a.material);
   o.path = parse_name(kAxialPathNames, a.path, "--path");
   o.rho_max = a.rho_max;
@@ -67,7 +67,7 @@ void run(const FeArgs& a, const Context& ctx) {
   o.max_increment = a.max_increment > 0 ? a.max_increment
                     : o.path == PathKind::isostatic ? 0.02 : 0.005;
   o.validate();
-  auto r = fe::run_fe_reference(o);
+  auto r = unitcell::fe::run_fe_reference(o);
   // A run that stops well before the last pores close is retried with increments four times
   // smaller (the contact at the cell's edges is the usual cause); both are recorded.
   std::string retry_note;
@@ -80,11 +80,11 @@ void run(const FeArgs& a, const Context& ctx) {
     o.max_increment /= 4;
     o.initial_increment = std::min(o.initial_increment, o.max_increment);
     o.validate();
-    r = fe::run_fe_reference(o);
+    r = unitcell::fe::run_fe_reference(o);
   }
-  io::CurveFile f = fe::fe_curve(r, o, io::provenance("densa fe-reference", ctx.command_line));
+  io::CurveFile f = unitcell::fe::fe_curve(r, o, io::provenance("densa fe-reference", ctx.command_line));
   if (!retry_note.empty()) f.meta.emplace_back("retries", retry_note);
-  const auto checks = fe::fe_checks(r, o);
+  const auto checks = unitcell::fe::fe_checks(r, o);
   std::fprintf(stderr, "densa fe-reference: converged to rho %.4f%s in %.0f s\n",
                r.increments.back().rho, r.completed ? "" : (" (stopped: " + r.stop_reason + ")").c_str(),
                r.wall_seconds);
@@ -94,11 +94,11 @@ void run(const FeArgs& a, const Context& ctx) {
     std::fprintf(stderr, "densa fe-reference: check: the three face forces agree within %.2f %%\n",
                  100 * checks.face_spread);
   if (!a.mesh_study.empty()) {
-    fe::FeOptions coarse = o;
+    unitcell::fe::FeOptions coarse = o;
     coarse.mesh_fraction = parse_mesh_size(a.mesh_study);
     coarse.validate();
     std::fprintf(stderr, "densa fe-reference: mesh study, second size %.4g R\n", coarse.mesh_fraction);
-    const auto rc = fe::run_fe_reference(coarse);
+    const auto rc = unitcell::fe::run_fe_reference(coarse);
     const auto [diff, at] = mesh_difference(r, rc);
     f.meta.emplace_back("uncertainty_mesh",
                         fmt::format("max |szz(size {:.4g} R) / szz(size {:.4g} R) - 1| = {:.4f} at "
@@ -142,4 +142,4 @@ void register_fe_reference(CLI::App& app, const Context& ctx) {
   cmd->callback([a, &ctx] { run(*a, ctx); });
 }
 
-}  // namespace densa::app
+}  // namespace densa::apps

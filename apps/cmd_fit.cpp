@@ -5,16 +5,16 @@
 #include <sstream>
 
 #include "apps/commands.hpp"
-#include "dem/law_model.hpp"
-#include "dem/names.hpp"
-#include "dem/error.hpp"
+#include "dem/common/law_model.hpp"
+#include "dem/common/names.hpp"
+#include "dem/common/error.hpp"
 #include "dem/io/coeffs_file.hpp"
 #include "dem/io/curve_file.hpp"
 #include "dem/io/provenance.hpp"
 #include "fit/fit.hpp"
 #include "fit/report.hpp"
 
-namespace densa::app {
+namespace densa::apps {
 namespace {
 
 struct FitArgs {
@@ -104,4 +104,4 @@ void register_fit(CLI::App& app, const Context& ctx) {
   cmd->callback([a, &ctx] { run(*a, ctx); });
 }
 
-}  // namespace densa::app
+}  // namespace densa::apps

@@ -11,7 +11,7 @@
 #include "unitcell/curve_table.hpp"
 #include "unitcell/unit_cell.hpp"
 
-namespace densa::app {
+namespace densa::apps {
 namespace {
 
 struct UnitcellArgs {
@@ -114,4 +114,4 @@ void register_unitcell(CLI::App& app, const Context& ctx) {
   cmd->callback([a, &ctx] { run(*a, ctx); });
 }
 
-}  // namespace densa::app
+}  // namespace densa::apps

@@ -9,7 +9,7 @@
 #include "apps/validate/render.hpp"
 #include "dem/io/curve_file.hpp"
 
-namespace densa::app {
+namespace densa::apps {
 namespace {
 
 struct ValidateArgs {
@@ -51,4 +51,4 @@ void register_validate(CLI::App& app, const Context& ctx) {
   cmd->callback([a, &ctx] { run(*a, ctx); });
 }
 
-}  // namespace densa::app
+}  // namespace densa::apps

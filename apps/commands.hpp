@@ -3,7 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
-namespace densa::app {
+namespace densa::apps {
 
 struct Context {
   std::string command_line;  // as typed, recorded in every output file
@@ -15,4 +15,4 @@ void register_fe_reference(CLI::App& app, const Context& ctx);
 void register_dem(CLI::App& app, const Context& ctx);
 void register_validate(CLI::App& app, const Context& ctx);
 
-}  // namespace densa::app
+}  // namespace densa::apps

@@ -6,7 +6,7 @@
 #include "dem/io/coeffs_file.hpp"
 #include "dem/io/material_db.hpp"
 
-namespace densa::app {
+namespace densa::apps {
 
 void add_material_options(CLI::App* cmd, MaterialArgs& a) {
   cmd->add_option("--material", a.name,
@@ -108,9 +108,9 @@ io::Meta material_meta(const Material& m) {
           {"material_source", m.source}};
 }
 
-}  // namespace densa::app
+}  // namespace densa::apps
 
-namespace densa::app {
+namespace densa::apps {
 
 double interpolate(const std::vector<double>& x, const std::vector<double>& y, double at) {
   for (std::size_t k = 1; k < x.size(); ++k)
@@ -119,4 +119,4 @@ double interpolate(const std::vector<double>& x, const std::vector<double>& y, d
 }
 
 
-}  // namespace densa::app
+}  // namespace densa::apps

@@ -7,10 +7,10 @@
 #include <vector>
 
 #include "dem/io/provenance.hpp"
-#include "dem/law_model.hpp"
-#include "dem/material.hpp"
+#include "dem/common/law_model.hpp"
+#include "dem/common/material.hpp"
 
-namespace densa::app {
+namespace densa::apps {
 
 struct MaterialArgs {
   std::string name = "lead";
@@ -38,4 +38,4 @@ io::Meta material_meta(const Material& m);
 // Linear interpolation of y(x) at `at` for increasing x; NaN outside the range.
 double interpolate(const std::vector<double>& x, const std::vector<double>& y, double at);
 
-}  // namespace densa::app
+}  // namespace densa::apps

@@ -5,7 +5,7 @@
 #include <exception>
 
 #include "apps/commands.hpp"
-#include "dem/error.hpp"
+#include "dem/common/error.hpp"
 #include "dem/io/provenance.hpp"
 
 int main(int argc, char** argv) {
@@ -13,12 +13,12 @@ int main(int argc, char** argv) {
                "high-density contact law.\nVersion " + densa::io::version_string()};
   app.set_version_flag("--version", densa::io::version_string());
   app.require_subcommand(1);
-  const densa::app::Context ctx{densa::io::command_line(argc, argv)};
-  densa::app::register_unitcell(app, ctx);
-  densa::app::register_fit(app, ctx);
-  densa::app::register_fe_reference(app, ctx);
-  densa::app::register_dem(app, ctx);
-  densa::app::register_validate(app, ctx);
+  const densa::apps::Context ctx{densa::io::command_line(argc, argv)};
+  densa::apps::register_unitcell(app, ctx);
+  densa::apps::register_fit(app, ctx);
+  densa::apps::register_fe_reference(app, ctx);
+  densa::apps::register_dem(app, ctx);
+  densa::apps::register_validate(app, ctx);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -13,8 +13,8 @@
 #include <string>
 
 #include "bench/bench_log.hpp"
-#include "dem/engine.hpp"
-#include "dem/voronoi.hpp"
+#include "dem/engine/engine.hpp"
+#include "dem/voronoi/voronoi.hpp"
 
 using namespace densa;
 
@@ -33,8 +33,8 @@ long peak_kib() {
 // spheres the serial packer scales worse than linearly (bench/README.md), so 1e6 is 2x2x2
 // tiles of 125000: the engine's work per particle is that of a random packing, only its
 // largest scale repeats.
-dem::Packing tiled(const dem::Packing& p, int k) {
-  dem::Packing t = p;
+Packing tiled(const Packing& p, int k) {
+  Packing t = p;
   const Eigen::Vector3d L = p.hi - p.lo;
   t.centres.clear();
   t.radii.clear();
@@ -72,13 +72,13 @@ int main(int argc, char** argv) {
   if (only > 0) sizes = {only};
   for (int n : sizes) {
     const double tp = now();
-    dem::PackOptions po;
+    engine::PackOptions po;
     const int tiles = n >= 1000000 ? 2 : 1;
     po.count = n / (tiles * tiles * tiles);
     po.radius = 0.1e-3;
     po.density = 0.45;
     po.periodic = {true, true, true};
-    const auto packing = tiled(dem::random_packing(po), tiles);
+    const auto packing = tiled(engine::random_packing(po), tiles);
     std::fprintf(stderr, "bench_dem: %zu spheres packed in %.1f s\n", packing.centres.size(), now() - tp);
     // (threads, sorted): the unsorted run shows what the spatial sort of the particles saves.
     std::vector<std::pair<int, bool>> runs{{1, true}, {2, true}};
@@ -88,10 +88,10 @@ int main(int argc, char** argv) {
       const bool sorted = rs.second;
       // One tessellation of the loose packing, on the run's threads.
       const double t0 = now();
-      dem::power_cells(packing.centres, packing.radii, {packing.lo, packing.hi, packing.periodic}, 0.0, threads);
+      voronoi::power_cells(packing.centres, packing.radii, {packing.lo, packing.hi, packing.periodic}, 0.0, threads);
       const double tess_ms = (now() - t0) * 1e3;
       double tess_dense_ms = 0.0;
-      dem::CompactionOptions o;
+      engine::CompactionOptions o;
       o.threads = threads;
       o.sort_particles = sorted;
       o.rho_max = 0.72;
@@ -103,8 +103,8 @@ int main(int argc, char** argv) {
       law.kind = laws::kind_of<laws::Hertz>;
       std::vector<std::pair<double, long>> marks;  // (wall time, step) at each measurement
       std::vector<double> coord, dens;
-      dem::RunHooks hooks;
-      hooks.on_measure = [&](const dem::Measurement& m, const auto& x, const auto& r, const auto&) {
+      engine::RunHooks hooks;
+      hooks.on_measure = [&](const engine::Measurement& m, const auto& x, const auto& r, const auto&) {
         marks.emplace_back(now(), m.step);
         coord.push_back(m.coordination);
         dens.push_back(m.density);
@@ -115,13 +115,13 @@ int main(int argc, char** argv) {
           for (auto& p : w)
             for (int a = 0; a < 3; ++a) p[a] -= L * std::floor(p[a] / L);
           const double t2 = now();
-          dem::power_cells(w, r, {Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(L), packing.periodic},
+          voronoi::power_cells(w, r, {Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(L), packing.periodic},
                            0.0, threads);
           tess_dense_ms = (now() - t2) * 1e3;  // after the last mark: not in any band
         }
       };
       const double t1 = now();
-      dem::run_compaction(packing, copper, law, o, hooks);
+      engine::run_compaction(packing, copper, law, o, hooks);
       const double run = now() - t1 - tess_dense_ms * 1e-3;
       for (std::size_t k = 1; k < marks.size(); ++k) {
         const bool loose = k == 1, dense = k + 1 == marks.size();

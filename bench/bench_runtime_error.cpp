@@ -13,7 +13,7 @@
 #include <fstream>
 #include <functional>
 
-#include "dem/engine.hpp"
+#include "dem/engine/engine.hpp"
 #include "dem/io/plot.hpp"
 #include "bench/bench_log.hpp"
 
@@ -26,10 +26,10 @@ struct Curve {
   long steps, tess;
 };
 
-Curve run(const dem::Packing& p, const dem::CompactionOptions& o) {
+Curve run(const Packing& p, const engine::CompactionOptions& o) {
   const Material lead{"lead", 20.5e6, 4.17, 16e9, 0.44, 11340, "bench"};
   LawOptions law;
-  const auto r = dem::run_compaction(p, lead, law, o);
+  const auto r = engine::run_compaction(p, lead, law, o);
   Curve c{{}, {}, r.wall_seconds, r.steps, r.tessellations};
   for (const auto& m : r.curve) {
     c.rho.push_back(m.density);
@@ -50,8 +50,8 @@ double at(const Curve& c, double r) {
 // yet jammed (stress near zero, where a relative deviation means nothing).
 // The defaults of a path, and the converged reference: a quarter of the strain per step, a
 // third of the time step, tessellation at 1e-3 volume change or 0.002 R non-affine motion.
-dem::CompactionOptions defaults(PathKind load) {
-  dem::CompactionOptions o;
+engine::CompactionOptions defaults(PathKind load) {
+  engine::CompactionOptions o;
   o.loading = load;
   o.rho_max = 0.95;
   o.progress_seconds = 0;
@@ -59,8 +59,8 @@ dem::CompactionOptions defaults(PathKind load) {
   return o;
 }
 
-dem::CompactionOptions reference(PathKind load) {
-  dem::CompactionOptions o = defaults(load);
+engine::CompactionOptions reference(PathKind load) {
+  engine::CompactionOptions o = defaults(load);
   o.strain_per_step = 5e-7;
   o.dt_safety = 0.1;
   o.voronoi_volume = 1e-3;
@@ -81,9 +81,9 @@ int main(int argc, char** argv) {
   auto out = [&](const std::string& s) { log.out(s); };
   out(fmt::format("{:<10} {:<28} {:>10} {:>10} {:>8} {:>12}\n", "path", "setting", "seconds", "steps",
                   "tess", "max_dev"));
-  dem::PackOptions po;
-  const auto packing = dem::random_packing(po);
-  using Tweak = std::function<void(dem::CompactionOptions&)>;
+  engine::PackOptions po;
+  const auto packing = engine::random_packing(po);
+  using Tweak = std::function<void(engine::CompactionOptions&)>;
   const std::vector<std::pair<std::string, Tweak>> settings{
       {"default", [](auto&) {}},
       {"strain_per_step=1e-6", [](auto& o) { o.strain_per_step = 1e-6; }},
@@ -111,7 +111,7 @@ int main(int argc, char** argv) {
                     "max relative deviation of szz from the reference, rho 0.6-0.95", true, {}};
   for (auto load : {PathKind::isostatic, PathKind::die}) {
     const std::string path = load == PathKind::isostatic ? "isostatic" : "die";
-    const dem::CompactionOptions base = defaults(load), ref_opt = reference(load);
+    const engine::CompactionOptions base = defaults(load), ref_opt = reference(load);
     const Curve ref = run(packing, ref_opt);
     out(fmt::format("{:<10} {:<28} {:>10.2f} {:>10} {:>8} {:>12}\n", path, "reference", ref.seconds,
                     ref.steps, ref.tess, "0"));
@@ -147,19 +147,19 @@ int main(int argc, char** argv) {
     for (const auto& c : cs) m.seconds += c.seconds;
     return m;
   };
-  dem::PackOptions big;
+  engine::PackOptions big;
   big.count = 400;
   big.density = 0.5;
   big.periodic = {true, true, true};
-  const auto packing_400 = dem::random_packing(big);
+  const auto packing_400 = engine::random_packing(big);
   for (auto load : {PathKind::isostatic, PathKind::die}) {
     const std::string path = load == PathKind::isostatic ? "isostatic" : "die";
-    const dem::CompactionOptions base = defaults(load), ref_opt = reference(load);
+    const engine::CompactionOptions base = defaults(load), ref_opt = reference(load);
     std::vector<Curve> refs, defs;
     for (unsigned seed = 1; seed <= 4; ++seed) {
-      dem::PackOptions ps;
+      engine::PackOptions ps;
       ps.seed = seed;
-      const auto p = dem::random_packing(ps);
+      const auto p = engine::random_packing(ps);
       refs.push_back(run(p, ref_opt));
       defs.push_back(run(p, base));
     }

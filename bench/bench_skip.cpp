@@ -17,25 +17,25 @@
 #include <fmt/format.h>
 
 #include "bench/bench_log.hpp"
-#include "dem/engine.hpp"
+#include "dem/engine/engine.hpp"
 
 using namespace densa;
 
 namespace {
 const Material lead{"lead", 20.5e6, 4.17, 16e9, 0.44, 11340, "bench"};
 
-dem::Packing scene(int n) {
-  dem::PackOptions po;
+Packing scene(int n) {
+  engine::PackOptions po;
   po.count = n;
   if (n > 32) {
     po.radius = 0.1e-3;
     po.density = 0.45;
     po.periodic = {true, true, true};
   }
-  return dem::random_packing(po);
+  return engine::random_packing(po);
 }
 
-double mean_stress(const dem::CompactionResult& r) {
+double mean_stress(const engine::CompactionResult& r) {
   const auto& m = r.curve.back();
   return (m.love_weber[0] + m.love_weber[1] + m.love_weber[2]) / 3.0;
 }
@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
                           Case{"harthong rho0 0.7 no rho0 skip", H, 0, 0.2, 0.7, false},
                           Case{"harthong tessellation every 100", H, 100, 0.2},
                           Case{"harthong skin 0.001 R", H, 0, 0.001}}) {
-      dem::CompactionOptions o;
+      engine::CompactionOptions o;
       o.rho_max = n > 32 ? 0.8 : 0.95;
       o.strain_per_step = n > 32 ? 1e-5 : 2e-6;
       o.voronoi_every = c.every;
@@ -76,7 +76,7 @@ int main(int argc, char** argv) {
       LawOptions law;
       law.kind = c.law;
       law.rho0 = c.rho0;
-      const auto r = dem::run_compaction(p, lead, law, o);
+      const auto r = engine::run_compaction(p, lead, law, o);
       log.out(fmt::format("{:<6} {:<34} {:>9.2f} {:>9} {:>8} {:>8} {:>9.2f} {:>7.1f} {:>9} {:>10.3f}\n",
                           n, c.name, r.wall_seconds, r.steps, r.neighbour_builds, r.tessellations,
                           r.voronoi_seconds, 100 * r.voronoi_seconds / r.wall_seconds,
@@ -122,7 +122,7 @@ int main(int argc, char** argv) {
       // The slow scene at the default rate: the default and the old default only.
       if (!sc.all_policies && pol.name.back() != '*' && pol.name.rfind("box scaling, 0.1", 0) != 0)
         continue;
-      dem::CompactionOptions o;
+      engine::CompactionOptions o;
       o.loading = sc.load;
       o.rho_max = sc.rho_max;
       o.strain_per_step = sc.strain_per_step;
@@ -133,7 +133,7 @@ int main(int argc, char** argv) {
       o.progress_seconds = 0;
       LawOptions law;
       law.kind = laws::kind_of<laws::Harthong>;
-      const auto r = dem::run_compaction(p, lead, law, o);
+      const auto r = engine::run_compaction(p, lead, law, o);
       const double pe = mean_stress(r);
       if (pol.every > 0) p_ref = pe;
       log.out(fmt::format("{:<24} {:<30} {:>8.2f} {:>7} {:>8.2f} {:>7.1f} {:>8} {:>10.2e} {:>10.2e} {:>10.3f} {:>8}\n",
@@ -153,20 +153,20 @@ int main(int argc, char** argv) {
   log.out(fmt::format("{:>7} {:>9} {:>9} {:>7} {:>8} {:>7} {:>10} {:>10}\n", "threads", "seconds",
                       "steps", "tess", "tess_s", "tess_%", "drift_max", "drift_rms"));
   const Material copper{"copper", 500e6, 3.33, 120e9, 0.34, 8960, "bench"};
-  dem::PackOptions pc;
+  engine::PackOptions pc;
   pc.count = 4000;
   pc.radius = 0.1e-3;
   pc.density = 0.5;
   pc.periodic = {true, true, true};
-  const auto p4000 = dem::random_packing(pc);
+  const auto p4000 = engine::random_packing(pc);
   for (int threads : {1, 2}) {
-    dem::CompactionOptions o;
+    engine::CompactionOptions o;
     o.rho_max = 0.95;
     o.threads = threads;
     o.progress_seconds = 0;
     LawOptions law;
     law.kind = laws::kind_of<laws::Harthong>;
-    const auto r = dem::run_compaction(p4000, copper, law, o);
+    const auto r = engine::run_compaction(p4000, copper, law, o);
     log.out(fmt::format("{:>7} {:>9.2f} {:>9} {:>7} {:>8.2f} {:>7.1f} {:>10.2e} {:>10.2e}\n", threads,
                         r.wall_seconds, r.steps, r.tessellations, r.voronoi_seconds,
                         100 * r.voronoi_seconds / r.wall_seconds, r.rho_jump_max, r.rho_jump_rms));

@@ -10,8 +10,8 @@
 #include <nlopt.hpp>
 #include <random>
 
-#include "dem/error.hpp"
-#include "dem/law_model.hpp"
+#include "dem/common/error.hpp"
+#include "dem/common/law_model.hpp"
 #include "unitcell/unit_cell.hpp"
 
 namespace densa::fit {

@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "dem/laws/harthong.hpp"
-#include "dem/names.hpp"
+#include "dem/common/names.hpp"
 #include "fit/reference_curve.hpp"
 
 namespace densa::fit {

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "dem/io/curve_file.hpp"
-#include "dem/material.hpp"
+#include "dem/common/material.hpp"
 #include "unitcell/lattice.hpp"
 #include "unitcell/strain_path.hpp"
 

@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dem/io/plot.hpp"
-#include "dem/law_model.hpp"
+#include "dem/common/law_model.hpp"
 
 namespace densa::fit {
 namespace {

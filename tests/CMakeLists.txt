@@ -2,7 +2,7 @@
 file(GLOB DENSA_LAW_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/laws/test_*.cpp)
 add_executable(densa_tests ${DENSA_LAW_TESTS}
   unitcell/test_unit_cell.cpp unitcell/test_unit_cell_autodiff.cpp io/test_curve_file.cpp apps/test_cli.cpp)
-target_link_libraries(densa_tests PRIVATE densa_unitcell densa_dem densa_io Catch2::Catch2WithMain Ceres::ceres
+target_link_libraries(densa_tests PRIVATE densa_unitcell densa_engine densa_io Catch2::Catch2WithMain Ceres::ceres
                       densa_warnings)
 target_compile_definitions(densa_tests PRIVATE DENSA_BIN="$<TARGET_FILE:densa>")
 add_dependencies(densa_tests densa)
@@ -24,7 +24,7 @@ catch_discover_tests(densa_fe_tests TEST_PREFIX "fe:")  # so that ctest -R fe se
 
 add_executable(densa_dem_tests dem/test_engine.cpp dem/test_voronoi.cpp dem/test_stability.cpp
                dem/test_integrity.cpp)
-target_link_libraries(densa_dem_tests PRIVATE densa_dem densa_unitcell Catch2::Catch2WithMain densa_warnings)
+target_link_libraries(densa_dem_tests PRIVATE densa_engine densa_unitcell Catch2::Catch2WithMain densa_warnings)
 catch_discover_tests(densa_dem_tests)
 
 add_executable(densa_validate_tests validate/test_validate.cpp validate/test_lattice_block.cpp)

@@ -8,7 +8,7 @@
 
 #include <fmt/format.h>
 
-#include "dem/error.hpp"
+#include "dem/common/error.hpp"
 
 namespace densa::unitcell {
 namespace {

@@ -10,7 +10,7 @@
 #include <string_view>
 #include <vector>
 
-#include "dem/names.hpp"
+#include "dem/common/names.hpp"
 
 namespace densa::unitcell {
 

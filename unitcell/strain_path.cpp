@@ -3,7 +3,7 @@
 #include <cmath>
 #include <fmt/format.h>
 
-#include "dem/error.hpp"
+#include "dem/common/error.hpp"
 
 namespace densa::unitcell {
 

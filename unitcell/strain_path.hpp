@@ -8,7 +8,7 @@
 #include <string_view>
 #include <vector>
 
-#include "dem/loading_path.hpp"
+#include "dem/common/loading_path.hpp"
 
 namespace densa::unitcell {
 

@@ -26,10 +26,10 @@
 #include <variant>
 #include <vector>
 
-#include "dem/error.hpp"
-#include "dem/law_model.hpp"
+#include "dem/common/error.hpp"
+#include "dem/common/law_model.hpp"
 #include "dem/laws/scalar.hpp"
-#include "dem/periodic_cell.hpp"
+#include "dem/common/periodic_cell.hpp"
 #include "unitcell/lattice.hpp"
 #include "unitcell/strain_path.hpp"
 

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <fmt/format.h>
 
-#include "dem/error.hpp"
+#include "dem/common/error.hpp"
 
-namespace densa::app::validate {
+namespace densa::apps::validate {
 namespace {
 
 void require(bool ok, const char* field, double value, const char* range) {
@@ -38,4 +38,4 @@ void ValidationOptions::validate() const {
   if (out.empty()) throw InputError("validate: --out is empty (the report folder)");
 }
 
-}  // namespace densa::app::validate
+}  // namespace densa::apps::validate

@@ -4,9 +4,9 @@
 #include <string>
 #include <vector>
 
-#include "dem/material.hpp"
+#include "dem/common/material.hpp"
 
-namespace densa::app::validate {
+namespace densa::apps::validate {
 
 struct ValidationOptions {
   Material material;               // resolved and validated
@@ -28,4 +28,4 @@ struct ValidationOptions {
   void validate() const;
 };
 
-}  // namespace densa::app::validate
+}  // namespace densa::apps::validate

@@ -8,17 +8,17 @@
 
 #include "apps/common_options.hpp"
 #include "apps/validate/references.hpp"
-#include "dem/engine.hpp"
+#include "dem/engine/engine.hpp"
 #include "dem/io/curve_file.hpp"
 #include "dem/io/packing_file.hpp"
 #include "fit/report.hpp"
 #include "unitcell/unit_cell.hpp"
 
-namespace densa::app::validate {
+namespace densa::apps::validate {
 namespace fs = std::filesystem;
 namespace {
 
-DemCurve dem_curve(const dem::CompactionResult& r) {
+DemCurve dem_curve(const engine::CompactionResult& r) {
   DemCurve c;
   for (const auto& m : r.curve) {
     c.rho.push_back(m.density);
@@ -32,14 +32,14 @@ DemCurve dem_curve(const dem::CompactionResult& r) {
 }
 
 // Seed `seed`'s random packing, written once to the report folder for reruns.
-std::pair<dem::Packing, std::string> seed_packing(const ValidationOptions& opt, int seed,
+std::pair<Packing, std::string> seed_packing(const ValidationOptions& opt, int seed,
                                                   const io::Meta& prov) {
-  dem::PackOptions po;
+  engine::PackOptions po;
   po.count = opt.count;
   po.radius = opt.radius_mm * 1e-3;
   po.box = Eigen::Vector3d::Constant(opt.box_mm * 1e-3);
   po.seed = static_cast<unsigned>(seed);
-  auto packing = dem::random_packing(po);
+  auto packing = engine::random_packing(po);
   const std::string pf = (fs::path(opt.out) / fmt::format("packing_{}_seed{}.txt", opt.count, seed)).string();
   if (!fs::exists(pf)) io::write_packing_file(pf, packing, prov);
   return {std::move(packing), pf};
@@ -59,12 +59,12 @@ PathComparison compare_path(PathKind kind, std::size_t reference, const Validati
     lp.law = lc.name;
     for (int seed = 1; seed <= opt.seeds; ++seed) {
       const auto [packing, pf] = seed_packing(opt, seed, rep.provenance);
-      dem::CompactionOptions o;
+      engine::CompactionOptions o;
       o.loading = kind;
       o.rho_max = opt.rho_max;
       o.strain_per_step = opt.strain_per_step;
       o.progress_seconds = 0;
-      const auto r = dem::run_compaction(packing, rep.material, lc.law, o);
+      const auto r = engine::run_compaction(packing, rep.material, lc.law, o);
       SeedRun run{seed, pf, dem_curve(r), {}, r.steps, r.wall_seconds};
       for (double at : opt.densities) run.szz_at.push_back(interpolate(run.curve.rho, run.curve.szz_wall, at));
       lp.steps += r.steps;
@@ -89,16 +89,16 @@ LatticeCheck check_lattice(unitcell::Lattice lat, const LawOptions& law, const V
   const auto& info = unitcell::lattice_info(lat);
   const int cells = lat == unitcell::Lattice::sc ? 3 : 2;
   const auto block = unitcell::lattice_block(lat, cells, rep.options.radius_mm * 1e-3);
-  dem::Packing p;
+  Packing p;
   p.centres = block.centres;
   p.radii.assign(block.centres.size(), block.radius);
   p.hi = Eigen::Vector3d::Constant(block.edge);
   p.periodic = {true, true, true};
-  dem::CompactionOptions o;
+  engine::CompactionOptions o;
   o.rho_max = rep.options.rho_max;
   o.strain_per_step = 2e-5;
   o.progress_seconds = 0;
-  const auto res = dem::run_compaction(p, rep.material, law, o);
+  const auto res = engine::run_compaction(p, rep.material, law, o);
   std::vector<double> densities;
   for (std::size_t i = 1; i < res.curve.size(); ++i) densities.push_back(res.curve[i].density);
   const auto path = unitcell::path_through_densities("isostatic", {-1, -1, -1},
@@ -116,19 +116,19 @@ LatticeCheck check_lattice(unitcell::Lattice lat, const LawOptions& law, const V
 LargeRun run_large(const ValidationReport& rep) {
   LargeRun lr;
   lr.count = rep.options.large;
-  dem::PackOptions po;
+  engine::PackOptions po;
   po.count = lr.count;
   po.radius = rep.options.radius_mm * 1e-3;
   po.density = 0.45;
   po.periodic = {true, true, true};
-  const auto packing = dem::random_packing(po);
+  const auto packing = engine::random_packing(po);
   for (const auto& lc : rep.laws) {
-    dem::CompactionOptions o;
+    engine::CompactionOptions o;
     o.rho_max = rep.options.rho_max;
     o.strain_per_step = 1e-5;
     o.threads = 2;
     o.progress_seconds = 30;
-    const auto r = dem::run_compaction(packing, rep.material, lc.law, o);
+    const auto r = engine::run_compaction(packing, rep.material, lc.law, o);
     const auto c = dem_curve(r);
     LargeLaw ll{lc.name, c.rho, c.p, {}, r.steps, r.wall_seconds};
     for (double at : lr.densities) ll.p_at.push_back(interpolate(ll.rho, ll.p, at));
@@ -199,4 +199,4 @@ ValidationReport run_validation(const ValidationOptions& opt) {
   return rep;
 }
 
-}  // namespace densa::app::validate
+}  // namespace densa::apps::validate

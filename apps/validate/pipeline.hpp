@@ -5,7 +5,7 @@
 #include "apps/validate/options.hpp"
 #include "apps/validate/report.hpp"
 
-namespace densa::app::validate {
+namespace densa::apps::validate {
 
 // Validates the options, creates options.out and writes there what later runs read back: the
 // fitted coefficients (coeffs.json) and the packings (packing_<count>_seed<n>.txt, kept when
@@ -16,4 +16,4 @@ ValidationReport run_validation(const ValidationOptions& opt);
 // Mean, min and max of the finite values: the seeds whose curve reached the density (NaN).
 Spread spread(const std::vector<double>& values);
 
-}  // namespace densa::app::validate
+}  // namespace densa::apps::validate

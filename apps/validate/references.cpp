@@ -6,10 +6,10 @@
 #include <optional>
 #include <tuple>
 
-#include "dem/error.hpp"
+#include "dem/common/error.hpp"
 #include "dem/io/material_db.hpp"
 
-namespace densa::app::validate {
+namespace densa::apps::validate {
 namespace {
 
 std::string files_given(const std::vector<fit::ReferenceCurve>& curves) {
@@ -61,4 +61,4 @@ std::vector<std::string> default_reference_files(const std::string& material) {
   return files;
 }
 
-}  // namespace densa::app::validate
+}  // namespace densa::apps::validate

@@ -6,7 +6,7 @@
 
 #include "fit/reference_curve.hpp"
 
-namespace densa::app::validate {
+namespace densa::apps::validate {
 
 struct ReferenceRoles {
   std::size_t isostatic = 0, die = 0;  // indices into the curves given
@@ -26,4 +26,4 @@ void sort_references(std::vector<fit::ReferenceCurve>& curves);
 // datasets/fe/<material>_sc_isostatic.csv and ..._die.csv next to the shipped materials file.
 std::vector<std::string> default_reference_files(const std::string& material);
 
-}  // namespace densa::app::validate
+}  // namespace densa::apps::validate

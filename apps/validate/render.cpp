@@ -8,7 +8,7 @@
 #include "dem/io/plot.hpp"
 #include "fit/report.hpp"
 
-namespace densa::app::validate {
+namespace densa::apps::validate {
 namespace fs = std::filesystem;
 namespace {
 
@@ -141,4 +141,4 @@ void write_outputs(const ValidationReport& r) {
   }
 }
 
-}  // namespace densa::app::validate
+}  // namespace densa::apps::validate

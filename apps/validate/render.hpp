@@ -5,11 +5,11 @@
 
 #include "apps/validate/report.hpp"
 
-namespace densa::app::validate {
+namespace densa::apps::validate {
 
 std::string render_markdown(const ValidationReport& r);
 
 // Into r.options.out; plots are skipped with a message on stderr when gnuplot is missing.
 void write_outputs(const ValidationReport& r);
 
-}  // namespace densa::app::validate
+}  // namespace densa::apps::validate

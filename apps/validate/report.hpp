@@ -7,11 +7,11 @@
 
 #include "apps/validate/options.hpp"
 #include "dem/io/provenance.hpp"
-#include "dem/law_model.hpp"
-#include "dem/material.hpp"
+#include "dem/common/law_model.hpp"
+#include "dem/common/material.hpp"
 #include "fit/fit.hpp"
 
-namespace densa::app::validate {
+namespace densa::apps::validate {
 
 // One contact law as the DEM runs it ("storakers", "harthong-published", "harthong-fitted").
 struct LawCase {
@@ -92,4 +92,4 @@ struct ValidationReport {
   double total_seconds = 0.0;
 };
 
-}  // namespace densa::app::validate
+}  // namespace densa::apps::validate

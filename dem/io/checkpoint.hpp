@@ -15,7 +15,7 @@
 #include <utility>
 #include <vector>
 
-#include "dem/error.hpp"
+#include "dem/common/error.hpp"
 
 namespace densa::io {
 

@@ -6,8 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "dem/error.hpp"
-#include "dem/law_model.hpp"
+#include "dem/common/error.hpp"
+#include "dem/common/law_model.hpp"
 
 namespace densa::io {
 

@@ -8,7 +8,7 @@
 #include <set>
 #include <sstream>
 
-#include "dem/error.hpp"
+#include "dem/common/error.hpp"
 
 namespace densa::io {
 namespace {

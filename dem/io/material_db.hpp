@@ -3,7 +3,7 @@
 #include <string>
 #include <vector>
 
-#include "dem/material.hpp"
+#include "dem/common/material.hpp"
 
 namespace densa::io {
 

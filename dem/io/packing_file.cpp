@@ -5,13 +5,13 @@
 #include <fstream>
 #include <sstream>
 
-#include "dem/error.hpp"
+#include "dem/common/error.hpp"
 #include "dem/io/curve_file.hpp"
 
 namespace densa::io {
 
-dem::Packing parse_packing_text(const std::string& text, const std::string& name) {
-  dem::Packing p;
+Packing parse_packing_text(const std::string& text, const std::string& name) {
+  Packing p;
   p.source = name;
   bool have_box = false;
   std::istringstream in(text);
@@ -71,7 +71,7 @@ dem::Packing parse_packing_text(const std::string& text, const std::string& name
   return p;
 }
 
-dem::Packing read_packing_file(const std::string& path) {
+Packing read_packing_file(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(fmt::format("{}: cannot open the packing file", path));
   std::ostringstream ss;
@@ -79,7 +79,7 @@ dem::Packing read_packing_file(const std::string& path) {
   return parse_packing_text(ss.str(), path);
 }
 
-void write_packing_file(const std::string& path, const dem::Packing& p, const Meta& prov) {
+void write_packing_file(const std::string& path, const Packing& p, const Meta& prov) {
   std::string s = "# densa packing\n";
   for (const auto& [k, v] : prov) s += fmt::format("# {}: {}\n", k, v);
   s += fmt::format("# box: {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", p.lo.x(), p.lo.y(),

@@ -10,13 +10,13 @@
 #include <string>
 
 #include "dem/io/provenance.hpp"
-#include "dem/packing.hpp"
+#include "dem/common/packing.hpp"
 
 namespace densa::io {
 
 // Reads and validates; throws InputError naming the file, line and field.
-dem::Packing read_packing_file(const std::string& path);
-dem::Packing parse_packing_text(const std::string& text, const std::string& name);
-void write_packing_file(const std::string& path, const dem::Packing& p, const Meta& provenance);
+Packing read_packing_file(const std::string& path);
+Packing parse_packing_text(const std::string& text, const std::string& name);
+void write_packing_file(const std::string& path, const Packing& p, const Meta& provenance);
 
 }  // namespace densa::io

@@ -5,12 +5,12 @@
 #include <filesystem>
 #include <numbers>
 
-#include "dem/engine.hpp"
-#include "dem/error.hpp"
+#include "dem/engine/engine.hpp"
+#include "dem/common/error.hpp"
 #include "unitcell/unit_cell.hpp"
 
 using namespace densa;
-using namespace densa::dem;
+using namespace densa::engine;
 
 namespace {
 const double R = 0.15e-3;

@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "dem/engine.hpp"
-#include "dem/error.hpp"
+#include "dem/engine/engine.hpp"
+#include "dem/common/error.hpp"
 
 using namespace densa;
-using namespace densa::dem;
+using namespace densa::engine;
 
 namespace {
 const double R = 0.15e-3;

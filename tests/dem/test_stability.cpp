@@ -10,11 +10,11 @@
 #include <utility>
 #include <vector>
 
-#include "dem/engine.hpp"
-#include "dem/error.hpp"
+#include "dem/engine/engine.hpp"
+#include "dem/common/error.hpp"
 
 using namespace densa;
-using namespace densa::dem;
+using namespace densa::engine;
 
 namespace {
 Material material(double sigma0, double m) { return {"test", sigma0, m, 500 * sigma0, 0.3, 8000, "test"}; }

@@ -4,12 +4,13 @@
 #include <numbers>
 #include <random>
 
-#include "dem/error.hpp"
-#include "dem/packing.hpp"
-#include "dem/voronoi.hpp"
+#include "dem/common/error.hpp"
+#include "dem/engine/packer.hpp"
+#include "dem/voronoi/voronoi.hpp"
 
 using namespace densa;
-using namespace densa::dem;
+using namespace densa::engine;
+using namespace densa::voronoi;
 
 namespace {
 constexpr double kRadius = 0.1e-3;  // mean radius of the random packings [m]

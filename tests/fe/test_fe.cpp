@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "dem/error.hpp"
+#include "dem/common/error.hpp"
 #include "dem/laws/storakers.hpp"
 #include "support/dependency.hpp"
 #include "unitcell/fe/fe_reference.hpp"
@@ -23,7 +23,7 @@ TEST_CASE("The CalculiX .dat parser reads the total reaction of each set", "[fe]
   REQUIRE(in);
   std::stringstream ss;
   ss << in.rdbuf();
-  const auto t = fe::parse_ccx_dat(ss.str());
+  const auto t = unitcell::fe::parse_ccx_dat(ss.str());
   REQUIRE(t.size() == 9);
   CHECK(t[0].set == "BX");
   CHECK(t[0].time == Approx(0.002));
@@ -32,12 +32,12 @@ TEST_CASE("The CalculiX .dat parser reads the total reaction of each set", "[fe]
   CHECK(t[2].f[2] == Approx(-8.186913e-04));
   CHECK(t[8].time == Approx(0.007));
   CHECK(t[8].f[2] == Approx(-1.728548e-03));
-  CHECK_THROWS_AS(fe::parse_ccx_dat(" total force (fx,fy,fz) for set BX and time  0.1E+00\n\n x\n"),
+  CHECK_THROWS_AS(unitcell::fe::parse_ccx_dat(" total force (fx,fy,fz) for set BX and time  0.1E+00\n\n x\n"),
                   InputError);
 }
 
 TEST_CASE("FE options are validated", "[fe]") {
-  fe::FeOptions o;
+  unitcell::fe::FeOptions o;
   o.material = lead();
   CHECK_NOTHROW(o.validate());
   o.rho_max = 0.5;
@@ -58,7 +58,7 @@ TEST_CASE("A coarse FE unit cell approaches Storakers at small indentation", "[f
                                 "ccx (CalculiX) on PATH, which the FE integration test runs",
                                 "sudo apt-get install calculix-ccx (or scripts/install-deps)"))
     return;
-  fe::FeOptions o;
+  unitcell::fe::FeOptions o;
   o.material = lead();
   o.rho_max = 0.545;
   o.mesh_fraction = 0.25;
@@ -67,7 +67,7 @@ TEST_CASE("A coarse FE unit cell approaches Storakers at small indentation", "[f
   o.work_dir = (std::filesystem::temp_directory_path() / "densa_test_fe").string();
   o.mesher = DENSA_MESH_BIN;  // the test binary is not next to densa-mesh
   std::filesystem::remove_all(o.work_dir);  // a real run, not the cache
-  const auto r = fe::run_fe_reference(o, false);
+  const auto r = unitcell::fe::run_fe_reference(o, false);
   REQUIRE(r.completed);
   REQUIRE_FALSE(r.from_cache);
   const auto& last = r.increments.back();
@@ -77,9 +77,9 @@ TEST_CASE("A coarse FE unit cell approaches Storakers at small indentation", "[f
   const double fs = laws::storakers_loading_force(2 * (R - L / 2), R / 2, 20.5e6, 4.17);
   CHECK(last.fz / fs == Approx(1.0).margin(0.25));
   CHECK(last.fx == Approx(last.fz).epsilon(0.03));  // isostatic: the faces agree
-  const auto c = fe::fe_curve(r, o, {{"tool", "test"}});
+  const auto c = unitcell::fe::fe_curve(r, o, {{"tool", "test"}});
   CHECK(c.find_meta("converged_to_rho").has_value());
   CHECK(c.find_meta("solver")->find("CalculiX") != std::string::npos);
   // Same inputs again: the finished run is reused.
-  CHECK(fe::run_fe_reference(o, false).from_cache);
+  CHECK(unitcell::fe::run_fe_reference(o, false).from_cache);
 }

@@ -1,7 +1,7 @@
 // Reference curves: validation with clear errors naming the file and the field.
 #include <catch2/catch.hpp>
 
-#include "dem/error.hpp"
+#include "dem/common/error.hpp"
 #include "fit/reference_curve.hpp"
 
 using namespace densa;

@@ -5,7 +5,7 @@
 #include <fstream>
 #include <limits>
 
-#include "dem/error.hpp"
+#include "dem/common/error.hpp"
 #include "dem/io/coeffs_file.hpp"
 #include "dem/io/curve_file.hpp"
 

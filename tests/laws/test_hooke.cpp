@@ -4,7 +4,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "dem/engine.hpp"
+#include "dem/engine/engine.hpp"
 #include "dem/laws/registry.hpp"
 #include "unitcell/unit_cell.hpp"
 
@@ -57,17 +57,17 @@ TEST_CASE("Hooke in the unit cell and in the DEM gives the simple-cubic closed f
       CHECK(pt.stress[a] == Approx(sc_stress(sc_edge(pt.rho))).epsilon(1e-12).margin(1e-6));
 
   // One sphere in a periodic cube, quasi-static: the Love-Weber stress is the closed form.
-  dem::Packing p;
+  Packing p;
   p.centres = {Eigen::Vector3d::Constant(R)};
   p.radii = {R};
   p.hi = Eigen::Vector3d::Constant(2 * R);
   p.periodic = {true, true, true};
-  dem::CompactionOptions o;
+  engine::CompactionOptions o;
   o.rho_max = 0.6;
   o.strain_per_step = 2e-5;
   o.output_drho = 0.01;
   o.progress_seconds = 0;
-  const auto r = dem::run_compaction(p, lead, hooke(), o);
+  const auto r = engine::run_compaction(p, lead, hooke(), o);
   REQUIRE(r.reached_target);
   REQUIRE(r.curve.size() > 5);
   for (const auto& m : r.curve)

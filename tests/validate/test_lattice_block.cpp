@@ -4,7 +4,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "dem/error.hpp"
+#include "dem/common/error.hpp"
 #include "unitcell/lattice.hpp"
 
 using densa::unitcell::Lattice;

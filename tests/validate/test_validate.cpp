@@ -7,9 +7,9 @@
 #include "apps/validate/pipeline.hpp"
 #include "apps/validate/references.hpp"
 #include "apps/validate/render.hpp"
-#include "dem/error.hpp"
+#include "dem/common/error.hpp"
 
-namespace v = densa::app::validate;
+namespace v = densa::apps::validate;
 using densa::unitcell::Lattice;
 using densa::PathKind;
 

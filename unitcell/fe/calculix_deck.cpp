@@ -6,7 +6,7 @@
 #include <fmt/format.h>
 #include <vector>
 
-namespace densa::fe {
+namespace densa::unitcell::fe {
 namespace {
 
 constexpr double kBlockWidth = 1.05;      // block covers [0, 1.05 R] in the face plane
@@ -144,4 +144,4 @@ std::string calculix_deck(const OctantMesh& mesh, const FeOptions& o) {
   return s;
 }
 
-}  // namespace densa::fe
+}  // namespace densa::unitcell::fe

@@ -7,8 +7,8 @@
 #include "unitcell/fe/fe_model.hpp"
 #include "unitcell/fe/octant_mesh.hpp"
 
-namespace densa::fe {
+namespace densa::unitcell::fe {
 
 std::string calculix_deck(const OctantMesh& mesh, const FeOptions& opt);
 
-}  // namespace densa::fe
+}  // namespace densa::unitcell::fe

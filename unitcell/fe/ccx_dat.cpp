@@ -6,9 +6,9 @@
 #include <regex>
 #include <sstream>
 
-#include "dem/error.hpp"
+#include "dem/common/error.hpp"
 
-namespace densa::fe {
+namespace densa::unitcell::fe {
 
 std::vector<DatTotals> parse_ccx_dat(const std::string& text, const std::string& name) {
   // " total force (fx,fy,fz) for set BX and time  0.1000000E+00" then a line of three numbers.
@@ -89,4 +89,4 @@ CcxLog scan_ccx_log(const std::string& text) {
   return c;
 }
 
-}  // namespace densa::fe
+}  // namespace densa::unitcell::fe

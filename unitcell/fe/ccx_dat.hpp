@@ -7,7 +7,7 @@
 
 #include "unitcell/fe/fe_model.hpp"
 
-namespace densa::fe {
+namespace densa::unitcell::fe {
 
 // Per time, the total reaction force (fx, fy, fz) of one node set.
 struct DatTotals {
@@ -31,4 +31,4 @@ struct CcxLog {
 };
 CcxLog scan_ccx_log(const std::string& text);
 
-}  // namespace densa::fe
+}  // namespace densa::unitcell::fe

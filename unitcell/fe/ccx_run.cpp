@@ -9,12 +9,12 @@
 #include <regex>
 #include <sstream>
 
-#include "dem/error.hpp"
+#include "dem/common/error.hpp"
 #include "dem/io/curve_file.hpp"
 #include "unitcell/fe/ccx_dat.hpp"
 #include "unitcell/fe/process.hpp"
 
-namespace densa::fe {
+namespace densa::unitcell::fe {
 namespace fs = std::filesystem;
 namespace {
 
@@ -119,4 +119,4 @@ CcxRun run_ccx(const CcxJob& job, const std::string& deck, std::size_t nodes, st
   return r;
 }
 
-}  // namespace densa::fe
+}  // namespace densa::unitcell::fe

@@ -8,7 +8,7 @@
 #include <optional>
 #include <string>
 
-namespace densa::fe {
+namespace densa::unitcell::fe {
 
 struct CcxJob {
   std::string ccx = "ccx";  // the program, searched in PATH when it has no '/'
@@ -40,4 +40,4 @@ std::optional<CcxRun> find_finished_run(const CcxJob& job);
 CcxRun run_ccx(const CcxJob& job, const std::string& deck, std::size_t nodes, std::size_t elements,
                std::chrono::steady_clock::time_point started, bool verbose);
 
-}  // namespace densa::fe
+}  // namespace densa::unitcell::fe

@@ -11,7 +11,7 @@
 #include <string>
 #include <string_view>
 
-#include "dem/error.hpp"
+#include "dem/common/error.hpp"
 #include "unitcell/fe/octant_mesh.hpp"
 
 namespace {
@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
     }
     if (!(radius > 0) || !(size > 0) || out.empty())
       throw densa::InputError("--radius, --size and --out are required");
-    densa::fe::write_mesh_file(out, densa::fe::mesh_octant(radius, size));
+    densa::unitcell::fe::write_mesh_file(out, densa::unitcell::fe::mesh_octant(radius, size));
   } catch (const densa::InputError& e) {
     std::fprintf(stderr, "densa-mesh: error: %s\n%s", e.what(), kUsage);
     return 2;

@@ -5,9 +5,9 @@
 #include <fmt/format.h>
 #include <numbers>
 
-#include "dem/error.hpp"
+#include "dem/common/error.hpp"
 
-namespace densa::fe {
+namespace densa::unitcell::fe {
 
 void FeOptions::validate() const {
   material.validate();
@@ -80,4 +80,4 @@ double amplitude_at(const FeOptions& o, double t) {
   return (R - V / (rho * 4 * R * R) / 2) / d[2];
 }
 
-}  // namespace densa::fe
+}  // namespace densa::unitcell::fe

@@ -5,10 +5,10 @@
 #include <array>
 #include <string>
 
-#include "dem/material.hpp"
+#include "dem/common/material.hpp"
 #include "unitcell/strain_path.hpp"
 
-namespace densa::fe {
+namespace densa::unitcell::fe {
 
 struct FeOptions {
   Material material;
@@ -49,4 +49,4 @@ std::array<double, 3> final_displacements(const FeOptions& o);
 double density_at(const FeOptions& o, double t);
 double amplitude_at(const FeOptions& o, double t);
 
-}  // namespace densa::fe
+}  // namespace densa::unitcell::fe

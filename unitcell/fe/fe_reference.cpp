@@ -8,11 +8,11 @@
 #include <fstream>
 #include <sstream>
 
-#include "dem/error.hpp"
+#include "dem/common/error.hpp"
 #include "dem/laws/storakers.hpp"
 #include "unitcell/fe/ccx_run.hpp"
 
-namespace densa::fe {
+namespace densa::unitcell::fe {
 namespace fs = std::filesystem;
 
 FeResult run_fe_reference(const FeOptions& o, bool verbose) {
@@ -145,4 +145,4 @@ io::CurveFile fe_curve(const FeResult& r, const FeOptions& o, const io::Meta& pr
   return f;
 }
 
-}  // namespace densa::fe
+}  // namespace densa::unitcell::fe

@@ -24,7 +24,7 @@
 #include "unitcell/fe/fe_model.hpp"
 #include "unitcell/fe/octant_mesh.hpp"
 
-namespace densa::fe {
+namespace densa::unitcell::fe {
 
 struct FeResult {
   std::vector<FeIncrement> increments;
@@ -52,4 +52,4 @@ FeChecks fe_checks(const FeResult& r, const FeOptions& opt);
 // The reference curve (curve format) with full provenance.
 io::CurveFile fe_curve(const FeResult& r, const FeOptions& opt, const io::Meta& provenance);
 
-}  // namespace densa::fe
+}  // namespace densa::unitcell::fe

@@ -7,9 +7,9 @@
 #include <gmsh.h>
 #include <map>
 
-#include "dem/error.hpp"
+#include "dem/common/error.hpp"
 
-namespace densa::fe {
+namespace densa::unitcell::fe {
 namespace {
 
 // C3D10 (Abaqus/CalculiX) mid-side nodes 4..9 sit on corner edges (0,1) (1,2) (2,0) (0,3)
@@ -127,4 +127,4 @@ OctantMesh mesh_octant(double radius, double mesh_size) {
   return m;
 }
 
-}  // namespace densa::fe
+}  // namespace densa::unitcell::fe

@@ -10,11 +10,11 @@
 #include <sstream>
 #include <unistd.h>
 
-#include "dem/error.hpp"
+#include "dem/common/error.hpp"
 #include "dem/io/curve_file.hpp"
 #include "unitcell/fe/process.hpp"
 
-namespace densa::fe {
+namespace densa::unitcell::fe {
 namespace fs = std::filesystem;
 namespace {
 
@@ -196,4 +196,4 @@ OctantMesh mesh_octant_program(const std::string& mesher, double radius, double 
   return read_mesh_file(out);
 }
 
-}  // namespace densa::fe
+}  // namespace densa::unitcell::fe

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-namespace densa::fe {
+namespace densa::unitcell::fe {
 
 struct OctantMesh {
   double radius = 0.0;
@@ -44,4 +44,4 @@ std::string default_mesher_path();
 OctantMesh mesh_octant_program(const std::string& mesher, double radius, double mesh_size,
                                const std::string& out);
 
-}  // namespace densa::fe
+}  // namespace densa::unitcell::fe

@@ -10,11 +10,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "dem/error.hpp"
+#include "dem/common/error.hpp"
 
 extern char** environ;
 
-namespace densa::fe {
+namespace densa::unitcell::fe {
 namespace {
 
 // Closes a pipe end once, on every path out.
@@ -104,4 +104,4 @@ ProcessResult run_process(const std::vector<std::string>& argv, const std::strin
   return r;
 }
 
-}  // namespace densa::fe
+}  // namespace densa::unitcell::fe

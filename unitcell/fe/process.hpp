@@ -8,7 +8,7 @@
 #include <utility>
 #include <vector>
 
-namespace densa::fe {
+namespace densa::unitcell::fe {
 
 struct ProcessResult {
   int spawn_error = 0;   // errno when the program could not be started (ENOENT: not found)
@@ -23,4 +23,4 @@ ProcessResult run_process(const std::vector<std::string>& argv, const std::strin
                           const std::vector<std::pair<std::string, std::string>>& env = {},
                           const std::function<void(std::string_view)>& on_line = {});
 
-}  // namespace densa::fe
+}  // namespace densa::unitcell::fe

@@ -1,4 +1,4 @@
-#include "dem/packing.hpp"
+#include "dem/engine/packer.hpp"
 
 #include <fmt/format.h>
 
@@ -10,123 +10,10 @@
 #include <optional>
 #include <random>
 
-#include "dem/error.hpp"
+#include "dem/common/close_pairs.hpp"
+#include "dem/common/error.hpp"
 
-namespace densa::dem {
-namespace {
-
-// Pairs closer than their radii sum (with periodic images), by a uniform grid of cells at least
-// 2 r_max wide stored as one sorted array (counting sort), so a sweep over 1e5-1e6 spheres
-// costs O(N) with no allocation per particle. A particle's neighbour cells are listed once
-// (a periodic grid of fewer than three cells wraps onto itself).
-template <class F>
-void for_close_pairs(const std::vector<Eigen::Vector3d>& x, const std::vector<double>& r,
-                     const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
-                     const std::array<bool, 3>& periodic, F&& f) {
-  const double rmax = *std::max_element(r.begin(), r.end());
-  const Eigen::Vector3d size = hi - lo;
-  std::array<int, 3> n;
-  for (int a = 0; a < 3; ++a)
-    n[a] = std::clamp(static_cast<int>(size[a] / (2 * rmax)), 1, 1 << 10);
-  const int cells = n[0] * n[1] * n[2];
-  auto cell_of = [&](const Eigen::Vector3d& p) {
-    int c[3];
-    for (int a = 0; a < 3; ++a)
-      c[a] = std::clamp(static_cast<int>((p[a] - lo[a]) / size[a] * n[a]), 0, n[a] - 1);
-    return (c[0] * n[1] + c[1]) * n[2] + c[2];
-  };
-  const int np = static_cast<int>(x.size());
-  std::vector<int> cell(np), start(cells + 1, 0), order(np);
-  for (int p = 0; p < np; ++p) ++start[(cell[p] = cell_of(x[p])) + 1];
-  for (int c = 0; c < cells; ++c) start[c + 1] += start[c];
-  {
-    std::vector<int> fill(start.begin(), start.end() - 1);
-    for (int p = 0; p < np; ++p) order[fill[cell[p]]++] = p;
-  }
-  // Particles in index order and cells in ascending order: the same sequence of pairs as a
-  // per-particle search, so a seed gives the same packing whatever the grid storage.
-  std::vector<int> near;
-  near.reserve(27);
-  for (int p = 0; p < np; ++p) {
-    const int c = cell_of(x[p]);  // where p is now (the sweep moves it); the grid holds where
-                                  // the others were when it was built
-    const int ci[3] = {c / (n[1] * n[2]), (c / n[2]) % n[1], c % n[2]};
-    near.clear();
-    for (int di = -1; di <= 1; ++di)
-      for (int dj = -1; dj <= 1; ++dj)
-        for (int dk = -1; dk <= 1; ++dk) {
-          int q[3] = {ci[0] + di, ci[1] + dj, ci[2] + dk};
-          bool skip = false;
-          for (int a = 0; a < 3; ++a) {
-            if (q[a] < 0 || q[a] >= n[a]) {
-              if (!periodic[a]) skip = true;
-              q[a] = (q[a] + n[a]) % n[a];
-            }
-          }
-          if (!skip) near.push_back((q[0] * n[1] + q[1]) * n[2] + q[2]);
-        }
-    std::sort(near.begin(), near.end());
-    near.erase(std::unique(near.begin(), near.end()), near.end());
-    for (int q : near)
-      for (int l = start[q]; l < start[q + 1]; ++l) {
-        const int o = order[l];
-        if (o <= p) continue;
-        Eigen::Vector3d d = x[o] - x[p];
-        for (int a = 0; a < 3; ++a)
-          if (periodic[a]) d[a] -= size[a] * std::nearbyint(d[a] / size[a]);
-        const double dist = d.norm();
-        if (dist < r[p] + r[o]) f(p, o, d, dist);
-      }
-  }
-}
-
-}  // namespace
-
-double Packing::solid_volume() const {
-  double v = 0.0;
-  for (double r : radii) v += 4.0 / 3.0 * std::numbers::pi * r * r * r;
-  return v;
-}
-
-double Packing::density() const {
-  return solid_volume() / (hi - lo).prod();
-}
-
-void Packing::validate(double tol) const {
-  if (centres.empty()) throw InputError("packing is empty: no particle");
-  if (centres.size() != radii.size())
-    throw InputError("packing: centres and radii differ in number");
-  const Eigen::Vector3d size = hi - lo;
-  if (!(size.minCoeff() > 0) || !size.allFinite())
-    throw InputError(
-        fmt::format("packing: box edges ({}, {}, {}) must be > 0", size.x(), size.y(), size.z()));
-  for (std::size_t i = 0; i < centres.size(); ++i) {
-    const double r = radii[i];
-    if (!(std::isfinite(r) && r > 0))
-      throw InputError(
-          fmt::format("packing: particle {} has radius {}: allowed range (0, inf)", i, r));
-    if (!centres[i].allFinite())
-      throw InputError(fmt::format("packing: particle {} has a non-finite centre", i));
-    for (int a = 0; a < 3; ++a) {
-      const double lo_ok = periodic[a] ? lo[a] : lo[a] + r * (1 - tol);
-      const double hi_ok = periodic[a] ? hi[a] : hi[a] - r * (1 - tol);
-      if (centres[i][a] < lo_ok - 1e-12 * size[a] || centres[i][a] > hi_ok + 1e-12 * size[a])
-        throw InputError(fmt::format(
-            "packing: particle {} (centre {:.6g} {:.6g} {:.6g}, radius "
-            "{:.6g}) is not inside the box [{:.6g}, {:.6g}] along axis {}",
-            i, centres[i].x(), centres[i].y(), centres[i].z(), r, lo[a], hi[a], "xyz"[a]));
-    }
-  }
-  for_close_pairs(
-      centres, radii, lo, hi, periodic, [&](int i, int j, const Eigen::Vector3d&, double d) {
-        const double overlap = radii[i] + radii[j] - d;
-        if (overlap > tol * std::min(radii[i], radii[j]))
-          throw InputError(
-              fmt::format("packing: particles {} and {} overlap by {:.3g} of the smaller "
-                          "radius (allowed: {})",
-                          i, j, overlap / std::min(radii[i], radii[j]), tol));
-      });
-}
+namespace densa::engine {
 
 void PackOptions::validate() const {
   if (count < 1 || count > 10000000)
@@ -270,4 +157,4 @@ Packing random_packing(const PackOptions& o) {
                   o.count, p.density(), o.seed));
 }
 
-}  // namespace densa::dem
+}  // namespace densa::engine

@@ -8,9 +8,9 @@
 #include <string>
 #include <string_view>
 
-#include "dem/error.hpp"
+#include "dem/common/error.hpp"
 
-namespace densa {
+namespace densa::inline common {
 
 template <class E>
 struct Named {
@@ -52,4 +52,4 @@ E parse_name(const std::array<Named<E>, N>& table, std::string_view name, std::s
                    names_of(table) + ")");
 }
 
-}  // namespace densa
+}  // namespace densa::inline common

@@ -7,17 +7,17 @@
 //   - unless a bound from the last cells' volumes and surfaces proves every cell still below
 //     the law's rho threshold (the law ignores rho there);
 //   - in between, every cell volume follows the motion to first order (the box stretch plus
-//     each particle's non-affine displacement, voronoi.hpp first_order_volume), updated when a
+//     each particle's non-affine displacement, voronoi.hpp voronoi::first_order_volume), updated when a
 //     particle moved a tenth of the threshold and scaled with the box otherwise (`predict`
 //     off: the cells only scale with the box);
 //   - each refresh measures how far the rho the law read had drifted from the new cells.
 #include <Eigen/Core>
 #include <vector>
 
-#include "dem/scene.hpp"
-#include "dem/voronoi.hpp"
+#include "dem/engine/scene.hpp"
+#include "dem/voronoi/voronoi.hpp"
 
-namespace densa::dem {
+namespace densa::engine {
 
 struct DensityPolicy {
   double displacement = 0.3;  // x R_min off the affine field
@@ -89,7 +89,7 @@ class LocalDensity {
 
   DensityPolicy policy_;
   int threads_ = 1;
-  VoronoiResult cells_;  // power cells at the last tessellation, with their derivatives
+  voronoi::VoronoiResult cells_;  // power cells at the last tessellation, with their derivatives
   std::vector<double> rho_local_, rho_tess_;
   std::vector<Eigen::Vector3d> x_tess_;
   Eigen::Vector3d lo_tess_, hi_tess_;
@@ -108,4 +108,4 @@ class LocalDensity {
   double seconds_ = 0.0;
 };
 
-}  // namespace densa::dem
+}  // namespace densa::engine

@@ -1,13 +1,13 @@
-#include "dem/local_density.hpp"
+#include "dem/engine/local_density.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <numbers>
 
-#include "dem/parallel.hpp"
+#include "dem/common/parallel.hpp"
 
-namespace densa::dem {
+namespace densa::engine {
 
 LocalDensity::LocalDensity(const DensityPolicy& policy, const Particles& p, const Box& box,
                            double rho_start, int threads)
@@ -57,11 +57,11 @@ bool LocalDensity::refresh_due(long step, const Particles& p, const Box& box, do
                    std::log(volume_tess_ / volume) > policy_.volume;
   if (!due) return false;
   // The law reads rho only through max(0, rho - threshold): no refresh while every cell is
-  // certainly below it (rho_upper_bound, to first order in the motion).
+  // certainly below it (voronoi::rho_upper_bound, to first order in the motion).
   if (policy_.skip_below && policy_.threshold > 0) {
     const double J = volume / volume_tess_;
     const double upper = largest_of(threads_, p.size(), 0.0, [&](std::size_t i) {
-      return rho_upper_bound(rho_tess_[i], cells_.volume[i], cells_.surface[i], J, moved_,
+      return voronoi::rho_upper_bound(rho_tess_[i], cells_.volume[i], cells_.surface[i], J, moved_,
                              p.r_max);
     });
     if (upper < policy_.threshold) {
@@ -86,7 +86,7 @@ bool LocalDensity::predict(double volume, const Eigen::Vector3d& scale, double r
   const double J = volume / volume_tess_;
   // A cell predicted to lose half its affine volume: first order is no guide there.
   const bool lost = largest_of(threads_, n, 0.0, [&](std::size_t i) {
-                      const double v = first_order_volume(cells_, i, e, u_);
+                      const double v = voronoi::first_order_volume(cells_, i, e, u_);
                       if (!(v > 0.5 * J * cells_.volume[i])) return 1.0;
                       rho_pred_[i] = rho_tess_[i] * cells_.volume[i] / v;
                       u_pred_[i] = u_[i];
@@ -99,14 +99,14 @@ bool LocalDensity::predict(double volume, const Eigen::Vector3d& scale, double r
 
 void LocalDensity::tessellate(const Particles& p, const Box& box) {
   const auto t0 = std::chrono::steady_clock::now();
-  const VoronoiBox vbox{box.lo, box.hi, box.periodic};
+  const voronoi::VoronoiBox vbox{box.lo, box.hi, box.periodic};
   const PeriodicCell cell = box.cell();
   std::vector<Eigen::Vector3d> c = p.x;
   for (auto& x : c)  // wrap periodic axes into the box
     for (int a = 0; a < 3; ++a)
       if (box.periodic[a]) x[a] = cell.wrap(x[a], a);
   // The last certified layer, widened a little, is usually enough again (cells change slowly).
-  auto res = power_cells(c, p.r, vbox, 1.1 * margin_, threads_);
+  auto res = voronoi::power_cells(c, p.r, vbox, 1.1 * margin_, threads_);
   margin_ = res.needed_margin;
   const std::size_t n = p.x.size();
   for (std::size_t i = 0; i < n; ++i)
@@ -144,4 +144,4 @@ DensityStats LocalDensity::stats() const {
   return s;
 }
 
-}  // namespace densa::dem
+}  // namespace densa::engine

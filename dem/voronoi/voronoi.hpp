@@ -14,7 +14,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace densa::dem {
+namespace densa::voronoi {
 
 struct VoronoiBox {
   Eigen::Vector3d lo{0, 0, 0}, hi{1, 1, 1};
@@ -95,4 +95,4 @@ VoronoiResult power_cells(const std::vector<Eigen::Vector3d>& centres,
                           const std::vector<double>& radii, const VoronoiBox& box,
                           double margin_hint = 0.0, int threads = 1);
 
-}  // namespace densa::dem
+}  // namespace densa::voronoi

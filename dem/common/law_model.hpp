@@ -10,17 +10,17 @@
 
 #include <fmt/format.h>
 
-#include "dem/error.hpp"
-#include "dem/names.hpp"
+#include "dem/common/error.hpp"
+#include "dem/common/names.hpp"
 #include "dem/laws/registry.hpp"
-#include "dem/material.hpp"
+#include "dem/common/material.hpp"
 
-namespace densa {
+namespace densa::inline common {
 
 template <class T>
 using LawModel = laws::LawModel<T>;
 
-}  // namespace densa
+}  // namespace densa::inline common
 
 namespace densa::laws {
 // Spellings of the h convention in options and files (the first of each is the one written).
@@ -31,7 +31,7 @@ inline constexpr std::array<Named<HConvention>, 4> kHConventionNames{
      {"full", HConvention::full_overlap}}};
 }  // namespace densa::laws
 
-namespace densa {
+namespace densa::inline common {
 
 inline const char* h_convention_name(laws::HConvention c) {
   return name_of(laws::kHConventionNames, c).data();
@@ -139,4 +139,4 @@ inline laws::Description LawOptions::key(const Material& mat) const {
   return d;
 }
 
-}  // namespace densa
+}  // namespace densa::inline common

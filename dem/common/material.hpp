@@ -3,9 +3,9 @@
 #include <cmath>
 #include <string>
 
-#include "dem/error.hpp"
+#include "dem/common/error.hpp"
 
-namespace densa {
+namespace densa::inline common {
 
 struct Material {
   std::string name;         // e.g. "lead"
@@ -32,4 +32,4 @@ struct Material {
   double plane_strain_modulus() const { return young / (1.0 - poisson * poisson); }
 };
 
-}  // namespace densa
+}  // namespace densa::inline common

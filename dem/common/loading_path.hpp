@@ -5,9 +5,9 @@
 #include <Eigen/Core>
 #include <array>
 
-#include "dem/names.hpp"
+#include "dem/common/names.hpp"
 
-namespace densa {
+namespace densa::inline common {
 
 enum class PathKind { isostatic, die, custom };
 
@@ -39,4 +39,4 @@ inline std::array<bool, 3> loaded_axes(PathKind kind) {
 
 inline std::string_view path_name(PathKind kind) { return name_of(kPathNames, kind); }
 
-}  // namespace densa
+}  // namespace densa::inline common

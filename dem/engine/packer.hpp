@@ -1,27 +1,11 @@
 #pragma once
-// A packing: sphere centres and radii in a box, periodic or walled along each axis.
+// The random loose packer.
 #include <Eigen/Core>
 #include <array>
-#include <string>
-#include <vector>
 
-namespace densa::dem {
+#include "dem/common/packing.hpp"
 
-struct Packing {
-  std::vector<Eigen::Vector3d> centres;  // [m]
-  std::vector<double> radii;             // [m]
-  Eigen::Vector3d lo{0, 0, 0}, hi{1e-3, 1e-3, 1e-3};
-  std::array<bool, 3> periodic{false, false, false};
-  unsigned seed = 0;       // the seed that generated it (0: not generated here)
-  std::string source;      // where it came from
-
-  double solid_volume() const;
-  double density() const;  // sum of sphere volumes / box volume
-  // Throws InputError naming the particle (or pair) and the allowed range: empty packing,
-  // non-finite or non-positive radius, centre outside the box (walls: sphere outside by more
-  // than `overlap_tol` R), pair overlap above overlap_tol * min(R).
-  void validate(double overlap_tol = 1e-3) const;
-};
+namespace densa::engine {
 
 struct PackOptions {
   int count = 32;
@@ -41,4 +25,4 @@ struct PackOptions {
 // Throws SimulationError when the target cannot be reached without overlaps.
 Packing random_packing(const PackOptions& opt);
 
-}  // namespace densa::dem
+}  // namespace densa::engine

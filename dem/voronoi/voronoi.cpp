@@ -1,4 +1,4 @@
-#include "dem/voronoi.hpp"
+#include "dem/voronoi/voronoi.hpp"
 
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -12,10 +12,10 @@
 #include <cmath>
 #include <fmt/format.h>
 
-#include "dem/error.hpp"
-#include "dem/parallel.hpp"
+#include "dem/common/error.hpp"
+#include "dem/common/parallel.hpp"
 
-namespace densa::dem {
+namespace densa::voronoi {
 namespace {
 
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
@@ -363,4 +363,4 @@ VoronoiResult power_cells(const std::vector<Eigen::Vector3d>& c, const std::vect
                         "box, or too few particles to close the cells)");
 }
 
-}  // namespace densa::dem
+}  // namespace densa::voronoi

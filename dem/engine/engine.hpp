@@ -24,11 +24,11 @@
 #include <string>
 #include <vector>
 
-#include "dem/law_model.hpp"
-#include "dem/loading_path.hpp"
-#include "dem/packing.hpp"
+#include "dem/common/law_model.hpp"
+#include "dem/common/loading_path.hpp"
+#include "dem/engine/packer.hpp"
 
-namespace densa::dem {
+namespace densa::engine {
 
 struct CompactionOptions {
   PathKind loading = PathKind::isostatic;  // isostatic or die (z compressed, x and y fixed)
@@ -125,4 +125,4 @@ CompactionResult run_compaction(const Packing& packing, const Material& material
                                 const LawOptions& law, const CompactionOptions& opt,
                                 const RunHooks& hooks = {});
 
-}  // namespace densa::dem
+}  // namespace densa::engine

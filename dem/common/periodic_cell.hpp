@@ -5,7 +5,7 @@
 #include <Eigen/Core>
 #include <cmath>
 
-namespace densa {
+namespace densa::inline common {
 
 struct PeriodicCell {
   Eigen::Vector3d lo{0.0, 0.0, 0.0};           // origin [m]
@@ -37,4 +37,4 @@ struct PeriodicCell {
   }
 };
 
-}  // namespace densa
+}  // namespace densa::inline common

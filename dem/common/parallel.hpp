@@ -6,7 +6,7 @@
 #include <cstddef>
 #include <vector>
 
-namespace densa::dem {
+namespace densa::inline common {
 
 // How many chunks (threads) a pass over n items uses: at least 512 items each.
 inline int chunk_count(int threads, std::size_t n) {
@@ -43,4 +43,4 @@ double largest_of(int threads, std::size_t n, double init, F&& value, bool small
   return w;
 }
 
-}  // namespace densa::dem
+}  // namespace densa::inline common

@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "dem/laws/law.hpp"
-#include "dem/periodic_cell.hpp"
+#include "dem/common/periodic_cell.hpp"
 
-namespace densa::dem {
+namespace densa::engine {
 
 struct Particles {
   std::vector<Eigen::Vector3d> x, v, f;
@@ -71,4 +71,4 @@ void serialize(A& ar, Contact& c) {
   ar.field(c.history.seen);
 }
 
-}  // namespace densa::dem
+}  // namespace densa::engine

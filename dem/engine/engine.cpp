@@ -1,4 +1,4 @@
-#include "dem/engine.hpp"
+#include "dem/engine/engine.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -11,13 +11,13 @@
 #include <numbers>
 #include <numeric>
 
-#include "dem/error.hpp"
+#include "dem/common/error.hpp"
 #include "dem/io/checkpoint.hpp"
-#include "dem/local_density.hpp"
-#include "dem/neighbours.hpp"
-#include "dem/parallel.hpp"
+#include "dem/engine/local_density.hpp"
+#include "dem/engine/neighbours.hpp"
+#include "dem/common/parallel.hpp"
 
-namespace densa::dem {
+namespace densa::engine {
 namespace {
 
 constexpr const char* kCheckpointMagic = "DENSACK4";
@@ -659,4 +659,4 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
   });
 }
 
-}  // namespace densa::dem
+}  // namespace densa::engine

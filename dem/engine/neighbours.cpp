@@ -1,13 +1,13 @@
-#include "dem/neighbours.hpp"
+#include "dem/engine/neighbours.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <tuple>
 
-#include "dem/parallel.hpp"
+#include "dem/common/parallel.hpp"
 
-namespace densa::dem {
+namespace densa::engine {
 
 // Particles in Morton order of a grid of cells 2 R_max wide: neighbours sit close in memory,
 // so the force pass reads positions from cache (input order is arbitrary, e.g. a packer's).
@@ -169,4 +169,4 @@ bool NeighbourList::needs_rebuild(const Particles& p, const Box& box, double str
   return 2 * worst + boundary > skin;
 }
 
-}  // namespace densa::dem
+}  // namespace densa::engine

@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace densa {
+namespace densa::inline common {
 
 struct InputError : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -14,4 +14,4 @@ struct SimulationError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-}  // namespace densa
+}  // namespace densa::inline common

@@ -5,10 +5,10 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "dem/packing.hpp"
-#include "dem/scene.hpp"
+#include "dem/engine/packer.hpp"
+#include "dem/engine/scene.hpp"
 
-namespace densa::dem {
+namespace densa::engine {
 
 struct NeighbourList {
   std::vector<Contact> contacts;        // sorted (i, j, shift)
@@ -30,4 +30,4 @@ struct NeighbourList {
 // Particles in Morton order of a grid of cells 2 R_max wide (see neighbours.cpp).
 std::vector<int> spatial_order(const Packing& p);
 
-}  // namespace densa::dem
+}  // namespace densa::engine
