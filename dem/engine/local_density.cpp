@@ -7,6 +7,8 @@
 
 #include "dem/common/parallel.hpp"
 
+#include <fmt/format.h>
+
 namespace densa::engine {
 
 LocalDensity::LocalDensity(const DensityPolicy& policy, const Particles& p, const Box& box,
@@ -26,7 +28,7 @@ void LocalDensity::update(long step, const Particles& p, const Box& box) {
   bool refresh = refresh_due(step, p, box, volume, scale);
   if (!refresh && policy_.predict) refresh = predict(volume, scale, p.r_min);
   if (refresh) {
-    tessellate(p, box);
+    tessellate(step, p, box);
     return;
   }
   // The last update (without `predict`: the tessellation itself) scaled with the box.
@@ -97,7 +99,7 @@ bool LocalDensity::predict(double volume, const Eigen::Vector3d& scale, double r
   return lost;
 }
 
-void LocalDensity::tessellate(const Particles& p, const Box& box) {
+void LocalDensity::tessellate(long step, const Particles& p, const Box& box) {
   const auto t0 = std::chrono::steady_clock::now();
   const voronoi::VoronoiBox vbox{box.lo, box.hi, box.periodic};
   const PeriodicCell cell = box.cell();
@@ -106,7 +108,17 @@ void LocalDensity::tessellate(const Particles& p, const Box& box) {
     for (int a = 0; a < 3; ++a)
       if (box.periodic[a]) x[a] = cell.wrap(x[a], a);
   // The last certified layer, widened a little, is usually enough again (cells change slowly).
-  auto res = voronoi::power_cells(c, p.r, vbox, 1.1 * margin_, threads_);
+  voronoi::VoronoiResult res;
+  try {
+    res = voronoi::power_cells(c, p.r, vbox, 1.1 * margin_, threads_);
+  } catch (const voronoi::EmptyCellError& e) {  // name the particle as the user numbers it
+    throw SimulationError(fmt::format("step {}: particle {} has an empty power cell (its sphere "
+                                      "is hidden by its neighbours: overlaps beyond what the "
+                                      "law allows)",
+                                      step, p.original[e.particle]));
+  } catch (const SimulationError& e) {
+    throw SimulationError(fmt::format("step {}: {}", step, e.what()));
+  }
   margin_ = res.needed_margin;
   const std::size_t n = p.x.size();
   for (std::size_t i = 0; i < n; ++i)

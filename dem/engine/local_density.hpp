@@ -80,7 +80,7 @@ class LocalDensity {
   }
 
  private:
-  void tessellate(const Particles& p, const Box& box);
+  void tessellate(long step, const Particles& p, const Box& box);
   // A refresh is due by the policy (moved_ set as a side effect).
   bool refresh_due(long step, const Particles& p, const Box& box, double volume,
                    const Eigen::Vector3d& scale);

@@ -293,9 +293,10 @@ VoronoiResult cells_of(const Rt& rt, std::size_t n, const VoronoiBox& box, doubl
     }
   for (std::size_t i = 0; i < n; ++i) {
     if (!(res.volume[i] > 0.0))
-      throw SimulationError(fmt::format("voronoi: particle {} has an empty power cell (its sphere "
-                                        "is hidden by its neighbours)",
-                                        i));
+      throw EmptyCellError(fmt::format("voronoi: particle {} has an empty power cell (its sphere "
+                                       "is hidden by its neighbours)",
+                                       i),
+                           i);
     res.total += res.volume[i];
   }
   return res;

@@ -12,7 +12,10 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <vector>
+
+#include "dem/common/error.hpp"
 
 namespace densa::voronoi {
 
@@ -37,6 +40,13 @@ void serialize(A& ar, CellFace& f) {
   ar.field(f.flip);
   ar.field(f.grad_other);
 }
+
+// A cell with no volume: particle `particle` (an index into the centres given) is hidden by
+// its neighbours. The engine adds the step and the particle's input index.
+struct EmptyCellError : SimulationError {
+  EmptyCellError(const std::string& what, std::size_t i) : SimulationError(what), particle(i) {}
+  std::size_t particle;
+};
 
 struct VoronoiResult {
   std::vector<double> volume;   // power-cell volume per particle [m^3]

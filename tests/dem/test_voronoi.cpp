@@ -255,3 +255,17 @@ TEST_CASE("A particle outside the box is refused", "[voronoi]") {
                   SimulationError);
   CHECK_THROWS_AS(power_cells({}, {}, {}), InputError);
 }
+
+TEST_CASE("A hidden sphere is reported by its index", "[voronoi]") {
+  // Sphere 1 (r = 0.05) sits inside sphere 0 (r = 0.3): its power distance is larger than its
+  // big neighbour's everywhere, so its cell is empty. Sphere 2 keeps the box closable.
+  const std::vector<Eigen::Vector3d> c{{0.5, 0.5, 0.5}, {0.55, 0.5, 0.5}, {0.2, 0.2, 0.2}};
+  const std::vector<double> r{0.3, 0.05, 0.1};
+  try {
+    power_cells(c, r, VoronoiBox{{0, 0, 0}, {1, 1, 1}, {true, true, true}});
+    FAIL("no error for a hidden sphere");
+  } catch (const EmptyCellError& e) {
+    CHECK(e.particle == 1);
+    CHECK_THAT(std::string(e.what()), Catch::Contains("particle 1 has an empty power cell"));
+  }
+}
