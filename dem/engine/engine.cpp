@@ -1,3 +1,5 @@
+// The compaction: run_compaction chooses the law once and runs Compaction<Law>, whose run()
+// is the sequence of a step's stages, one member function each (engine.hpp lists them).
 #include "dem/engine/engine.hpp"
 
 #include <algorithm>

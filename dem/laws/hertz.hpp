@@ -33,26 +33,20 @@ LawOutput<T> hertz(const T& delta, const T& r_star, const HertzParams<T>& p) {
 }
 
 // The registry's row (law.hpp lists what a row provides).
-struct Hertz {
+struct Hertz : ReversibleLaw<Hertz> {
   static constexpr const char* name = "hertz";
   static constexpr const char* summary = "Hertz elastic contact";
-  static constexpr bool reads_rho = false;
-  static constexpr bool incremental = false;
   template <class T>
   using Params = HertzParams<T>;
-  template <class T>
-  using State = NoState<T>;
 
   template <class T, class Inputs>
   static Params<T> mix(const Inputs& in) {
     return {T(in.e_star)};
   }
   template <class T>
-  static LawOutput<T> evaluate(const ContactGeometry<T>& g, const T& /*rho*/, const Params<T>& p,
-                               State<T>& /*state*/) {
-    return hertz(g.delta, g.r_star, p);
+  static LawOutput<T> force(const T& delta, const T& r_star, const Params<T>& p) {
+    return hertz(delta, r_star, p);
   }
-  static double rho_threshold(const Params<double>&) { return 0.0; }
   static Description describe(const Params<double>& p, int digits) {
     return {{"e_star_Pa", number(p.e_star, digits)}};
   }

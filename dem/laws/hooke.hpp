@@ -27,26 +27,20 @@ LawOutput<T> hooke(const T& delta, const T& r_star, const HookeParams<T>& p) {
   return {k * delta, k, k, false};
 }
 
-struct Hooke {
+struct Hooke : ReversibleLaw<Hooke> {
   static constexpr const char* name = "hooke";
   static constexpr const char* summary = "linear spring F = E* R* delta (reference law)";
-  static constexpr bool reads_rho = false;
-  static constexpr bool incremental = false;
   template <class T>
   using Params = HookeParams<T>;
-  template <class T>
-  using State = NoState<T>;
 
   template <class T, class Inputs>
   static Params<T> mix(const Inputs& in) {
     return {T(in.e_star)};
   }
   template <class T>
-  static LawOutput<T> evaluate(const ContactGeometry<T>& g, const T& /*rho*/, const Params<T>& p,
-                               State<T>& /*state*/) {
-    return hooke(g.delta, g.r_star, p);
+  static LawOutput<T> force(const T& delta, const T& r_star, const Params<T>& p) {
+    return hooke(delta, r_star, p);
   }
-  static double rho_threshold(const Params<double>&) { return 0.0; }
   static Description describe(const Params<double>& p, int digits) {
     return {{"e_star_Pa", number(p.e_star, digits)}, {"stiffness", "k = E* R*"}};
   }

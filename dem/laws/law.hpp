@@ -16,12 +16,16 @@
 //   evaluate(g, rho, p, state)    force, tangent and critical stiffness; updates the state
 //   rho_threshold(p)              below it the law ignores rho (0: reads it everywhere)
 //   describe(p, digits)           every parameter, for provenance and the checkpoint key
+// A reversible law without history that ignores rho derives the defaults from ReversibleLaw
+// and gives only its kernel, force(delta, r_star, p).
 #include <array>
 #include <cstdio>
 #include <string>
 #include <type_traits>
 #include <utility>
 #include <vector>
+
+#include "dem/laws/contact_geometry.hpp"
 
 namespace densa::laws {
 
@@ -42,6 +46,26 @@ using StateSlot = std::array<double, 4>;
 // A law without history.
 template <class T>
 struct NoState {};
+
+// The traits a reversible law without history that ignores rho shares (Hertz, Hooke): its row
+// derives from ReversibleLaw<Row> and gives name, summary, Params, mix, describe and
+// force(delta, r_star, params), the kernel.
+template <class Row>
+struct ReversibleLaw {
+  static constexpr bool reads_rho = false;
+  static constexpr bool incremental = false;
+  template <class T>
+  using State = NoState<T>;
+  template <class T, class P>
+  static LawOutput<T> evaluate(const ContactGeometry<T>& g, const T& /*rho*/, const P& p,
+                               NoState<T>& /*state*/) {
+    return Row::force(g.delta, g.r_star, p);
+  }
+  template <class P>
+  static double rho_threshold(const P&) {
+    return 0.0;
+  }
+};
 
 // Name/value lines: provenance of every output file and the checkpoint key.
 using Description = std::vector<std::pair<std::string, std::string>>;
