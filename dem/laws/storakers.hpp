@@ -7,7 +7,7 @@
 //   K(m) = pi 2^(1 - 3/(2m)) 3^(1 - 1/m) c^(2 + 1/m),   c^2 = 1.43 exp(-0.97/m),
 //   contact area A = 2 pi c^2 R* delta, so a^2 = 2 c^2 R* delta.
 // The exponents of R* and delta sum to 2: F scales as sigma0 * length^2. As m -> infinity the
-// mean pressure F/A -> 3 sigma0 (Tabor). K(4.17) = 12.985 (lead), K(3.33) = 10.705 (copper).
+// mean pressure F/A -> 3 sigma0 (Tabor). K(4.17) = 12.9845 (lead), K(3.33) = 10.7049 (copper).
 //
 // Unloading (choice documented here): Hertzian elastic recovery of the contact left at the
 // largest overlap delta_max (Mesarovic & Johnson, J. Mech. Phys. Solids 48 (2000) 2009):
