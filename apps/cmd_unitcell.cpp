@@ -66,9 +66,7 @@ void run(const UnitcellArgs& a, const Context& ctx) {
   f.meta.emplace_back("radius_mm", fmt::format("{}", a.radius_mm));
   f.meta.emplace_back("seed", "none (deterministic)");
   f.meta.emplace_back("stress_convention", "compression positive; Love-Weber stress of the cell");
-  f.meta.emplace_back("h_reported", law.kind == laws::kind_of<laws::Harthong>
-                                        ? std::string(h_convention_name(law.h_convention))
-                                        : std::string("delta/2"));
+  f.meta.emplace_back("h_reported", curve.h_per_overlap == 0.5 ? "delta/2" : "delta");
   if (curve.rho_capped)
     f.meta.emplace_back("warning", fmt::format("rho reached the Harthong guard rho_cap = {}",
                                                law.rho_cap));

@@ -60,6 +60,7 @@ struct UnitCellCurve {
   std::vector<UnitCellPoint<T>> points;
   bool rho_capped = false;  // the Harthong guard rho_cap was reached
   long evaluations = 0;     // law stiffness evaluations (for benchmarks)
+  double h_per_overlap = 0.5;  // h/delta of h_over_r: the law's convention, delta/2 otherwise
 };
 
 namespace detail {
@@ -215,6 +216,7 @@ UnitCellCurve<T> compact(const UnitCellOptions& opt, const StrainPath& path,
     std::vector<State> state(nc);
     double per = 0.5;  // h/delta reported: delta/2 unless an incremental law says otherwise
     if constexpr (L::incremental) per = L::per_overlap(params);
+    curve.h_per_overlap = per;
     const T r_star = T(0.5 * opt.radius);
 
     auto record = [&](double t_local, double t_total) {
