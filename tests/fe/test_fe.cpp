@@ -1,5 +1,5 @@
 // FE reference generator: the CalculiX .dat parser on stored output, the deck, and a coarse
-// real run against Storåkers (skipped, with a message, where ccx is not installed).
+// real run against Storåkers (where ccx is missing: a failure when CI is set, NOT RUN elsewhere).
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
