@@ -27,7 +27,7 @@ void check_finite(const CompactionResult& r) {
   }
 }
 
-// The two diagnostics of dem/engine.cpp, word for word: a contact whose overlap passed 1.5 R
+// The two diagnostics of dem/engine/engine.cpp, word for word: a contact whose overlap passed 1.5 R
 // (or whose force is not finite), and a particle whose position is not finite.
 const std::string kContactStop =
     R"(step (\d+): contact (\d+)-(\d+|wall[0-5]) has overlap delta/R = (-?[0-9.]+) and force (\S+) N )"
