@@ -31,6 +31,11 @@ void add_law_options(CLI::App* cmd, LawArgs& a) {
   cmd->add_option("--rho0", a.rho0, "Harthong reference solid fraction in (0,1) (default 0.52)");
   cmd->add_option("--rho-cap", a.rho_cap, "Guard on rho inside the Harthong stiffness, in (0,1)")
       ->capture_default_str();
+  std::string own;
+  for (std::size_t i = 0; i < laws::kLawCount; ++i)
+    for (const auto& p : laws::law_info(laws::LawKind{i}).parameters)
+      own += fmt::format("; {} {} [{}]: {}", laws::law_info(laws::LawKind{i}).name, p.name, p.unit, p.help);
+  cmd->add_option("--law-param", a.law_params, "A law's own parameter, name=value (repeatable)" + own);
 }
 
 Material resolve_material(const MaterialArgs& a) {
@@ -81,6 +86,21 @@ LawOptions resolve_law(const LawArgs& a) {
   if (!(a.rho_cap > 0.0 && a.rho_cap < 1.0))
     throw InputError(fmt::format("--rho-cap = {} is outside the allowed range (0, 1)", a.rho_cap));
   o.rho_cap = a.rho_cap;
+  for (const auto& item : a.law_params) {
+    const auto eq = item.find('=');
+    double value = 0.0;
+    std::size_t used = 0;
+    bool ok = eq != std::string::npos && eq > 0;
+    if (ok) try {
+        value = std::stod(item.substr(eq + 1), &used);
+        ok = used == item.size() - eq - 1;
+      } catch (const std::exception&) {
+        ok = false;
+      }
+    if (!ok)
+      throw InputError(fmt::format("--law-param '{}' must be name=number", item));
+    o.parameters.emplace_back(item.substr(0, eq), value);
+  }
   if (!a.coeffs_file.empty()) {
     if (o.kind != laws::kind_of<laws::Harthong>)
       throw InputError("--coeffs applies to --law harthong only");

@@ -24,6 +24,7 @@ struct LawArgs {
   std::optional<std::string> h_convention;  // default delta/2, or the coeffs file's
   std::optional<double> rho0;
   double rho_cap = laws::kDefaultRhoCap;
+  std::vector<std::string> law_params;  // "name=value", the law's own parameters
 };
 
 void add_material_options(CLI::App* cmd, MaterialArgs& a);

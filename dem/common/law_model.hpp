@@ -2,6 +2,7 @@
 // Parameter mixing (YADE's Ip2 stage), the one path from a material and the user's law options
 // to the parameters a law kernel reads: the engine, the unit cell and the fit all call
 // make_law_model. Plain data; validate() names the field and the allowed range.
+#include <algorithm>
 #include <array>
 #include <optional>
 #include <string>
@@ -66,8 +67,25 @@ struct LawOptions {
   laws::HConvention h_convention = laws::HConvention::half_overlap;
   double rho0 = laws::kDefaultRho0;       // used with the m-formulas; a coeffs file has its own
   double rho_cap = laws::kDefaultRhoCap;  // guard on rho inside S, in (rho0, 1)
+  // The law's own parameters (its `parameters` trait), by name; the others keep their default.
+  std::vector<std::pair<std::string, double>> parameters;
 
   void validate() const {
+    const auto specs = law_info(kind).parameters;
+    for (const auto& [name, value] : parameters) {
+      const auto it = std::find_if(specs.begin(), specs.end(),
+                                   [&](const auto& s) { return name == s.name; });
+      if (it == specs.end()) {
+        std::string allowed;
+        for (const auto& s : specs) allowed += (allowed.empty() ? "" : ", ") + std::string(s.name);
+        throw InputError(fmt::format("law {} has no parameter '{}' (its parameters: {})",
+                                     law_info(kind).name, name, allowed.empty() ? "none" : allowed));
+      }
+      if (!(value >= it->min && value <= it->max))
+        throw InputError(fmt::format("law {} parameter {} = {} is outside the allowed range "
+                                     "[{}, {}] {}",
+                                     law_info(kind).name, name, value, it->min, it->max, it->unit));
+    }
     if (!(rho0 > 0.0 && rho0 < 1.0))
       throw InputError("law option rho0 = " + std::to_string(rho0) + " is outside (0, 1)");
     if (!(rho_cap > 0.0 && rho_cap < 1.0))
@@ -99,7 +117,7 @@ template <class T>
 laws::LawInputs<T> law_inputs(const LawOptions& opt, const Material& mat,
                               const laws::HarthongCoeffs<T>& coeffs) {
   return {mat.sigma0, mat.m, laws::effective_modulus(mat.young, mat.poisson, mat.young, mat.poisson),
-          coeffs, opt.h_convention, opt.rho_cap};
+          coeffs, opt.h_convention, opt.rho_cap, opt.parameters};
 }
 
 template <class T>
@@ -124,6 +142,10 @@ inline laws::Description LawOptions::describe(const Material& mat, int digits) c
   laws::visit_law<double>(make_law_model(*this, mat), [&](auto law, const auto& p) {
     for (auto& kv : decltype(law)::describe(p, digits)) d.push_back(std::move(kv));
   });
+  // The law's own parameters, given or default: in every provenance and checkpoint key.
+  const auto inputs = law_inputs<double>(*this, mat, {});
+  for (const auto& spec : law_info(kind).parameters)
+    d.emplace_back(std::string("parameter.") + spec.name, laws::number(inputs.parameter(spec), digits));
   if (kind == laws::kind_of<laws::Harthong>) d.emplace_back("coefficients_source", coeffs_source);
   return d;
 }

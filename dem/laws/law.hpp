@@ -16,6 +16,10 @@
 //   evaluate(g, rho, p, state)    force, tangent and critical stiffness; updates the state
 //   rho_threshold(p)              below it the law ignores rho (0: reads it everywhere)
 //   describe(p, digits)           every parameter, for provenance and the checkpoint key
+//   parameters (optional)         numbers of the law's own a user may set (--law-param
+//                                 name=value): name, default, allowed range, unit; mix reads
+//                                 them from LawInputs::parameter(), and they join the
+//                                 provenance and the checkpoint key by themselves
 // A reversible law without history that ignores rho derives the defaults from ReversibleLaw
 // and gives only its kernel, force(delta, r_star, p).
 #include <array>
@@ -37,6 +41,15 @@ struct LawOutput {
   T critical_stiffness;  // largest tangent the next step may see (loading or elastic
                          // unloading): what the stable time step must use
   bool rho_capped = false;  // the law read rho at its cap (rho_cap) in this evaluation
+};
+
+// A number of a law's own (law.hpp's `parameters` trait).
+struct ParameterSpec {
+  const char* name;
+  double default_value;
+  double min, max;  // allowed closed range
+  const char* unit;
+  const char* help;
 };
 
 // Per-contact history as the engine stores it: a few doubles, whatever the law. A law's

@@ -3,6 +3,7 @@
 // with its traits struct (law.hpp lists what it provides; `NormalLaw` below checks it at
 // compile time), one row in `Laws`, one test file in tests/laws/. The engine, the unit cell,
 // the fit, the CLI and the provenance all reach the laws through this file.
+#include <array>
 #include <concepts>
 #include <cstddef>
 #include <cstring>
@@ -13,6 +14,7 @@
 #include <type_traits>
 #include <utility>
 #include <variant>
+#include <vector>
 
 #include "dem/laws/contact_geometry.hpp"
 #include "dem/laws/harthong.hpp"
@@ -39,7 +41,25 @@ struct LawInputs {
   HarthongCoeffs<T> coeffs{};  // Harthong coefficients for this material
   HConvention h_convention = HConvention::half_overlap;
   double rho_cap = kDefaultRhoCap;
+  // The law's own parameters as given (names checked against its `parameters` trait).
+  std::vector<std::pair<std::string, double>> given;
+
+  // A parameter's value: as given, or its default.
+  double parameter(const ParameterSpec& spec) const {
+    for (const auto& [name, value] : given)
+      if (name == spec.name) return value;
+    return spec.default_value;
+  }
 };
+
+// The law's own parameters (none unless its row declares `parameters`).
+template <class L>
+constexpr auto parameters_of() {
+  if constexpr (requires { L::parameters; })
+    return L::parameters;
+  else
+    return std::array<ParameterSpec, 0>{};
+}
 
 template <class L>
 concept NormalLaw =
@@ -144,11 +164,13 @@ struct LawInfo {
   const char* name;     // the CLI and file spelling
   const char* summary;  // one line for --help
   bool reads_rho;       // needs the Voronoi local solid fraction
+  std::vector<ParameterSpec> parameters;  // the law's own (--law-param)
 };
 inline LawInfo law_info(LawKind k) {
   return with_law(k, [](auto law) {
     using L = decltype(law);
-    return LawInfo{L::name, L::summary, L::reads_rho};
+    const auto specs = parameters_of<L>();
+    return LawInfo{L::name, L::summary, L::reads_rho, {specs.begin(), specs.end()}};
   });
 }
 

@@ -68,6 +68,9 @@ TEST_CASE("densa unitcell rejects bad input with a clear message", "[cli]") {
   expect_error("unitcell --law coulomb",
                "unknown law 'coulomb' (allowed: " + densa::laws::law_names() + ")");
   expect_error("unitcell --path shear", "--path: unknown value 'shear' (allowed: isostatic, die, custom)");
+  expect_error("unitcell --law hooke --law-param kn", "--law-param 'kn' must be name=number");
+  expect_error("unitcell --law hooke --law-param kn=1e5x", "--law-param 'kn=1e5x' must be name=number");
+  expect_error("unitcell --law storakers --law-param kn=1", "law storakers has no parameter 'kn'");
   expect_error("unitcell --lattice hcp", "--lattice: unknown value 'hcp' (allowed: sc, bcc, fcc)");
   expect_error("unitcell --rho-max 0.5", "rho-max = 0.5 is outside the allowed range (0.523599, 1)");
   expect_error("unitcell --rho-max 1.0", "outside the allowed range");

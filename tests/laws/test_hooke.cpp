@@ -76,3 +76,30 @@ TEST_CASE("Hooke in the unit cell and in the DEM gives the simple-cubic closed f
       CHECK(m.love_weber[2] == Approx(sc_stress(sc_edge(m.density))).epsilon(5e-3));
     }
 }
+
+TEST_CASE("Hooke's own parameter kn: one stiffness for every contact, checked and recorded",
+          "[laws][hooke]") {
+  LawOptions law = hooke();
+  law.parameters = {{"kn", 1e5}};
+  REQUIRE_NOTHROW(law.validate());
+  const auto p = std::get<laws::HookeParams<double>>(make_law_model(law, lead));
+  CHECK(laws::hooke(2e-6, 5e-5, p).force == Approx(1e5 * 2e-6).epsilon(1e-14));
+  CHECK(laws::hooke(2e-6, 7e-5, p).stiffness == Approx(1e5).epsilon(1e-14));  // not E* R*
+  // It is in the provenance and the checkpoint key, given or default.
+  auto has = [](const laws::Description& d, const std::string& name, const std::string& value) {
+    for (const auto& [n, v] : d)
+      if (n == name && v == value) return true;
+    return false;
+  };
+  CHECK(has(law.describe(lead), "parameter.kn", "100000"));
+  CHECK(has(hooke().key(lead), "parameter.kn", "0"));
+  // Unknown names and values outside the range are refused, naming the law and the range.
+  law.parameters = {{"kt", 1.0}};
+  CHECK_THROWS_WITH(law.validate(), Catch::Contains("law hooke has no parameter 'kt'") &&
+                                        Catch::Contains("its parameters: kn"));
+  law.parameters = {{"kn", -1.0}};
+  CHECK_THROWS_WITH(law.validate(), Catch::Contains("kn = -1 is outside the allowed range [0, "));
+  LawOptions other;  // Harthong has none of its own
+  other.parameters = {{"kn", 1.0}};
+  CHECK_THROWS_WITH(other.validate(), Catch::Contains("its parameters: none"));
+}
