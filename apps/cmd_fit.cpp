@@ -30,6 +30,7 @@ struct FitArgs {
   int multistart = 4;
   unsigned seed = 1;
   double stress_floor = 0.01;
+  double axial_weight = 1.0, lateral_weight = 0.0;
   std::string out, plot, report;
 };
 
@@ -45,6 +46,8 @@ void run(const FitArgs& a, const Context& ctx) {
   opt.multistart = a.multistart;
   opt.seed = a.seed;
   opt.stress_floor = a.stress_floor;
+  opt.axial_weight = a.axial_weight;
+  opt.lateral_weight = a.lateral_weight;
   std::stringstream fs(a.fix);
   for (std::string item; std::getline(fs, item, ',');)
     if (!item.empty()) opt.fixed.push_back(item);
@@ -97,6 +100,12 @@ void register_fit(CLI::App& app, const Context& ctx) {
   cmd->add_option("--seed", a->seed, "Seed of every random choice")->capture_default_str();
   cmd->add_option("--stress-floor", a->stress_floor,
                   "Leave out points below this fraction of the curve's maximum stress")
+      ->capture_default_str();
+  cmd->add_option("--axial-weight", a->axial_weight, "Weight of the axial stress szz residuals")
+      ->capture_default_str();
+  cmd->add_option("--lateral-weight", a->lateral_weight,
+                  "Weight of the lateral stress (sxx + syy)/2 of die curves (0: reported, not "
+                  "fitted; no pairwise law loads the SC die cell's lateral faces)")
       ->capture_default_str();
   cmd->add_option("--out", a->out, "Coefficients file (JSON)")->required();
   cmd->add_option("--report", a->report, "Summary text (default: OUT with .txt)");

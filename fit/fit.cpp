@@ -20,14 +20,23 @@ namespace {
 // A reference curve made ready for the unit cell: the path through its fitted densities.
 struct Prepared {
   const ReferenceCurve* curve;
-  std::vector<int> used;  // indices of the fitted points
+  std::vector<int> used;  // indices of the curve's points on the path (axial stress above floor)
   unitcell::StrainPath path;
   unitcell::UnitCellOptions cell;
-  double weight;          // w_c: residual multiplier
+  double weight;          // w_c: axial residual multiplier (0: no axial residuals)
+  std::vector<int> lateral;  // positions j in `used` whose lateral stress is fitted
+  double lateral_weight = 0.0;
+  std::size_t residual_count() const { return (weight > 0 ? used.size() : 0) + lateral.size(); }
 };
 
+// The lateral stress of point i of a die curve that carries one, else 0.
+double lateral_reference(const ReferenceCurve& c, std::size_t i) {
+  if (c.path != PathKind::die || c.sxx.empty()) return 0.0;
+  return c.syy.empty() ? c.sxx[i] : 0.5 * (c.sxx[i] + c.syy[i]);
+}
+
 Prepared prepare(const ReferenceCurve& c, const FitOptions& opt, bool all_points = false) {
-  Prepared p{&c, {}, {}, {}, 1.0};
+  Prepared p{&c, {}, {}, {}, 1.0, {}, 0.0};
   p.cell.lattice = c.lattice;
   p.cell.rel_tol = 1e-10;
   const double rho_start = unitcell::lattice_info(c.lattice).touching_density();
@@ -45,7 +54,19 @@ Prepared prepare(const ReferenceCurve& c, const FitOptions& opt, bool all_points
   for (int i : p.used) densities.push_back(c.rho[i]);
   p.path = unitcell::path_through_densities(
       std::string(path_name(c.path)), path_direction(c.path), rho_start, densities);
-  p.weight = std::sqrt(c.weight / static_cast<double>(p.used.size()));
+  p.weight = std::sqrt(opt.axial_weight * c.weight / static_cast<double>(p.used.size()));
+  if (opt.lateral_weight > 0.0) {
+    double lmax = 0.0;
+    for (int i : p.used) lmax = std::max(lmax, lateral_reference(c, i));
+    for (std::size_t j = 0; j < p.used.size(); ++j) {
+      const double l = lateral_reference(c, p.used[j]);
+      if (l > 0.0 && l > opt.stress_floor * lmax) p.lateral.push_back(static_cast<int>(j));
+    }
+    if (!p.lateral.empty())
+      p.lateral_weight = std::sqrt(opt.lateral_weight * c.weight / static_cast<double>(p.lateral.size()));
+  }
+  if (p.residual_count() == 0)
+    throw InputError(fmt::format("{}: no residual left (axial weight 0 and no lateral data)", c.file));
   return p;
 }
 
@@ -58,15 +79,30 @@ LawOptions harthong_options(const FitOptions& opt) {
   return o;
 }
 
+// The unit cell's axial stress szz and lateral stress (sxx + syy)/2 at the curve's densities.
 template <class T>
-std::vector<T> predicted_stress(const Prepared& p, const laws::HarthongCoeffs<T>& k,
+struct Predicted {
+  std::vector<T> axial, lateral;
+};
+template <class T>
+Predicted<T> predicted_stresses(const Prepared& p, const laws::HarthongCoeffs<T>& k,
                                 const FitOptions& opt) {
   const auto out = unitcell::compact<T>(p.cell, p.path,
                                         make_law_model<T>(harthong_options(opt), p.curve->material, k));
-  std::vector<T> s;
-  s.reserve(p.used.size());
-  for (std::size_t j = 0; j < p.used.size(); ++j) s.push_back(out.points[j + 1].stress[2]);
+  Predicted<T> s;
+  s.axial.reserve(p.used.size());
+  s.lateral.reserve(p.used.size());
+  for (std::size_t j = 0; j < p.used.size(); ++j) {
+    const auto& st = out.points[j + 1].stress;
+    s.axial.push_back(st[2]);
+    s.lateral.push_back(T(0.5) * (st[0] + st[1]));
+  }
   return s;
+}
+template <class T>
+std::vector<T> predicted_stress(const Prepared& p, const laws::HarthongCoeffs<T>& k,
+                                const FitOptions& opt) {
+  return predicted_stresses<T>(p, k, opt).axial;
 }
 
 // The residual block of one curve (P parameters), for Ceres autodiff and NLopt in double.
@@ -81,21 +117,28 @@ struct CurveCost {
     using std::log;
     ++*evaluations;
     const auto k = coeffs_from_parameters<P>(x, p->curve->material.m);
-    std::vector<T> s;
+    Predicted<T> s;
     try {
-      s = predicted_stress<T>(*p, k, *opt);
+      s = predicted_stresses<T>(*p, k, *opt);
     } catch (const SimulationError&) {
       return false;
     }
-    for (std::size_t j = 0; j < s.size(); ++j) {
-      const double ref = p->curve->szz[p->used[j]];
+    auto residual = [&](const T& pred, double ref, double w, T& out) {
       if (opt->residual == ResidualKind::log_ratio) {
-        if (!(laws::scalar_of(s[j]) > 0.0)) return false;
-        r[j] = T(p->weight) * log(s[j] / T(ref));
+        if (!(laws::scalar_of(pred) > 0.0)) return false;
+        out = T(w) * log(pred / T(ref));
       } else {
-        r[j] = T(p->weight) * (s[j] / T(ref) - T(1.0));
+        out = T(w) * (pred / T(ref) - T(1.0));
       }
-    }
+      return true;
+    };
+    std::size_t n = 0;
+    if (p->weight > 0)
+      for (std::size_t j = 0; j < s.axial.size(); ++j)
+        if (!residual(s.axial[j], p->curve->szz[p->used[j]], p->weight, r[n++])) return false;
+    for (int j : p->lateral)
+      if (!residual(s.lateral[j], lateral_reference(*p->curve, p->used[j]), p->lateral_weight, r[n++]))
+        return false;
     return true;
   }
 };
@@ -103,7 +146,7 @@ struct CurveCost {
 template <int P>
 ceres::CostFunction* make_cost(const Prepared& p, const FitOptions& opt, long* evaluations) {
   return new ceres::AutoDiffCostFunction<CurveCost<P>, ceres::DYNAMIC, P>(
-      new CurveCost<P>{&p, &opt, evaluations}, static_cast<int>(p.used.size()));
+      new CurveCost<P>{&p, &opt, evaluations}, static_cast<int>(p.residual_count()));
 }
 
 // Residuals of one curve in double, whatever the parameter count.
@@ -206,7 +249,7 @@ double nlopt_objective(unsigned n, const double* xf, double* grad, void* data) {
   for (unsigned i = 0; i < n; ++i) d->full[d->free[i]] = xf[i];
   double cost = 0.0;
   for (const auto& p : *d->prep) {
-    std::vector<double> r(p.used.size());
+    std::vector<double> r(p.residual_count());
     if (!residuals(p, *d->opt, d->full.data(), r.data(), &d->evaluations)) return 1e30;
     for (double ri : r) {
       double rho[3] = {ri * ri, 1.0, 0.0};
@@ -350,6 +393,12 @@ void FitOptions::validate(std::size_t n) const {
   if (!(confidence > 0.0 && confidence < 1.0))
     throw InputError("fit: confidence must be in (0, 1)");
   if (!(rho_cap > 0.0 && rho_cap < 1.0)) throw InputError("fit: rho_cap must be in (0, 1)");
+  if (!(axial_weight >= 0.0 && axial_weight <= 1e6))
+    throw InputError(fmt::format("fit: axial weight = {} is outside [0, 1e6]", axial_weight));
+  if (!(lateral_weight >= 0.0 && lateral_weight <= 1e6))
+    throw InputError(fmt::format("fit: lateral weight = {} is outside [0, 1e6]", lateral_weight));
+  if (axial_weight == 0.0 && lateral_weight == 0.0)
+    throw InputError("fit: the axial and lateral weights are both 0: nothing to fit");
 }
 
 double log_relative_error(double x, double truth) {
@@ -370,9 +419,17 @@ namespace {
 CurveError errors_of(const ReferenceCurve& c, const laws::HarthongCoeffs<double>& k,
                      const FitOptions& opt) {
   const Prepared p = prepare(c, opt);
-  const auto s = predicted_stress<double>(p, k, opt);
+  const auto both = predicted_stresses<double>(p, k, opt);
+  const auto& s = both.axial;
   CurveError e{c.label(), 0, 0.0, 0.0,
-               {band_error("rho<0.85"), band_error("0.85-0.95"), band_error("rho>0.95")}};
+               {band_error("rho<0.85"), band_error("0.85-0.95"), band_error("rho>0.95")},
+               band_error("lateral")};
+  // The lateral stress wherever the curve has one (a law without it is 100 % off there).
+  for (std::size_t j = 0; j < both.lateral.size(); ++j) {
+    const double ref = lateral_reference(c, p.used[j]);
+    if (ref > 0.0) add(e.lateral, std::abs(both.lateral[j] / ref - 1.0));
+  }
+  finish(e.lateral);
   BandError all = band_error("all");
   for (std::size_t j = 0; j < s.size(); ++j) {
     const double rho = c.rho[p.used[j]];
@@ -459,6 +516,22 @@ FitResult fit(const std::vector<ReferenceCurve>& curves, const FitOptions& opt) 
 
   std::vector<Prepared> prep;
   for (const auto& c : curves) prep.push_back(prepare(c, opt));
+  // A log residual needs a positive prediction: a cell whose law gives no lateral stress
+  // (every pairwise law on the SC die cell) cannot have its lateral stress fitted that way.
+  if (opt.residual == ResidualKind::log_ratio)
+    for (const auto& p : prep) {
+      if (p.lateral.empty()) continue;
+      const auto s = predicted_stresses<double>(
+          p, coeffs_from_parameters(opt.mode, x0.data(), p.curve->material.m), opt);
+      for (int j : p.lateral)
+        if (!(s.lateral[j] > 0.0))
+          throw InputError(fmt::format(
+              "fit: {}: the unit cell ({} {}) gives no lateral stress at rho {:.4f} with the start "
+              "coefficients, so its log residual is undefined; fit the lateral stress with "
+              "--residual relative, or leave its weight at 0",
+              p.curve->file, unitcell::lattice_info(p.curve->lattice).name, path_name(p.curve->path),
+              p.curve->rho[p.used[j]]));
+    }
 
   FitResult res;
   res.mode = opt.mode;

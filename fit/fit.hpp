@@ -4,7 +4,9 @@
 // Residual of point i of curve c (on the curve's own lattice and path, at its own densities):
 //   log residual      r = w_c log(s_pred / s_ref)          (default: scale-free, noise-additive)
 //   relative residual r = w_c (s_pred / s_ref - 1)
-// with s the axial stress szz, w_c = sqrt(curve weight / n_c) so every curve counts equally.
+// with s the axial stress szz, w_c = sqrt(axial weight x curve weight / n_c) so every curve
+// counts equally; die curves with lateral data add the same residuals of (sxx + syy)/2 with the
+// lateral weight in place of the axial one.
 // Points below the lattice's touching density, or with s_ref under stress_floor * max(s_ref),
 // are left out (their relative error is undefined).
 //
@@ -54,6 +56,11 @@ struct FitOptions {
   std::optional<std::vector<double>> start;  // default: the published values
   std::optional<std::vector<double>> lower, upper;  // default: default_bounds()
   double stress_floor = 0.01;         // leave out points below this fraction of the curve max
+  // Weights of the stress columns: the axial stress szz, and the lateral stress (sxx + syy)/2
+  // of die curves that carry it. The lateral weight is 0 by default: no pairwise law loads the
+  // lateral faces of the SC die cell (issue #12); its error is reported whatever the weight.
+  double axial_weight = 1.0;
+  double lateral_weight = 0.0;
   int multistart = 1;                 // Ceres: extra random starts inside the bounds
   GlobalAlgorithm global = GlobalAlgorithm::crs2;
   int global_evaluations = 3000;      // NLopt global stage budget
@@ -96,8 +103,9 @@ struct BandError {
 struct CurveError {
   std::string label;
   int count = 0;
-  double rms = 0.0, max = 0.0;
+  double rms = 0.0, max = 0.0;  // axial stress
   std::vector<BandError> bands;
+  BandError lateral{"lateral", 0, 0.0, 0.0};  // die curves with sxx: (sxx + syy)/2, all points
 };
 
 struct SolverRun {

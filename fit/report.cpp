@@ -18,7 +18,10 @@ nlohmann::json errors_json(const std::vector<CurveError>& errs) {
     nlohmann::json b = nlohmann::json::object();
     for (const auto& band : e.bands)
       b[band.band] = {{"points", band.count}, {"rms", band.rms}, {"max", band.max}};
-    a.push_back({{"curve", e.label}, {"points", e.count}, {"rms", e.rms}, {"max", e.max}, {"bands", b}});
+    nlohmann::json item{{"curve", e.label}, {"points", e.count}, {"rms", e.rms}, {"max", e.max}, {"bands", b}};
+    if (e.lateral.count > 0)
+      item["lateral"] = {{"points", e.lateral.count}, {"rms", e.lateral.rms}, {"max", e.lateral.max}};
+    a.push_back(item);
   }
   return a;
 }
@@ -113,6 +116,20 @@ std::string summary_text(const FitResult& r, const FitOptions& opt,
                      fmt::format("{:.3f}/{:.3f} ({:.2f})", f.rms, f.max, p.rms),
                      cell(f.bands[0], p.bands[0]), cell(f.bands[1], p.bands[1]),
                      cell(f.bands[2], p.bands[2]));
+  }
+  bool lateral = false;
+  for (const auto& f : r.fitted_error) lateral = lateral || f.lateral.count > 0;
+  if (lateral) {
+    s += fmt::format("\nRelative error of the lateral stress (sxx + syy)/2 of the die curves, fitted "
+                     "(published) law, weight {}: rms / max\n",
+                     opt.lateral_weight);
+    for (std::size_t c = 0; c < curves.size(); ++c) {
+      const auto& f = r.fitted_error[c].lateral;
+      if (f.count == 0) continue;
+      s += fmt::format("{:<48} {:>19}{}\n", r.fitted_error[c].label,
+                       fmt::format("{:.3f}/{:.3f} ({:.2f})", f.rms, f.max, r.published_error[c].lateral.rms),
+                       f.max == 1.0 && f.rms == 1.0 ? "  (the unit cell carries no lateral stress)" : "");
+    }
   }
   s += "\n";
   for (const auto& run : r.runs)

@@ -2,6 +2,7 @@
 // autodiff against finite differences, identifiability of rho0.
 #include <catch2/catch.hpp>
 
+#include "fit/report.hpp"
 #include "tests/fit/synthetic.hpp"
 
 using namespace densa;
@@ -169,4 +170,56 @@ TEST_CASE("Ceres multistart ignores random starts the law cannot evaluate", "[fi
   CHECK(r.runs[0].cost >= 0.0);
   CHECK(r.n_residuals == 60);
   CHECK(r.fitted_error[0].rms < 1e-4);
+}
+
+TEST_CASE("The lateral stress of die curves is fitted when weighted, and always reported", "[fit]") {
+  const auto truth = lead_truth();
+  // BCC die: the diagonal contacts load the lateral faces, so the unit cell has a lateral
+  // stress. The axial data are corrupted by 30 %, the lateral data exact.
+  auto curve = synthetic_curve(4.17, PathKind::die, truth, 0.78, 25, 0.0, 0, unitcell::Lattice::bcc);
+  REQUIRE(curve.sxx.back() > 0.0);
+  for (double& s : curve.szz) s *= 1.3;
+  FitOptions opt;
+  opt.fixed = {"b1", "b2", "rho0"};
+  auto start = as_vector(truth);
+  for (int i = 0; i < 3; ++i) start[i] *= 1.2;
+  opt.start = start;
+  // Lateral only: the exact lateral data give back a1, a2, a3.
+  opt.axial_weight = 0.0;
+  opt.lateral_weight = 1.0;
+  const auto lat = fit::fit({curve}, opt);
+  const auto t = as_vector(truth);
+  for (int i = 0; i < 3; ++i) {
+    INFO(lat.names[i] << " = " << lat.x[i] << ", truth " << t[i]);
+    CHECK(log_relative_error(lat.x[i], t[i]) >= 4.0);
+  }
+  REQUIRE(lat.fitted_error[0].lateral.count > 10);
+  CHECK(lat.fitted_error[0].lateral.rms < 1e-6);
+  // Axial only, on the corrupted data: far from the truth, so it is the lateral column above
+  // that carried the information.
+  opt.axial_weight = 1.0;
+  opt.lateral_weight = 0.0;
+  const auto ax = fit::fit({curve}, opt);
+  double worst = 15.0;
+  for (int i = 0; i < 3; ++i) worst = std::min(worst, log_relative_error(ax.x[i], t[i]));
+  CHECK(worst < 2.0);
+  CHECK(ax.fitted_error[0].lateral.rms > 1e-3);  // reported although not fitted
+}
+
+TEST_CASE("A cell without lateral stress reports it fully off and refuses a log lateral fit", "[fit]") {
+  const auto truth = lead_truth();
+  auto curve = synthetic_curve(4.17, PathKind::die, truth, 0.9, 20);
+  // A reference lateral stress (half the axial, as an FE cell gives near rho 0.8) on the SC die
+  // cell, whose pairwise law gives none.
+  for (std::size_t i = 0; i < curve.szz.size(); ++i) curve.sxx[i] = curve.syy[i] = 0.5 * curve.szz[i];
+  FitOptions opt;
+  opt.fixed = {"a1", "a2", "a3", "b1", "b2", "rho0"};
+  opt.start = as_vector(truth);
+  const auto r = fit::fit({curve}, opt);
+  CHECK(r.fitted_error[0].lateral.count > 10);
+  CHECK(r.fitted_error[0].lateral.rms == Approx(1.0));
+  CHECK_THAT(summary_text(r, opt, {curve}), Catch::Contains("the unit cell carries no lateral stress"));
+  opt.lateral_weight = 1.0;
+  CHECK_THROWS_WITH(fit::fit({curve}, opt), Catch::Contains("gives no lateral stress") &&
+                                                Catch::Contains("--residual relative"));
 }
