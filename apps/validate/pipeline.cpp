@@ -23,6 +23,7 @@ DemCurve dem_curve(const engine::CompactionResult& r) {
   for (const auto& m : r.curve) {
     c.rho.push_back(m.density);
     c.szz_wall.push_back(0.5 * (m.wall_stress[4] + m.wall_stress[5]) * 1e-6);
+    c.lateral_wall.push_back(0.25 * (m.wall_stress[0] + m.wall_stress[1] + m.wall_stress[2] + m.wall_stress[3]) * 1e-6);
     c.szz.push_back(m.love_weber[2] * 1e-6);
     c.p.push_back((m.love_weber[0] + m.love_weber[1] + m.love_weber[2]) / 3e6);
     c.coordination.push_back(m.coordination);
@@ -54,6 +55,13 @@ PathComparison compare_path(PathKind kind, std::size_t reference, const Validati
   std::vector<double> ref_mpa;
   for (double s : ref.szz) ref_mpa.push_back(s * 1e-6);
   for (double at : opt.densities) pc.fe_szz_at.push_back(interpolate(ref.rho, ref_mpa, at));
+  // The lateral / axial ratio of the FE cell (its lateral faces' reaction), where it has one.
+  std::vector<double> ref_ratio;
+  for (std::size_t i = 0; i < ref.rho.size(); ++i) {
+    const double lateral = ref.sxx.empty() ? NAN : ref.syy.empty() ? ref.sxx[i] : 0.5 * (ref.sxx[i] + ref.syy[i]);
+    ref_ratio.push_back(ref.szz[i] > 0 ? lateral / ref.szz[i] : NAN);
+  }
+  for (double at : opt.densities) pc.fe_ratio_at.push_back(interpolate(ref.rho, ref_ratio, at));
   for (const auto& lc : rep.laws) {
     LawOnPath lp;
     lp.law = lc.name;
@@ -65,8 +73,12 @@ PathComparison compare_path(PathKind kind, std::size_t reference, const Validati
       o.strain_per_step = opt.strain_per_step;
       o.progress_seconds = 0;
       const auto r = engine::run_compaction(packing, rep.material, lc.law, o);
-      SeedRun run{seed, pf, dem_curve(r), {}, r.steps, r.wall_seconds};
-      for (double at : opt.densities) run.szz_at.push_back(interpolate(run.curve.rho, run.curve.szz_wall, at));
+      SeedRun run{seed, pf, dem_curve(r), {}, {}, r.steps, r.wall_seconds};
+      for (double at : opt.densities) {
+        run.szz_at.push_back(interpolate(run.curve.rho, run.curve.szz_wall, at));
+        const double lateral = interpolate(run.curve.rho, run.curve.lateral_wall, at);
+        run.ratio_at.push_back(run.szz_at.back() > 0 ? lateral / run.szz_at.back() : NAN);
+      }
       lp.steps += r.steps;
       lp.seconds += r.wall_seconds;
       lp.seeds.push_back(std::move(run));
@@ -75,8 +87,13 @@ PathComparison compare_path(PathKind kind, std::size_t reference, const Validati
     }
     for (std::size_t k = 0; k < opt.densities.size(); ++k) {
       std::vector<double> at_k;
-      for (const auto& run : lp.seeds) at_k.push_back(run.szz_at[k]);
+      std::vector<double> ratio_k;
+      for (const auto& run : lp.seeds) {
+        at_k.push_back(run.szz_at[k]);
+        ratio_k.push_back(run.ratio_at[k]);
+      }
       lp.spread.push_back(spread(at_k));
+      lp.ratio_spread.push_back(spread(ratio_k));
     }
     pc.laws.push_back(std::move(lp));
   }

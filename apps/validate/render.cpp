@@ -44,7 +44,25 @@ std::string path_table(const ValidationReport& r, const PathComparison& pc) {
     const long runs = static_cast<long>(lp.seeds.size());
     md += fmt::format(" {} | {:.1f} |\n", runs ? lp.steps / runs : 0, lp.seconds);
   }
-  return md + fmt::format("\n![{0}](dem_{0}.png)\n\n", pc.path);
+  md += fmt::format("\n![{0}](dem_{0}.png)\n\n", pc.path);
+  if (pc.path != "die") return md;
+  // The die's lateral stress, what sets die-wall friction and ejection: lateral / axial.
+  md += "Lateral / axial stress in the die: DEM mean of the four side walls over the moving "
+        "z walls (mean over seeds, min-max); FE unit cell: its lateral faces over its axial "
+        "face. On the SC die cell no pairwise law gives any lateral stress (issue #12); in a "
+        "random packing it comes from the contact orientations alone.\n\n| law |";
+  for (double rho : at) md += fmt::format(" rho {} |", rho);
+  md += "\n|---|";
+  for (std::size_t k = 0; k < at.size(); ++k) md += "---|";
+  md += "\n| FE unit cell |";
+  for (double v : pc.fe_ratio_at) md += fmt::format(" {} |", cell(v));
+  md += "\n";
+  for (const auto& lp : pc.laws) {
+    md += fmt::format("| {} |", lp.law);
+    for (const auto& s : lp.ratio_spread) md += cell(s);
+    md += "\n";
+  }
+  return md + "\n";
 }
 
 std::string lattice_section(const ValidationReport& r) {
@@ -95,10 +113,12 @@ void write_path_outputs(const ValidationReport& r, const PathComparison& pc) {
       f.meta.emplace_back("packing", s.packing_file);
       f.meta.emplace_back("seed", std::to_string(s.seed));
       f.meta.emplace_back("path", pc.path);
-      f.columns = {"rho", "szz_wall_MPa", "szz_MPa", "p_MPa", "coordination", "inertial_number"};
+      f.columns = {"rho", "szz_wall_MPa", "szz_MPa", "p_MPa", "coordination", "inertial_number",
+                   "lateral_wall_MPa"};
       const auto& c = s.curve;
       for (std::size_t i = 0; i < c.rho.size(); ++i)
-        f.rows.push_back({c.rho[i], c.szz_wall[i], c.szz[i], c.p[i], c.coordination[i], c.inertial_number[i]});
+        f.rows.push_back({c.rho[i], c.szz_wall[i], c.szz[i], c.p[i], c.coordination[i], c.inertial_number[i],
+                          c.lateral_wall[i]});
       io::write_curve_file(
           (fs::path(r.options.out) / fmt::format("dem_{}_{}_seed{}.csv", pc.path, lp.law, s.seed)).string(), f);
       // Colour per law, the first seed thicker and titled.

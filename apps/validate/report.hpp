@@ -22,6 +22,7 @@ struct LawCase {
 // A DEM curve as written to its CSV: one entry per measurement.
 struct DemCurve {
   std::vector<double> rho, szz_wall, szz, p, coordination, inertial_number;  // szz_wall: mean of the z walls
+  std::vector<double> lateral_wall;  // mean of the four x and y walls
 };
 
 // Mean, min and max over the seeds whose curve reaches the density (n = how many did).
@@ -35,6 +36,7 @@ struct SeedRun {
   std::string packing_file;
   DemCurve curve;
   std::vector<double> szz_at;  // wall szz at ValidationOptions::densities, NaN beyond the curve
+  std::vector<double> ratio_at;  // lateral / axial wall stress there
   long steps = 0;
   double seconds = 0.0;
 };
@@ -43,6 +45,7 @@ struct LawOnPath {
   std::string law;  // LawCase::name
   std::vector<SeedRun> seeds;
   std::vector<Spread> spread;  // per comparison density
+  std::vector<Spread> ratio_spread;  // lateral / axial wall stress, per comparison density
   long steps = 0;              // summed over the seeds
   double seconds = 0.0;        // summed over the seeds
 };
@@ -51,6 +54,7 @@ struct PathComparison {
   std::string path;                // "isostatic" or "die"
   std::size_t reference = 0;       // index into ValidationReport::references
   std::vector<double> fe_szz_at;   // FE szz at the comparison densities, NaN beyond it
+  std::vector<double> fe_ratio_at;  // FE (sxx + syy)/2 / szz there (NaN without lateral data)
   std::vector<LawOnPath> laws;     // in the order of ValidationReport::laws
 };
 

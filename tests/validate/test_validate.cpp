@@ -137,3 +137,28 @@ TEST_CASE("render_markdown puts the report's numbers in its tables", "[validate]
   CHECK_THAT(md, Catch::Contains("| storakers | 1.50 | 2.50 | 3.50 | - | 777 | 12 |"));
   CHECK_THAT(md, Catch::Contains("Total wall time 42 s."));
 }
+
+TEST_CASE("render_markdown gives the die's lateral / axial ratio beside the FE cell's", "[validate]") {
+  v::ValidationReport r;
+  r.material = {"lead", 20.5e6, 4.17, 16e9, 0.44, 11340, "handbook"};
+  r.options.densities = {0.8, 0.9};
+  v::PathComparison die;
+  die.path = "die";
+  die.fe_szz_at = {8.0, 16.0};
+  die.fe_ratio_at = {0.38, 0.56};
+  v::LawOnPath lp;
+  lp.law = "storakers";
+  lp.seeds.resize(3);
+  lp.spread = {{7.0, 6.0, 8.0, 3}, {14.0, 13.0, 15.0, 3}};
+  lp.ratio_spread = {{0.41, 0.35, 0.47, 3}, {0.52, 0.5, 0.55, 3}};
+  die.laws.push_back(lp);
+  r.paths.push_back(die);
+  const auto md = v::render_markdown(r);
+  INFO(md);
+  CHECK_THAT(md, Catch::Contains("| law | rho 0.8 | rho 0.9 |\n|---|---|---|\n"
+                                 "| FE unit cell | 0.38 | 0.56 |\n"
+                                 "| storakers | 0.41 (0.35-0.47) | 0.52 (0.50-0.55) |\n"));
+  // Not for the isostatic path.
+  r.paths[0].path = "isostatic";
+  CHECK_THAT(v::render_markdown(r), !Catch::Contains("Lateral / axial"));
+}
