@@ -121,9 +121,13 @@ void force_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
     // Overlaps beyond 1.5 R (centres nearly crossing) only come from an unstable step.
     if (delta > 1.5 * std::min(p.r[i], c.j >= 0 ? p.r[c.j] : p.r[i]) || !std::isfinite(force))
       throw SimulationError(fmt::format(
-          "step {}: contact {}-{} has overlap delta/R = {:.3f} and force {:.3g} N (stiffness {:.3g} "
+          "step {}: contact {}-{}{} has overlap delta/R = {:.3f} and force {:.3g} N (stiffness {:.3g} "
           "N/m, dt {:.3g} s): the run is unstable; lower dt_safety or the strain per step",
           step, p.original[i], c.j >= 0 ? std::to_string(p.original[c.j]) : "wall" + std::to_string(-c.j - 1),
+          // which periodic image of the partner, when it is not the particle itself
+          c.shift == std::array<int, 3>{0, 0, 0}
+              ? std::string()
+              : fmt::format(" (image {},{},{})", c.shift[0], c.shift[1], c.shift[2]),
           delta / p.r[i], force, k, dt));
     if (viscous > 0 && c.j >= 0 && delta > 0) {  // viscous normal damping, fraction of critical
       const double m_eff = p.m[i] * p.m[c.j] / (p.m[i] + p.m[c.j]);

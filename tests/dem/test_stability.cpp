@@ -30,7 +30,8 @@ void check_finite(const CompactionResult& r) {
 // The two diagnostics of dem/engine/engine.cpp, word for word: a contact whose overlap passed 1.5 R
 // (or whose force is not finite), and a particle whose position is not finite.
 const std::string kContactStop =
-    R"(step (\d+): contact (\d+)-(\d+|wall[0-5]) has overlap delta/R = (-?[0-9.]+) and force (\S+) N )"
+    R"(step (\d+): contact (\d+)-(\d+|wall[0-5])( \(image -?\d+,-?\d+,-?\d+\))? has overlap delta/R = )"
+    R"((-?[0-9.]+) and force (\S+) N )"
     R"(\(stiffness (\S+) N/m, dt (\S+) s\): the run is unstable; lower dt_safety or the strain per step)";
 const std::string kParticleStop =
     R"(step (\d+): particle (\d+) has a non-finite position \(dt (\S+) s, stiffness (\S+) N/m\))";
@@ -84,8 +85,9 @@ std::string check_diagnostic(const std::string& msg, const Watch& w, const Packi
     REQUIRE(i >= 0);
     REQUIRE(i < n);
     const std::string other = m[3];
-    const double overlap = std::stod(m[4]), force = std::stod(m[5]), k = std::stod(m[6]),
-                 dt = std::stod(m[7]);
+    // m[4]: the partner's periodic image, when not the particle itself
+    const double overlap = std::stod(m[5]), force = std::stod(m[6]), k = std::stod(m[7]),
+                 dt = std::stod(m[8]);
     CHECK((overlap > 1.5 * r_min / p.radii[i] - 1e-3 || !std::isfinite(force)));
     CHECK(k > 0);
     if (o.fixed_dt > 0) CHECK(dt == Approx(o.fixed_dt).epsilon(5e-3));  // printed to 3 digits
