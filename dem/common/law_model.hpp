@@ -152,8 +152,9 @@ inline laws::Description LawOptions::describe(const Material& mat, int digits) c
 
 inline laws::Description LawOptions::key(const Material& mat) const {
   laws::Description d = describe(mat, 17);
+  // The coefficients' source is a label, not an input.
+  std::erase_if(d, [](const auto& kv) { return kv.first == "coefficients_source"; });
   if (kind != laws::kind_of<laws::Harthong>) return d;
-  d.pop_back();  // the coefficients' source is a label, not an input
   std::string k;
   if (m_formula)
     for (double v : m_formula->k) k += laws::number(v, 17) + " ";

@@ -203,6 +203,8 @@ class Compaction {
     dt_ceiling_ = opt.dt_safety * std::sqrt(*std::min_element(p_.m.begin(), p_.m.end()) / k_ref);
     solid_ = packing.solid_volume();
     loaded_ = loaded_axes(opt.loading);
+    // The inputs do not change during a run: the key (a hash over the packing) once.
+    if (!opt.checkpoint.empty()) key_ = input_key(packing, mat, law, opt);
   }
 
   CompactionResult run() {
@@ -543,12 +545,12 @@ class Compaction {
     ar.field(res_.rho_cap_first_step);
   }
   void save_checkpoint() {
-    io::CheckpointWriter w(kCheckpointMagic, input_key(packing_, mat_, law_, opt_));
+    io::CheckpointWriter w(kCheckpointMagic, key_);
     state_fields(w);
     w.save(opt_.checkpoint);
   }
   void resume() {
-    io::CheckpointReader r(opt_.checkpoint, kCheckpointMagic, input_key(packing_, mat_, law_, opt_));
+    io::CheckpointReader r(opt_.checkpoint, kCheckpointMagic, key_);
     state_fields(r);
     res_.resumed_from_step = clock_.step;
     if (opt_.progress_seconds > 0)
@@ -586,6 +588,7 @@ class Compaction {
   std::array<bool, 3> loaded_{};
   double dt_ceiling_ = 0.0, solid_ = 0.0;
   std::chrono::steady_clock::time_point last_progress_;
+  io::CheckpointKey key_;  // every input that changes the result (empty without a checkpoint)
   CompactionResult res_;
 };
 
