@@ -29,10 +29,9 @@ struct Prepared {
   std::size_t residual_count() const { return (weight > 0 ? used.size() : 0) + lateral.size(); }
 };
 
-// The lateral stress of point i of a die curve that carries one, else 0.
+// The lateral stress of point i of a die curve that carries one, else 0 (not fitted).
 double lateral_reference(const ReferenceCurve& c, std::size_t i) {
-  if (c.path != PathKind::die || c.sxx.empty()) return 0.0;
-  return c.syy.empty() ? c.sxx[i] : 0.5 * (c.sxx[i] + c.syy[i]);
+  return c.path == PathKind::die && !c.sxx.empty() ? c.lateral(i) : 0.0;
 }
 
 Prepared prepare(const ReferenceCurve& c, const FitOptions& opt, bool all_points = false) {

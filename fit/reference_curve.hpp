@@ -5,6 +5,7 @@
 // Required metadata: material, sigma0_MPa, m, E_GPa, nu, lattice, path, source.
 // Required columns: rho, szz_MPa (axial; for isostatic curves any axis). Optional: sxx_MPa,
 // syy_MPa, p_MPa. Units: stresses in MPa in the file, Pa in memory.
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,11 @@ struct ReferenceCurve {
   double weight = 1.0;                // user weight of the whole curve
 
   std::string label() const;  // "lead sc isostatic (file)"
+  // The lateral stress of point i, (sxx + syy)/2 (sxx alone without syy); NaN without sxx.
+  double lateral(std::size_t i) const {
+    if (sxx.empty()) return std::nan("");
+    return syy.empty() ? sxx[i] : 0.5 * (sxx[i] + syy[i]);
+  }
 };
 
 // Validates a parsed curve file as a reference curve; errors name `name` and the field.

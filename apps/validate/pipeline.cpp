@@ -57,10 +57,8 @@ PathComparison compare_path(PathKind kind, std::size_t reference, const Validati
   for (double at : opt.densities) pc.fe_szz_at.push_back(interpolate(ref.rho, ref_mpa, at));
   // The lateral / axial ratio of the FE cell (its lateral faces' reaction), where it has one.
   std::vector<double> ref_ratio;
-  for (std::size_t i = 0; i < ref.rho.size(); ++i) {
-    const double lateral = ref.sxx.empty() ? NAN : ref.syy.empty() ? ref.sxx[i] : 0.5 * (ref.sxx[i] + ref.syy[i]);
-    ref_ratio.push_back(ref.szz[i] > 0 ? lateral / ref.szz[i] : NAN);
-  }
+  for (std::size_t i = 0; i < ref.rho.size(); ++i)
+    ref_ratio.push_back(ref.szz[i] > 0 ? ref.lateral(i) / ref.szz[i] : NAN);
   for (double at : opt.densities) pc.fe_ratio_at.push_back(interpolate(ref.rho, ref_ratio, at));
   for (const auto& lc : rep.laws) {
     LawOnPath lp;
