@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <initializer_list>
+#include <type_traits>
 #include <fmt/format.h>
 
 #include "dem/io/curve_file.hpp"
@@ -29,18 +31,35 @@ std::string header(const ValidationReport& r) {
   return md;
 }
 
+// A table's head: "| law | rho 0.8 | ... |" with `extra` columns, and its rule.
+std::string table_head(const std::vector<double>& at, std::initializer_list<const char*> extra) {
+  std::string md = "| law |";
+  for (double rho : at) md += fmt::format(" rho {} |", rho);
+  for (const char* e : extra) md += fmt::format(" {} |", e);
+  md += "\n|---|";
+  for (std::size_t k = 0; k < at.size() + extra.size(); ++k) md += "---|";
+  return md + "\n";
+}
+
+// "| name | v | v |": the FE values at the comparison densities, or a law's spreads over seeds.
+template <class V>
+std::string table_row(const std::string& name, const std::vector<V>& values) {
+  std::string md = fmt::format("| {} |", name);
+  for (const auto& v : values) {
+    if constexpr (std::is_same_v<V, Spread>)
+      md += cell(v);
+    else
+      md += fmt::format(" {} |", cell(v));
+  }
+  return md;
+}
+
 std::string path_table(const ValidationReport& r, const PathComparison& pc) {
   const auto& at = r.options.densities;
-  std::string md = fmt::format("### {}\n\n| law |", pc.path);
-  for (double rho : at) md += fmt::format(" rho {} |", rho);
-  md += " steps | s |\n|---|";
-  for (std::size_t k = 0; k < at.size(); ++k) md += "---|";
-  md += "---|---|\n| FE unit cell |";
-  for (double v : pc.fe_szz_at) md += fmt::format(" {} |", cell(v));
-  md += " | |\n";
+  std::string md = fmt::format("### {}\n\n", pc.path) + table_head(at, {"steps", "s"});
+  md += table_row("FE unit cell", pc.fe_szz_at) + " | |\n";
   for (const auto& lp : pc.laws) {
-    md += fmt::format("| {} |", lp.law);
-    for (const auto& s : lp.spread) md += cell(s);
+    md += table_row(lp.law, lp.spread);
     const long runs = static_cast<long>(lp.seeds.size());
     md += fmt::format(" {} | {:.1f} |\n", runs ? lp.steps / runs : 0, lp.seconds);
   }
@@ -50,18 +69,9 @@ std::string path_table(const ValidationReport& r, const PathComparison& pc) {
   md += "Lateral / axial stress in the die: DEM mean of the four side walls over the moving "
         "z walls (mean over seeds, min-max); FE unit cell: its lateral faces over its axial "
         "face. On the SC die cell no pairwise law gives any lateral stress (issue #12); in a "
-        "random packing it comes from the contact orientations alone.\n\n| law |";
-  for (double rho : at) md += fmt::format(" rho {} |", rho);
-  md += "\n|---|";
-  for (std::size_t k = 0; k < at.size(); ++k) md += "---|";
-  md += "\n| FE unit cell |";
-  for (double v : pc.fe_ratio_at) md += fmt::format(" {} |", cell(v));
-  md += "\n";
-  for (const auto& lp : pc.laws) {
-    md += fmt::format("| {} |", lp.law);
-    for (const auto& s : lp.ratio_spread) md += cell(s);
-    md += "\n";
-  }
+        "random packing it comes from the contact orientations alone.\n\n" +
+        table_head(at, {}) + table_row("FE unit cell", pc.fe_ratio_at) + "\n";
+  for (const auto& lp : pc.laws) md += table_row(lp.law, lp.ratio_spread) + "\n";
   return md + "\n";
 }
 
