@@ -1,0 +1,47 @@
+#pragma once
+// Volume-conserving particles (docs/physics.md, "Volume-conserving particles"): a plastically
+// flattened particle keeps its volume, so its free surface moves outwards. The particle is the
+// ball of its free radius R cut by its contact planes (Arzt 1982): the radical plane of each
+// pair (the face of the power cell with weights R^2, the plane h = delta/2 of equal spheres) and
+// the wall itself for a wall contact. R is the root of
+//   V(R) = 4/3 pi R^3 - sum_k cap(R, d_k) + sum_{k<l} cap2(R, k, l) = 4/3 pi R0^3,
+// inclusion-exclusion to second order: exact while no point of the ball lies beyond three
+// contact planes (in a simple-cubic cell, never before rho = 1). dV/dR is the free surface
+// area, so the Newton step is Arzt's rule: the displaced volume spread over the free surface.
+#include <Eigen/Core>
+#include <span>
+
+namespace densa::inline common {
+
+// A contact plane of a particle: unit outward normal n, distance d >= 0 from the centre.
+struct CapPlane {
+  Eigen::Vector3d n{0.0, 0.0, 1.0};
+  double d = 0.0;
+};
+
+// The ball of radius R cut by the planes: its volume and its free (spherical) surface area,
+// the derivative of the volume with respect to R at fixed planes.
+struct ClippedSphere {
+  double volume = 0.0;
+  double free_area = 0.0;
+};
+
+// The cap of the ball of radius R beyond one plane at distance d: volume and spherical area.
+ClippedSphere cap(double R, double d);
+// The part of the ball beyond both planes a and b: volume and spherical area (a 1D integral
+// over slices normal to a, split where the slice's segment changes form: exact to ~1e-13).
+ClippedSphere double_cap(double R, const CapPlane& a, const CapPlane& b);
+// The ball cut by all the planes, to second order in the planes (see above).
+ClippedSphere clipped_sphere(double R, std::span<const CapPlane> planes);
+
+// True when three of the planes meet at a point inside the ball of radius R: the region beyond
+// three planes is then not empty and the second-order volume is not exact.
+bool beyond_three_planes(double R, std::span<const CapPlane> planes);
+
+// The free radius R >= R0 at which the cut ball holds the volume 4/3 pi R0^3 (Newton from
+// `guess`, safeguarded by bisection). Throws SimulationError when the planes leave less than
+// the particle's volume (no free surface left), or when at the root three planes meet inside
+// the ball (beyond_three_planes: the particle nearly fills its cell, outside the picture).
+double free_radius(double r0, std::span<const CapPlane> planes, double guess = 0.0);
+
+}  // namespace densa::common
