@@ -31,6 +31,10 @@ struct FitArgs {
   unsigned seed = 1;
   double stress_floor = 0.01;
   double axial_weight = 1.0, lateral_weight = 0.0;
+  bool volume_conserving = false;
+  double surface_fraction = 1.0;
+  bool fit_surface_fraction = false;
+  std::string rho_range = "0,1";
   std::string out, plot, report;
 };
 
@@ -48,6 +52,19 @@ void run(const FitArgs& a, const Context& ctx) {
   opt.stress_floor = a.stress_floor;
   opt.axial_weight = a.axial_weight;
   opt.lateral_weight = a.lateral_weight;
+  opt.volume_conserving = a.volume_conserving;
+  opt.surface_fraction = a.surface_fraction;
+  opt.fit_surface_fraction = a.fit_surface_fraction;
+  {
+    const auto comma = a.rho_range.find(',');
+    try {
+      if (comma == std::string::npos) throw std::invalid_argument("");
+      opt.rho_min = std::stod(a.rho_range.substr(0, comma));
+      opt.rho_max = std::stod(a.rho_range.substr(comma + 1));
+    } catch (const std::exception&) {
+      throw InputError(fmt::format("--rho-range '{}' must be MIN,MAX (e.g. 0.6,0.97)", a.rho_range));
+    }
+  }
   std::stringstream fs(a.fix);
   for (std::string item; std::getline(fs, item, ',');)
     if (!item.empty()) opt.fixed.push_back(item);
@@ -102,6 +119,18 @@ void register_fit(CLI::App& app, const Context& ctx) {
                   "Leave out points below this fraction of the curve's maximum stress")
       ->capture_default_str();
   cmd->add_option("--axial-weight", a->axial_weight, "Weight of the axial stress szz residuals")
+      ->capture_default_str();
+  cmd->add_flag("--volume-conserving", a->volume_conserving,
+               "Fit with volume-conserving particles (the free radius keeps each sphere's volume; "
+               "lateral contacts of the die cell form by themselves)");
+  cmd->add_option("--surface-fraction", a->surface_fraction,
+                  "With --volume-conserving: fraction of the cut-off volume that raises the free "
+                  "radius, in [0, 1]")
+      ->capture_default_str();
+  cmd->add_flag("--fit-surface-fraction", a->fit_surface_fraction,
+               "With --volume-conserving: fit the surface fraction too (1D search around the fit)");
+  cmd->add_option("--rho-range", a->rho_range,
+                  "MIN,MAX: the densities fitted and reported (default all)")
       ->capture_default_str();
   cmd->add_option("--lateral-weight", a->lateral_weight,
                   "Weight of the lateral stress (sxx + syy)/2 of die curves (0: reported, not "

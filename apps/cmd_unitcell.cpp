@@ -46,6 +46,8 @@ void run(const UnitcellArgs& a, const Context& ctx) {
   opt.lattice = lattice;
   opt.radius = a.radius_mm * 1e-3;
   opt.rel_tol = a.rel_tol;
+  opt.volume_conserving = law.volume_conserving;
+  opt.surface_fraction = law.surface_fraction;
   opt.validate();
   const double rho_start = unitcell::lattice_info(lattice).touching_density();
   if (a.points < 1) throw InputError(fmt::format("--points = {} must be >= 1", a.points));

@@ -36,6 +36,12 @@ void add_law_options(CLI::App* cmd, LawArgs& a) {
     for (const auto& p : laws::law_info(laws::LawKind{i}).parameters)
       own += fmt::format("; {} {} [{}]: {}", laws::law_info(laws::LawKind{i}).name, p.name, p.unit, p.help);
   cmd->add_option("--law-param", a.law_params, "A law's own parameter, name=value (repeatable)" + own);
+  cmd->add_flag("--volume-conserving", a.volume_conserving,
+                "Volume-conserving particles: each free radius grows so that the sphere cut by "
+                "its contact planes keeps its volume (docs/physics.md)");
+  cmd->add_option("--surface-fraction", a.surface_fraction,
+                  "With --volume-conserving: the fraction of the cut-off volume that raises the "
+                  "free radius, in [0, 1] (default 1, or the coefficients file's)");
 }
 
 Material resolve_material(const MaterialArgs& a) {
@@ -86,6 +92,14 @@ LawOptions resolve_law(const LawArgs& a) {
   if (!(a.rho_cap > 0.0 && a.rho_cap < 1.0))
     throw InputError(fmt::format("--rho-cap = {} is outside the allowed range (0, 1)", a.rho_cap));
   o.rho_cap = a.rho_cap;
+  o.volume_conserving = a.volume_conserving;
+  if (a.surface_fraction) {
+    if (!a.volume_conserving) throw InputError("--surface-fraction needs --volume-conserving");
+    if (!(*a.surface_fraction >= 0.0 && *a.surface_fraction <= 1.0))
+      throw InputError(fmt::format("--surface-fraction = {} is outside the allowed range [0, 1]",
+                                   *a.surface_fraction));
+    o.surface_fraction = *a.surface_fraction;
+  }
   for (const auto& item : a.law_params) {
     const auto eq = item.find('=');
     double value = 0.0;
@@ -114,6 +128,17 @@ LawOptions resolve_law(const LawArgs& a) {
                                    h_convention_name(f.h_convention)));
     o.h_convention = f.h_convention;
     o.coeffs_source = "file " + a.coeffs_file;
+    // Coefficients fitted with volume-conserving particles hold only with them (and back).
+    if (a.volume_conserving != f.volume_conserving)
+      throw InputError(fmt::format("{} was fitted with {} particles: {} --volume-conserving", a.coeffs_file,
+                                   f.volume_conserving ? "volume-conserving" : "rigid",
+                                   f.volume_conserving ? "add" : "drop"));
+    if (f.surface_fraction) {
+      if (a.surface_fraction && *a.surface_fraction != *f.surface_fraction)
+        throw InputError(fmt::format("--surface-fraction {} contradicts {}, fitted with {}",
+                                     *a.surface_fraction, a.coeffs_file, *f.surface_fraction));
+      o.surface_fraction = *f.surface_fraction;
+    }
   }
   o.validate();
   return o;

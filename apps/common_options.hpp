@@ -25,6 +25,8 @@ struct LawArgs {
   std::optional<double> rho0;
   double rho_cap = laws::kDefaultRhoCap;
   std::vector<std::string> law_params;  // "name=value", the law's own parameters
+  bool volume_conserving = false;
+  std::optional<double> surface_fraction;
 };
 
 void add_material_options(CLI::App* cmd, MaterialArgs& a);

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <gsl/gsl_cdf.h>
+#include <map>
 #include <memory>
 #include <nlopt.hpp>
 #include <random>
@@ -26,6 +27,7 @@ struct Prepared {
   double weight;          // w_c: axial residual multiplier (0: no axial residuals)
   std::vector<int> lateral;  // positions j in `used` whose lateral stress is fitted
   double lateral_weight = 0.0;
+  std::shared_ptr<unitcell::FreeRadiusCache> radii = std::make_shared<unitcell::FreeRadiusCache>();
   std::size_t residual_count() const { return (weight > 0 ? used.size() : 0) + lateral.size(); }
 };
 
@@ -35,14 +37,17 @@ double lateral_reference(const ReferenceCurve& c, std::size_t i) {
 }
 
 Prepared prepare(const ReferenceCurve& c, const FitOptions& opt, bool all_points = false) {
-  Prepared p{&c, {}, {}, {}, 1.0, {}, 0.0};
+  Prepared p{&c, {}, {}, {}, 1.0, {}, 0.0, std::make_shared<unitcell::FreeRadiusCache>()};
   p.cell.lattice = c.lattice;
   p.cell.rel_tol = 1e-10;
+  p.cell.volume_conserving = opt.volume_conserving;
+  p.cell.surface_fraction = opt.surface_fraction;
   const double rho_start = unitcell::lattice_info(c.lattice).touching_density();
   double smax = 0.0;
   for (double s : c.szz) smax = std::max(smax, s);
   for (std::size_t i = 0; i < c.rho.size(); ++i)
-    if (c.rho[i] > rho_start * (1 + 1e-9) && (all_points || c.szz[i] > opt.stress_floor * smax) &&
+    if (c.rho[i] > rho_start * (1 + 1e-9) && c.rho[i] >= opt.rho_min && c.rho[i] <= opt.rho_max &&
+        (all_points || c.szz[i] > opt.stress_floor * smax) &&
         c.szz[i] > 0.0)
       p.used.push_back(static_cast<int>(i));
   if (p.used.empty())
@@ -75,6 +80,8 @@ LawOptions harthong_options(const FitOptions& opt) {
   o.kind = laws::kind_of<laws::Harthong>;
   o.h_convention = opt.h_convention;
   o.rho_cap = opt.rho_cap;
+  o.volume_conserving = opt.volume_conserving;
+  o.surface_fraction = opt.surface_fraction;
   return o;
 }
 
@@ -87,7 +94,8 @@ template <class T>
 Predicted<T> predicted_stresses(const Prepared& p, const laws::HarthongCoeffs<T>& k,
                                 const FitOptions& opt) {
   const auto out = unitcell::compact<T>(p.cell, p.path,
-                                        make_law_model<T>(harthong_options(opt), p.curve->material, k));
+                                        make_law_model<T>(harthong_options(opt), p.curve->material, k),
+                                        p.radii.get());
   Predicted<T> s;
   s.axial.reserve(p.used.size());
   s.lateral.reserve(p.used.size());
@@ -398,6 +406,12 @@ void FitOptions::validate(std::size_t n) const {
     throw InputError(fmt::format("fit: lateral weight = {} is outside [0, 1e6]", lateral_weight));
   if (axial_weight == 0.0 && lateral_weight == 0.0)
     throw InputError("fit: the axial and lateral weights are both 0: nothing to fit");
+  if (!(rho_min >= 0.0 && rho_min < rho_max && rho_max <= 1.0))
+    throw InputError(fmt::format("fit: density range [{}, {}] must satisfy 0 <= min < max <= 1", rho_min, rho_max));
+  if (!(surface_fraction >= 0.0 && surface_fraction <= 1.0))
+    throw InputError(fmt::format("fit: surface fraction = {} is outside [0, 1]", surface_fraction));
+  if ((fit_surface_fraction || surface_fraction != 1.0) && !volume_conserving)
+    throw InputError("fit: the surface fraction needs volume-conserving particles");
 }
 
 double log_relative_error(double x, double truth) {
@@ -457,6 +471,7 @@ std::vector<CurveError> published_errors(const std::vector<ReferenceCurve>& curv
                                          const FitOptions& opt) {
   FitOptions pub = opt;
   pub.h_convention = laws::HConvention::half_overlap;  // the published law as physics.md reads it
+  pub.volume_conserving = false;
   std::vector<CurveError> out;
   for (const auto& c : curves)
     out.push_back(errors_of(c, laws::HarthongCoeffs<double>::from_m(c.material.m), pub));
@@ -475,8 +490,77 @@ double objective(const std::vector<ReferenceCurve>& curves, const FitOptions& op
   return cost;
 }
 
+namespace {
+FitResult fit_coefficients(const std::vector<ReferenceCurve>& curves, const FitOptions& opt);
+}
+
 FitResult fit(const std::vector<ReferenceCurve>& curves, const FitOptions& opt) {
   if (curves.empty()) throw InputError("fit: no reference curve given");
+  opt.validate(parameter_names(opt.mode).size());
+  FitResult res;
+  if (opt.volume_conserving && opt.fit_surface_fraction) {
+    // The geometry (the free radius) does not depend on the coefficients, so the fraction is
+    // found by a golden-section search on the best cost of the inner fit: its cost is smooth in
+    // the fraction but the unit cell's derivative with respect to it is not available to Ceres.
+    FitOptions o = opt;
+    o.fit_surface_fraction = false;
+    std::map<double, FitResult> tried;
+    auto cost = [&](double f) {
+      o.surface_fraction = f;
+      auto it = tried.find(f);
+      if (it == tried.end()) {
+        double c = INFINITY;
+        try {
+          it = tried.emplace(f, fit_coefficients(curves, o)).first;
+          c = it->second.runs.front().cost;
+        } catch (const std::runtime_error&) {  // InputError, SimulationError
+          return c;  // e.g. no lateral stress at all at a small fraction: not a candidate
+        }
+      }
+      return it->second.runs.front().cost;
+    };
+    const double g = (std::sqrt(5.0) - 1.0) / 2.0;
+    double a = 0.05, b = 1.0, x1 = b - g * (b - a), x2 = a + g * (b - a);
+    double f1 = cost(x1), f2 = cost(x2);
+    while (b - a > 0.01) {
+      if (f1 < f2) {
+        b = x2, x2 = x1, f2 = f1, x1 = b - g * (b - a), f1 = cost(x1);
+      } else {
+        a = x1, x1 = x2, f1 = f2, x2 = a + g * (b - a), f2 = cost(x2);
+      }
+    }
+    for (double end : {0.05, 1.0}) cost(end);
+    auto best = tried.end();
+    for (auto it = tried.begin(); it != tried.end(); ++it) {
+      res.surface_fraction_scan.emplace_back(it->first, it->second.runs.front().cost);
+      if (best == tried.end() || it->second.runs.front().cost < best->second.runs.front().cost) best = it;
+    }
+    if (best == tried.end()) throw SimulationError("fit: no surface fraction in [0.05, 1] could be fitted");
+    auto scan = std::move(res.surface_fraction_scan);
+    res = std::move(best->second);
+    res.surface_fraction_scan = std::move(scan);
+    res.surface_fraction = best->first;
+    res.notes.push_back(fmt::format("surface fraction {:.3f} fitted by a golden-section search on [0.05, 1] "
+                                    "(to 0.01; no interval)", res.surface_fraction));
+  } else {
+    res = fit_coefficients(curves, opt);
+    res.surface_fraction = opt.surface_fraction;
+  }
+  if (opt.volume_conserving) {
+    // The present pairwise law (rigid particles) fitted to the same data, for comparison.
+    FitOptions rigid = opt;
+    rigid.volume_conserving = false;
+    rigid.fit_surface_fraction = false;
+    rigid.surface_fraction = 1.0;
+    rigid.lateral_weight = 0.0;  // rigid spheres load no lateral face of the SC die cell
+    const FitResult r = fit_coefficients(curves, rigid);
+    res.pairwise_error = r.fitted_error;
+  }
+  return res;
+}
+
+namespace {
+FitResult fit_coefficients(const std::vector<ReferenceCurve>& curves, const FitOptions& opt) {
   const auto& names = parameter_names(opt.mode);
   const std::size_t n = names.size();
   opt.validate(n);
@@ -665,5 +749,6 @@ FitResult fit(const std::vector<ReferenceCurve>& curves, const FitOptions& opt) 
   res.published_error = published_errors(curves, opt);
   return res;
 }
+}  // namespace
 
 }  // namespace densa::fit

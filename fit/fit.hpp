@@ -52,6 +52,10 @@ struct FitOptions {
   double loss_scale = 0.05;           // in residual units (log or relative)
   laws::HConvention h_convention = laws::HConvention::half_overlap;
   double rho_cap = laws::kDefaultRhoCap;
+  bool volume_conserving = false;     // the unit cell's particles keep their volume (physics.md)
+  double surface_fraction = 1.0;      // with it: the part of the cut-off volume that moves out
+  bool fit_surface_fraction = false;  // with it: fit surface_fraction too (outer 1D search)
+  double rho_min = 0.0, rho_max = 1.0;  // the points fitted and reported
   std::vector<std::string> fixed;     // parameter names held at their start values
   std::optional<std::vector<double>> start;  // default: the published values
   std::optional<std::vector<double>> lower, upper;  // default: default_bounds()
@@ -130,6 +134,12 @@ struct FitResult {
   int n_residuals = 0, n_free = 0;
   double residual_sigma = 0.0;            // sqrt(2 cost / (n - p))
   std::vector<CurveError> fitted_error, published_error;
+  // Volume-conserving fits: the surface fraction used (fitted or given), the search's
+  // (fraction, cost) pairs, and the errors of the same fit with rigid particles (the present
+  // pairwise law) for comparison.
+  double surface_fraction = 1.0;
+  std::vector<std::pair<double, double>> surface_fraction_scan;
+  std::vector<CurveError> pairwise_error;
   std::vector<std::string> curve_labels;
 };
 

@@ -28,6 +28,45 @@ nlohmann::json errors_json(const std::vector<CurveError>& errs) {
 
 }  // namespace
 
+namespace {
+// One row per stress column (isostatic szz; die szz and lateral), one column per law: the fit,
+// the same fit with rigid particles (volume-conserving fits), and the published law.
+std::string column_table(const FitResult& r, const FitOptions& opt,
+                         const std::vector<ReferenceCurve>& curves) {
+  const bool pair = !r.pairwise_error.empty();
+  std::string s = fmt::format("\nError per column, rho in [{}, {}]: rms / max of |s_pred/s_ref - 1|\n",
+                              opt.rho_min, opt.rho_max);
+  s += fmt::format("{:<34} {:>17} {:>17} {:>17}\n", "curve, column",
+                   opt.volume_conserving ? "fitted (vol.-cons.)" : "fitted", pair ? "pairwise fit" : "",
+                   "published");
+  auto cell = [](const BandError& b) {
+    return b.count == 0 ? std::string("-") : fmt::format("{:.3f}/{:.3f}", b.rms, b.max);
+  };
+  for (std::size_t c = 0; c < curves.size(); ++c) {
+    const auto& f = r.fitted_error[c];
+    const auto& p = r.published_error[c];
+    const std::string name = fmt::format("{} {} {}", curves[c].material.name, name_of(unitcell::kLatticeNames, curves[c].lattice),
+                                         path_name(curves[c].path));
+    BandError fa{"axial", f.count, f.rms, f.max}, pa{"axial", p.count, p.rms, p.max}, qa{}, ql{};
+    if (pair) {
+      const auto& q = r.pairwise_error[c];
+      qa = {"axial", q.count, q.rms, q.max};
+      ql = q.lateral;
+    }
+    s += fmt::format("{:<34} {:>17} {:>17} {:>17}\n", name + ", axial", cell(fa), pair ? cell(qa) : "", cell(pa));
+    if (f.lateral.count > 0)
+      s += fmt::format("{:<34} {:>17} {:>17} {:>17}\n", name + ", lateral", cell(f.lateral),
+                       pair ? cell(ql) : "", cell(p.lateral));
+  }
+  if (!r.surface_fraction_scan.empty()) {
+    s += "surface fraction search (fraction: cost):";
+    for (const auto& [f, c] : r.surface_fraction_scan) s += fmt::format(" {:.3f}: {:.4g};", f, c);
+    s += "\n";
+  }
+  return s;
+}
+}  // namespace
+
 const char* mode_name(FitMode m) { return m == FitMode::per_material ? "per-material" : "m-family"; }
 
 std::string coeffs_json(const FitResult& r, const FitOptions& opt,
@@ -37,6 +76,9 @@ std::string coeffs_json(const FitResult& r, const FitOptions& opt,
   j["law"] = "harthong";
   j["fit"] = mode_name(r.mode);
   j["h_convention"] = h_convention_name(opt.h_convention);
+  j["particles"] = opt.volume_conserving ? "volume-conserving" : "rigid";
+  if (opt.volume_conserving) j["surface_fraction"] = r.surface_fraction;
+  j["rho_range"] = {opt.rho_min, opt.rho_max};
   j["residual"] = opt.residual == ResidualKind::log_ratio ? "log(s_pred/s_ref)" : "s_pred/s_ref - 1";
   j["loss"] = opt.loss == Loss::none ? "none" : opt.loss == Loss::huber ? "huber" : "cauchy";
   j["seed"] = opt.seed;
@@ -89,8 +131,9 @@ std::string coeffs_json(const FitResult& r, const FitOptions& opt,
 
 std::string summary_text(const FitResult& r, const FitOptions& opt,
                          const std::vector<ReferenceCurve>& curves) {
-  std::string s = fmt::format("Harthong law, {} fit, h = {}, {} residuals, {} free parameters\n",
+  std::string s = fmt::format("Harthong law, {} fit, h = {}, {} particles, {} residuals, {} free parameters\n",
                               mode_name(r.mode), h_convention_name(opt.h_convention),
+                              opt.volume_conserving ? "volume-conserving" : "rigid",
                               r.n_residuals, r.n_free);
   s += fmt::format("{:<6} {:>13} {:>11} {:>27}\n", "param", "value", "std error",
                    fmt::format("{:.0f} % interval", 100 * opt.confidence));
@@ -131,6 +174,7 @@ std::string summary_text(const FitResult& r, const FitOptions& opt,
                        f.max == 1.0 && f.rms == 1.0 ? "  (the unit cell carries no lateral stress)" : "");
     }
   }
+  s += column_table(r, opt, curves);
   s += "\n";
   for (const auto& run : r.runs)
     s += fmt::format("{}: cost {:.6e}, {} curve evaluations, {:.3f} s, {}\n", run.solver, run.cost,
@@ -155,6 +199,7 @@ bool plot_fit(const std::string& png, const FitResult& r, const FitOptions& opt,
                     "relative density", "axial stress szz [MPa]", true, {}};
   FitOptions pub = opt;
   pub.h_convention = laws::HConvention::half_overlap;
+  pub.volume_conserving = false;
   for (const auto& c : curves) {
     auto mpa = [](std::vector<double> v) {
       for (auto& x : v) x *= 1e-6;

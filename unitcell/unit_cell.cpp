@@ -14,6 +14,6 @@ void UnitCellOptions::validate() const {
 }
 
 template UnitCellCurve<double> compact<double>(const UnitCellOptions&, const StrainPath&,
-                                               const LawModel<double>&);
+                                               const LawModel<double>&, FreeRadiusCache*);
 
 }  // namespace densa::unitcell

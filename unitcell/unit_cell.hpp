@@ -23,6 +23,7 @@
 #include <array>
 #include <cmath>
 #include <string>
+#include <unordered_map>
 #include <variant>
 #include <vector>
 
@@ -30,6 +31,7 @@
 #include "dem/common/law_model.hpp"
 #include "dem/laws/scalar.hpp"
 #include "dem/common/periodic_cell.hpp"
+#include "dem/common/truncated_sphere.hpp"
 #include "unitcell/lattice.hpp"
 #include "unitcell/strain_path.hpp"
 
@@ -38,6 +40,10 @@ namespace densa::unitcell {
 struct UnitCellOptions {
   Lattice lattice = Lattice::sc;
   double radius = 0.15e-3;  // sphere radius R [m]; stresses do not depend on it
+  // Volume-conserving particle (docs/physics.md): the free radius grows so that the sphere cut
+  // by its contact planes keeps its volume, and the law acts on the grown radius.
+  bool volume_conserving = false;
+  double surface_fraction = 1.0;  // of the cut-off volume that moves to the free surface, [0, 1]
   double rel_tol = 1e-10;   // quadrature tolerance of the incremental law, relative to |F|
   int max_depth = 24;       // interval halvings allowed below one output interval
 
@@ -51,6 +57,7 @@ struct UnitCellPoint {
   std::array<T, 3> stress{};       // sxx, syy, szz [Pa], compression positive
   std::vector<T> force;            // per contact pair [N]
   std::vector<double> h_over_r;    // per contact pair: indentation h/R (the law's convention)
+  double free_radius = 1.0;        // R/R0: the grown free radius of a volume-conserving sphere
   T pressure() const { return (stress[0] + stress[1] + stress[2]) / T(3.0); }
 };
 
@@ -61,6 +68,13 @@ struct UnitCellCurve {
   bool rho_capped = false;  // the Harthong guard rho_cap was reached
   long evaluations = 0;     // law stiffness evaluations (for benchmarks)
   double h_per_overlap = 0.5;  // h/delta of h_over_r: the law's convention, delta/2 otherwise
+  bool volume_conserving = false;  // points carry the grown free radius
+};
+
+// Free radii of a volume-conserving sphere along one path of one lattice, by path parameter:
+// the geometry does not depend on the law, so a fit that runs the same path again reuses them.
+struct FreeRadiusCache {
+  std::unordered_map<double, std::pair<double, double>> at;  // t -> (R, dR/dt)
 };
 
 namespace detail {
@@ -68,8 +82,13 @@ namespace detail {
 // Path geometry of the lattice, all in double.
 struct CellGeometry {
   const LatticeInfo* info;
-  double radius;
+  double radius;      // R0: the particle's volume is 4/3 pi R0^3
+  bool volume_conserving = false;
+  double surface_fraction = 1.0;
   PeriodicCell cell;  // edges at the start of the current segment, its direction as the rate
+  mutable double last_free_radius = 0.0;  // Newton's start for the next free radius
+  FreeRadiusCache* cache = nullptr;
+  double t_offset = 0.0;  // path parameter at the start of the current segment
 
   Eigen::Vector3d edges_at(double t) const { return cell.size_after(t); }
   double rho_of(const Eigen::Vector3d& e) const {
@@ -79,7 +98,41 @@ struct CellGeometry {
   Eigen::Vector3d branch(int k, double t) const {
     return edges_at(t).cwiseProduct(info->contacts[k]);
   }
-  double overlap(int k, double t) const { return 2.0 * radius - branch(k, t).norm(); }
+  // The free radius for cell edges e: R0, or the volume-conserving root (the contact planes
+  // are the bisectors of the branch vectors, both signs, of the modelled shells).
+  double free_radius_of(const Eigen::Vector3d& e) const {
+    if (!volume_conserving) return radius;
+    std::vector<CapPlane> planes;
+    for (const auto& u : info->contacts) {
+      const Eigen::Vector3d l = e.cwiseProduct(u);
+      const double len = l.norm();
+      if (0.5 * len >= 2.0 * radius) continue;  // too far to ever cut the sphere
+      planes.push_back({l / len, 0.5 * len});
+      planes.push_back({-l / len, 0.5 * len});
+    }
+    last_free_radius = common::free_radius(radius, planes, last_free_radius, surface_fraction);
+    return last_free_radius;
+  }
+  // R and dR/dt at t of the current segment (dR/dt by central differences of the root, which
+  // is converged to rounding), memoised in `cache` by the path parameter when given.
+  std::pair<double, double> free_radius_at(double t) const {
+    if (!volume_conserving) return {radius, 0.0};
+    const double key = t_offset + t;
+    if (cache) {
+      const auto it = cache->at.find(key);
+      if (it != cache->at.end()) return it->second;
+    }
+    const double e = 1e-6;
+    const double r = free_radius_of(edges_at(t));
+    const double keep = last_free_radius;
+    const double rate = (free_radius_of(edges_at(t + e)) - free_radius_of(edges_at(t - e))) / (2.0 * e);
+    last_free_radius = keep;
+    if (cache) cache->at.emplace(key, std::pair{r, rate});
+    return {r, rate};
+  }
+  double free_radius(double t) const { return free_radius_at(t).first; }
+  double free_radius_rate(double t) const { return free_radius_at(t).second; }
+  double overlap(int k, double t) const { return 2.0 * free_radius(t) - branch(k, t).norm(); }
   // True when contacts k and q have the same overlap at every t of the segment: the same
   // multiset of (d_i, (L_i u_i)^2), since |l|^2 = sum_i (L_i u_i)^2 exp(2 d_i t).
   bool same_history_geometry(int k, int q) const {
@@ -97,7 +150,7 @@ struct CellGeometry {
   // d delta / dt = -d|l|/dt = -(sum_i d_i l_i^2)/|l|
   double overlap_rate(int k, double t) const {
     const Eigen::Vector3d l = branch(k, t);
-    return -(cell.strain_rate.dot(l.cwiseProduct(l))) / l.norm();
+    return 2.0 * free_radius_rate(t) - (cell.strain_rate.dot(l.cwiseProduct(l))) / l.norm();
   }
 };
 
@@ -135,9 +188,10 @@ struct IncrementalIntegrator {
     const double rho = g.rho_of(edges);
     const Eigen::Vector3d l = edges.cwiseProduct(g.info->contacts[k]);
     const double len = l.norm();
-    const double hh = per * (2.0 * g.radius - len);
-    const double rate = -per * g.cell.strain_rate.dot(l.cwiseProduct(l)) / len;
-    const auto [slope, at_cap] = L::loading_slope(hh / g.radius, rho, g.radius, p);
+    const auto [R, dr] = g.free_radius_at(t);
+    const double hh = per * (2.0 * R - len);
+    const double rate = per * (2.0 * dr - g.cell.strain_rate.dot(l.cwiseProduct(l)) / len);
+    const auto [slope, at_cap] = L::loading_slope(hh / R, rho, R, p);
     if (at_cap) *capped = true;
     return T(rate) * slope;
   }
@@ -158,8 +212,9 @@ struct IncrementalIntegrator {
     // Relative to the force reached, with a floor of 1e-3 sigma0 R^2 so that a vanishing
     // integral does not demand endless halving.
     const double floor = 1e-3 * laws::scalar_of(p.sigma0) * g.radius * g.radius;
-    if (depth >= opt.max_depth ||
-        err <= opt.rel_tol * (scale + std::abs(laws::scalar_of(value)) + floor))
+    // The free radius's rate comes from differences of a root: ask no more than 1e-8 of it.
+    const double tol = g.volume_conserving ? std::max(opt.rel_tol, 1e-8) : opt.rel_tol;
+    if (depth >= opt.max_depth || err <= tol * (scale + std::abs(laws::scalar_of(value)) + floor))
       return value;
     const double m = 0.5 * (a + b);
     return adaptive(a, m, scale, depth + 1) + adaptive(m, b, scale, depth + 1);
@@ -196,19 +251,26 @@ struct IncrementalIntegrator {
 // Runs the unit cell along `path` with `law` (the T-valued parameters of one law of the
 // registry): incremental laws are integrated along the path, the others evaluated at each
 // output point with their history.
+// `cache` (optional) memoises the free radii of volume-conserving particles: pass the same one
+// only with the same options and path.
 template <class T>
 UnitCellCurve<T> compact(const UnitCellOptions& opt, const StrainPath& path,
-                         const LawModel<T>& law) {
+                         const LawModel<T>& law, FreeRadiusCache* cache = nullptr) {
   opt.validate();
   path.validate();
   const LatticeInfo& info = lattice_info(opt.lattice);
   const int nc = static_cast<int>(info.contacts.size());
-  detail::CellGeometry g{&info, opt.radius,
+  detail::CellGeometry g{&info,
+                         opt.radius,
+                         opt.volume_conserving,
+                         opt.surface_fraction,
                          {Eigen::Vector3d::Zero(),
                           Eigen::Vector3d::Constant(info.edge_over_radius * opt.radius),
                           Eigen::Vector3d::Zero()}};
+  g.cache = cache;
   UnitCellCurve<T> curve;
   curve.labels = info.labels;
+  curve.volume_conserving = opt.volume_conserving;
 
   return laws::visit_law<T>(law, [&](auto law_row, const auto& params) {
     using L = decltype(law_row);
@@ -217,20 +279,21 @@ UnitCellCurve<T> compact(const UnitCellOptions& opt, const StrainPath& path,
     double per = 0.5;  // h/delta reported: delta/2 unless an incremental law says otherwise
     if constexpr (L::incremental) per = L::per_overlap(params);
     curve.h_per_overlap = per;
-    const T r_star = T(0.5 * opt.radius);
-
     auto record = [&](double t_local, double t_total) {
       UnitCellPoint<T> pt;
       pt.t = t_total;
       const Eigen::Vector3d edges = g.edges_at(t_local);
       pt.rho = g.rho_of(edges);
+      const double R = g.free_radius(t_local);
+      const T r_star = T(0.5 * R);
+      pt.free_radius = R / opt.radius;
       const double volume = edges.prod() / info.basis;
       pt.force.resize(nc);
       pt.h_over_r.resize(nc);
       for (int k = 0; k < nc; ++k) {
         const Eigen::Vector3d l = edges.cwiseProduct(info.contacts[k]);
         const double len = l.norm();
-        const double delta = 2.0 * opt.radius - len;
+        const double delta = 2.0 * R - len;
         T f;
         if constexpr (L::incremental) {
           f = L::path_force(state[k], delta, r_star, params);
@@ -239,7 +302,7 @@ UnitCellCurve<T> compact(const UnitCellOptions& opt, const StrainPath& path,
           f = L::evaluate(geom, T(pt.rho), params, state[k]).force;
         }
         pt.force[k] = f;
-        pt.h_over_r[k] = per * delta / opt.radius;
+        pt.h_over_r[k] = per * delta / R;
         for (int i = 0; i < 3; ++i) pt.stress[i] += f * T(l[i] * l[i] / (len * volume));
       }
       curve.points.push_back(std::move(pt));
@@ -247,8 +310,9 @@ UnitCellCurve<T> compact(const UnitCellOptions& opt, const StrainPath& path,
 
     auto check_geometry = [&](double t_local) {
       const Eigen::Vector3d L_now = g.edges_at(t_local);
+      const double R = g.free_radius(t_local);
       for (const auto& u : info.third_shell)
-        if (L_now.cwiseProduct(u).norm() < 2.0 * opt.radius)
+        if (L_now.cwiseProduct(u).norm() < 2.0 * R)
           throw SimulationError(
               "unit cell: on path '" + path.name + "' third-neighbour images of the " +
               std::string(info.name) + " lattice come into contact at rho = " +
@@ -293,6 +357,7 @@ UnitCellCurve<T> compact(const UnitCellOptions& opt, const StrainPath& path,
       }
       t_total += seg.length;
       g.cell.size = g.edges_at(seg.length);
+      g.t_offset = t_total;
     }
     return curve;
   });

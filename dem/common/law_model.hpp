@@ -69,6 +69,10 @@ struct LawOptions {
   double rho_cap = laws::kDefaultRhoCap;  // guard on rho inside S, in (rho0, 1)
   // The law's own parameters (its `parameters` trait), by name; the others keep their default.
   std::vector<std::pair<std::string, double>> parameters;
+  // Volume-conserving particles (docs/physics.md): the free radius grows so that each sphere
+  // cut by its contact planes keeps its volume; every law then acts on the grown radii.
+  bool volume_conserving = false;
+  double surface_fraction = 1.0;  // of the cut-off volume that raises the free radius, [0, 1]
 
   void validate() const {
     const auto specs = law_info(kind).parameters;
@@ -90,6 +94,8 @@ struct LawOptions {
       throw InputError("law option rho0 = " + std::to_string(rho0) + " is outside (0, 1)");
     if (!(rho_cap > 0.0 && rho_cap < 1.0))
       throw InputError("law option rho_cap = " + std::to_string(rho_cap) + " is outside (0, 1)");
+    if (!(surface_fraction >= 0.0 && surface_fraction <= 1.0))
+      throw InputError(fmt::format("law option surface_fraction = {} is outside [0, 1]", surface_fraction));
     if (coeffs) {
       const auto& c = *coeffs;
       if (!(c.rho0 > 0.0 && c.rho0 < 1.0))
@@ -147,6 +153,9 @@ inline laws::Description LawOptions::describe(const Material& mat, int digits) c
   for (const auto& spec : law_info(kind).parameters)
     d.emplace_back(std::string("parameter.") + spec.name, laws::number(inputs.parameter(spec), digits));
   if (kind == laws::kind_of<laws::Harthong>) d.emplace_back("coefficients_source", coeffs_source);
+  d.emplace_back("particles", volume_conserving ? "volume-conserving (free radius of the truncated sphere)"
+                                                : "rigid spheres (radius fixed)");
+  if (volume_conserving) d.emplace_back("surface_fraction", laws::number(surface_fraction, digits));
   return d;
 }
 

@@ -133,9 +133,17 @@ bool beyond_three_planes(double R, std::span<const CapPlane> planes) {
   return false;
 }
 
-double free_radius(double r0, std::span<const CapPlane> planes, double guess) {
+double free_radius(double r0, std::span<const CapPlane> planes, double guess, double beta) {
   const double v0 = 4.0 / 3.0 * kPi * r0 * r0 * r0;
-  auto f = [&](double R) { return clipped_sphere(R, planes); };
+  if (!(beta > 0.0)) return r0;
+  auto f = [&](double R) {
+    ClippedSphere c = clipped_sphere(R, planes);
+    if (beta < 1.0) {
+      c.volume = beta * c.volume + (1.0 - beta) * 4.0 / 3.0 * kPi * R * R * R;
+      c.free_area = beta * c.free_area + (1.0 - beta) * 4.0 * kPi * R * R;
+    }
+    return c;
+  };
   double lo = r0, hi = std::max(guess, r0);
   ClippedSphere at_lo = f(lo);
   if (at_lo.volume >= v0 * (1.0 - 1e-15)) return r0;  // no cap: the free radius is R0

@@ -39,9 +39,12 @@ ClippedSphere clipped_sphere(double R, std::span<const CapPlane> planes);
 bool beyond_three_planes(double R, std::span<const CapPlane> planes);
 
 // The free radius R >= R0 at which the cut ball holds the volume 4/3 pi R0^3 (Newton from
-// `guess`, safeguarded by bisection). Throws SimulationError when the planes leave less than
+// `guess`, safeguarded by bisection). With a fraction beta < 1 only that part of the volume the
+// planes cut off moves to the free surface, (1 - beta) 4/3 pi R^3 + beta V(R) = 4/3 pi R0^3
+// (beta = 1: the volume is conserved; beta = 0: R = R0). Throws SimulationError when the planes leave less than
 // the particle's volume (no free surface left), or when at the root three planes meet inside
 // the ball (beyond_three_planes: the particle nearly fills its cell, outside the picture).
-double free_radius(double r0, std::span<const CapPlane> planes, double guess = 0.0);
+double free_radius(double r0, std::span<const CapPlane> planes, double guess = 0.0,
+                   double beta = 1.0);
 
 }  // namespace densa::common

@@ -57,6 +57,18 @@ CoeffsFile parse_coeffs_text(const std::string& text, const std::string& name) {
     throw InputError(fmt::format("{}: rho0 = {} is outside (0, 1)", name, f.coeffs.rho0));
   if (j.contains("h_convention"))
     f.h_convention = parse_h_convention(j["h_convention"].get<std::string>(), name + ": field h_convention");
+  if (j.contains("particles")) {
+    const auto p = j["particles"].is_string() ? j["particles"].get<std::string>() : "";
+    if (p != "rigid" && p != "volume-conserving")
+      throw InputError(fmt::format("{}: field particles must be \"rigid\" or \"volume-conserving\"", name));
+    f.volume_conserving = p == "volume-conserving";
+  }
+  if (j.contains("surface_fraction")) {
+    const auto& v = j["surface_fraction"];
+    if (!v.is_number() || !(v.get<double>() >= 0.0 && v.get<double>() <= 1.0))
+      throw InputError(fmt::format("{}: field surface_fraction must be a number in [0, 1]", name));
+    f.surface_fraction = v.get<double>();
+  }
   for (const auto& [k, v] : j.items())
     if (v.is_string()) f.provenance[k] = v.get<std::string>();
   return f;
