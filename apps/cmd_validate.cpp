@@ -44,6 +44,9 @@ void register_validate(CLI::App& app, const Context& ctx) {
   cmd->add_option("--radius-mm", o.radius_mm, "Sphere radius [mm]")->capture_default_str();
   cmd->add_option("--box-mm", o.box_mm, "Cubic box edge [mm]")->capture_default_str();
   cmd->add_option("--rho-max", o.rho_max, "Final density")->capture_default_str();
+  cmd->add_flag("--volume-conserving", o.volume_conserving,
+                "Fit and run the Harthong law with volume-conserving particles (lateral stress "
+                "fitted, surface fraction fitted)");
   cmd->add_option("--large", o.large, "Also a periodic isostatic packing of this many spheres (e.g. 4000)")
       ->capture_default_str();
   cmd->add_option("--strain-per-step", o.strain_per_step, "DEM log strain per step")->capture_default_str();

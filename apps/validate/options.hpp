@@ -19,6 +19,9 @@ struct ValidationOptions {
   double box_mm = 1.0;             // cubic box edge, six walls
   int large = 0;                   // > 0: also an isostatic periodic packing of this many
   double rho_max = 0.95;
+  // The fitted law with volume-conserving particles: fitted on the lateral stress too, with
+  // its surface fraction, and run so in the lattices and the random packings.
+  bool volume_conserving = false;
   double strain_per_step = 2e-6;   // random packings (the lattices and the large run use their own)
   std::vector<double> densities{0.7, 0.8, 0.85, 0.9, 0.95};  // where the DEM is compared
   std::string out = "out/validate";

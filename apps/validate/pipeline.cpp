@@ -121,6 +121,8 @@ LatticeCheck check_lattice(unitcell::Lattice lat, const LawOptions& law, const V
   unitcell::UnitCellOptions uo;
   uo.radius = block.radius;
   uo.lattice = lat;
+  uo.volume_conserving = law.volume_conserving;
+  uo.surface_fraction = law.surface_fraction;
   const auto uc = unitcell::compact<double>(uo, path, make_law_model(law, rep.material));
   double worst = 0;
   for (std::size_t i = 2; i < res.curve.size(); ++i)
@@ -167,6 +169,13 @@ void fit_and_set_laws(ValidationReport& rep) {
   std::fprintf(stderr, "densa validate: fitting the Harthong law on %zu reference curves\n",
                rep.references.size());
   rep.fit_options.multistart = 4;
+  if (rep.options.volume_conserving) {
+    rep.fit_options.volume_conserving = true;
+    rep.fit_options.fit_surface_fraction = true;
+    rep.fit_options.lateral_weight = 1.0;
+    rep.fit_options.rho_min = 0.6;
+    rep.fit_options.rho_max = 0.97;
+  }
   rep.fit = fit::fit(rep.references, rep.fit_options);
   rep.coeffs_file = (fs::path(rep.options.out) / "coeffs.json").string();
   io::write_text_atomic(rep.coeffs_file,
@@ -178,6 +187,8 @@ void fit_and_set_laws(ValidationReport& rep) {
   rep.laws[2].name = "harthong-fitted";
   rep.laws[2].law.coeffs = fit::coeffs_from_parameters(rep.fit.mode, rep.fit.x.data(), rep.material.m);
   rep.laws[2].law.coeffs_source = "file " + rep.coeffs_file;
+  rep.laws[2].law.volume_conserving = rep.options.volume_conserving;
+  rep.laws[2].law.surface_fraction = rep.fit.surface_fraction;
 }
 
 }  // namespace

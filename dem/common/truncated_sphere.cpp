@@ -57,6 +57,8 @@ ClippedSphere double_cap(double R, const CapPlane& a, const CapPlane& b) {
   const double c = std::clamp(a.n.dot(b.n), -1.0, 1.0);
   const double sn = std::sqrt(std::max(0.0, 1.0 - c * c));
   if (sn < 1e-12) return c > 0.0 ? cap(R, std::max(a.d, b.d)) : ClippedSphere{};
+  // The caps meet only if the angle between the normals is below the sum of their half-angles.
+  if (std::acos(c) >= std::acos(a.d / R) + std::acos(b.d / R)) return {};
   // Slices s = x.n_a in [d_a, R]: disks of radius r; plane b cuts each at y0 along the part of
   // n_b normal to n_a. The segment beyond y0 changes form where y0 = +-r: split there.
   auto y0 = [&](double s) { return (b.d - s * c) / sn; };
@@ -111,6 +113,19 @@ ClippedSphere clipped_sphere(double R, std::span<const CapPlane> planes) {
     }
   }
   return out;
+}
+
+bool hidden_plane(double R, std::span<const CapPlane> planes, std::size_t k) {
+  const CapPlane& p = planes[k];
+  if (!(p.d < R)) return false;
+  const double a = std::sqrt(R * R - p.d * p.d);
+  for (std::size_t l = 0; l < planes.size(); ++l) {
+    if (l == k) continue;
+    const double c = std::clamp(planes[l].n.dot(p.n), -1.0, 1.0);
+    // The disk's nearest point to plane l: n_l . x = d_k c - a sqrt(1 - c^2).
+    if (p.d * c - a * std::sqrt(std::max(0.0, 1.0 - c * c)) > planes[l].d) return true;
+  }
+  return false;
 }
 
 bool beyond_three_planes(double R, std::span<const CapPlane> planes) {
@@ -174,12 +189,6 @@ double free_radius(double r0, std::span<const CapPlane> planes, double guess, do
     }
     R = next;
   }
-  if (beyond_three_planes(R, planes))
-    throw SimulationError(fmt::format(
-        "volume-conserving particle of radius {:.6g}: at its free radius {:.6g} three of its {} "
-        "contact planes meet inside the sphere, where the truncated-sphere volume (to second "
-        "order in the caps) is no longer exact (the particle nearly fills its cell)",
-        r0, R, planes.size()));
   return R;
 }
 

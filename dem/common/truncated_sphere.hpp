@@ -34,6 +34,11 @@ ClippedSphere double_cap(double R, const CapPlane& a, const CapPlane& b);
 // The ball cut by all the planes, to second order in the planes (see above).
 ClippedSphere clipped_sphere(double R, std::span<const CapPlane> planes);
 
+// True when plane k's contact disk (radius sqrt(R^2 - d_k^2)) lies wholly beyond another of
+// the planes: the contact is hidden behind another one (the particle's image two cells away
+// through its first image, say) and carries no force; its cap adds no volume to remove.
+bool hidden_plane(double R, std::span<const CapPlane> planes, std::size_t k);
+
 // True when three of the planes meet at a point inside the ball of radius R: the region beyond
 // three planes is then not empty and the second-order volume is not exact.
 bool beyond_three_planes(double R, std::span<const CapPlane> planes);
@@ -42,8 +47,10 @@ bool beyond_three_planes(double R, std::span<const CapPlane> planes);
 // `guess`, safeguarded by bisection). With a fraction beta < 1 only that part of the volume the
 // planes cut off moves to the free surface, (1 - beta) 4/3 pi R^3 + beta V(R) = 4/3 pi R0^3
 // (beta = 1: the volume is conserved; beta = 0: R = R0). Throws SimulationError when the planes leave less than
-// the particle's volume (no free surface left), or when at the root three planes meet inside
-// the ball (beyond_three_planes: the particle nearly fills its cell, outside the picture).
+// the particle's volume (no free surface left). Where three planes meet inside the ball
+// (beyond_three_planes: a particle in a box corner, or nearly filling its cell) the third-order
+// term is left out: the cut volume is then overestimated by the part beyond three planes, and
+// the radius grows a little less than exact conservation asks.
 double free_radius(double r0, std::span<const CapPlane> planes, double guess = 0.0,
                    double beta = 1.0);
 

@@ -13,6 +13,7 @@
 #include <numbers>
 #include <numeric>
 
+#include "dem/common/truncated_sphere.hpp"
 #include "dem/common/error.hpp"
 #include "dem/io/checkpoint.hpp"
 #include "dem/engine/local_density.hpp"
@@ -22,7 +23,7 @@
 namespace densa::engine {
 namespace {
 
-constexpr const char* kCheckpointMagic = "DENSACK4";
+constexpr const char* kCheckpointMagic = "DENSACK5";  // 5: the free radii
 
 // What the force pass accumulates; one per thread when the pass is split (cache-line aligned:
 // two threads' sums must not share a line).
@@ -66,7 +67,7 @@ template <class Law>
 void force_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
                  const std::vector<double>& rho_local, const typename Law::template Params<double>& params,
                  double viscous, double dt, long step, std::size_t begin, std::size_t end,
-                 ForceSums& acc) {
+                 ForceSums& acc, const std::vector<char>* hidden) {
   using State = typename Law::template State<double>;
   const Eigen::Vector3d L_box = box.size();
   // Scalar sums in locals, not through `acc` (whose stores the compiler cannot keep in
@@ -102,6 +103,9 @@ void force_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
       if constexpr (Law::reads_rho) rho = rho_local[i];
       branch_len = gap;
     }
+    // A contact hidden behind another of its particle's (volume-conserving radii only) touches
+    // nothing: the geometry of the cut particle says so.
+    if (hidden && (*hidden)[ci]) g.delta = std::min(g.delta, 0.0);
     const double delta = g.delta;
     auto state = laws::load_state<State>(c.history.state);
     const auto o = Law::evaluate(g, rho, params, state);
@@ -226,6 +230,7 @@ class Compaction {
       }
       if (stop_reached()) break;
       neighbours();
+      free_radii();
       local_density();
       forces();
       integrate();
@@ -260,6 +265,7 @@ class Compaction {
       p_.x.push_back(packing_.centres[k]);
       p_.r.push_back(packing_.radii[k]);
     }
+    p_.r0 = p_.r;
     const int n = p_.size();
     p_.v.assign(n, Eigen::Vector3d::Zero());
     if (!hooks_.initial_velocity.empty()) {
@@ -298,6 +304,89 @@ class Compaction {
       nb_.build(p_, box_, clock_.strain, opt_.threads, density_.tessellated_positions());
   }
 
+  // 1b. Volume-conserving particles (dem/common/truncated_sphere.hpp): each free radius from
+  // its contact planes at the last step's radii (the radical plane of a pair, the wall itself),
+  // so that the sphere cut by them keeps its volume. The stiffness the time step sees is raised
+  // by the radius's response: moving a contact plane by e grows the radius by
+  // beta A_k e / A_free, which every other contact of the particle feels at once.
+  void free_radii() {
+    if (!law_.volume_conserving) return;
+    const int n = p_.size();
+    planes_.resize(n);
+    for (auto& v : planes_) v.clear();
+    const Eigen::Vector3d L = box_.size();
+    owner_.resize(n);
+    for (auto& v : owner_) v.clear();
+    for (std::size_t ci = 0; ci < nb_.contacts.size(); ++ci) {
+      const auto& c = nb_.contacts[ci];
+      const int i = c.i;
+      if (c.j >= 0) {
+        const Eigen::Vector3d d =
+            p_.x[c.j] + Eigen::Vector3d(c.shift[0] * L[0], c.shift[1] * L[1], c.shift[2] * L[2]) - p_.x[i];
+        const double D = d.norm(), ri = p_.r[i], rj = p_.r[c.j];
+        if (!(D < ri + rj)) continue;
+        const double di = (D * D + ri * ri - rj * rj) / (2.0 * D);  // radical plane
+        planes_[i].push_back({d / D, di});
+        owner_[i].push_back(ci);
+        planes_[c.j].push_back({-d / D, D - di});
+        owner_[c.j].push_back(ci);
+      } else {
+        const int w = -c.j - 1, a = w / 2;
+        const double gap = (w % 2 == 0) ? p_.x[i][a] - box_.lo[a] : box_.hi[a] - p_.x[i][a];
+        if (!(gap < p_.r[i])) continue;
+        Eigen::Vector3d nw = Eigen::Vector3d::Zero();
+        nw[a] = (w % 2 == 0) ? -1.0 : 1.0;
+        planes_[i].push_back({nw, gap});
+        owner_[i].push_back(ci);
+      }
+    }
+    // Hidden contacts (the disk wholly beyond another plane) drop out of the particle and of
+    // the forces; their caps lie inside the others', so the volume does not change.
+    hidden_.assign(nb_.contacts.size(), 0);
+    for (int i = 0; i < n; ++i) {
+      auto& pl = planes_[i];
+      for (std::size_t k = 0; k < pl.size(); ++k)
+        if (common::hidden_plane(p_.r[i], pl, k)) hidden_[owner_[i][k]] = 1;
+    }
+    for (int i = 0; i < n; ++i) {
+      std::size_t keep = 0;
+      for (std::size_t k = 0; k < planes_[i].size(); ++k)
+        if (!hidden_[owner_[i][k]]) planes_[i][keep++] = planes_[i][k];
+      planes_[i].resize(keep);
+    }
+    gain_.assign(n, 0.0);
+    const double beta = law_.surface_fraction;
+    std::vector<double> grown(n);
+    std::vector<std::string> errors(chunk_count(opt_.threads, n));
+    for_chunks(opt_.threads, n, [&](int t, std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) {
+        try {
+          grown[i] = common::free_radius(p_.r0[i], planes_[i], p_.r[i], beta);
+        } catch (const SimulationError& ex) {
+          errors[t] = fmt::format("step {}: particle {}: {}", clock_.step, p_.original[i], ex.what());
+          grown[i] = p_.r[i];
+          continue;
+        }
+        if (grown[i] > p_.r0[i]) {
+          const common::ClippedSphere cs = common::clipped_sphere(grown[i], planes_[i]);
+          double area = 0.0;
+          for (const auto& q : planes_[i]) area += std::numbers::pi * std::max(0.0, grown[i] * grown[i] - q.d * q.d);
+          const double free = beta * cs.free_area + (1.0 - beta) * 4.0 * std::numbers::pi * grown[i] * grown[i];
+          gain_[i] = free > 0.0 ? beta * area / free : 0.0;
+        }
+      }
+    });
+    for (const auto& e : errors)
+      if (!e.empty()) throw SimulationError(e);
+    double growth = 0.0;
+    for (int i = 0; i < n; ++i) {
+      p_.r[i] = grown[i];
+      growth = std::max(growth, grown[i] - nb_.r_build[i]);
+    }
+    p_.r_max = *std::max_element(p_.r.begin(), p_.r.end());
+    nb_.radius_growth = growth;
+  }
+
   // 2. Local solid fraction, for a law that reads it, once contacts exist (local_density.hpp).
   void local_density() {
     if constexpr (Law::reads_rho)
@@ -317,7 +406,8 @@ class Compaction {
       sums_[t].reset(n);
       try {
         force_range<Law>(p_, box_, nb_.contacts, density_.rho(), params_, opt_.viscous_damping,
-                       clock_.dt, clock_.step, nc * t / t_count, nc * (t + 1) / t_count, sums_[t]);
+                       clock_.dt, clock_.step, nc * t / t_count, nc * (t + 1) / t_count, sums_[t],
+                       law_.volume_conserving ? &hidden_ : nullptr);
       } catch (const std::exception& e) {
         errors[t] = e.what();
       }
@@ -342,6 +432,8 @@ class Compaction {
     }
     p_.f.swap(total.f);
     p_.stiffness.swap(total.stiffness);
+    if (law_.volume_conserving)
+      for (std::size_t i = 0; i < n; ++i) p_.stiffness[i] *= 1.0 + gain_[i];
     t_.wall_force = total.wall_force;
     t_.love_weber = total.love_weber;
     t_.contact_work += total.contact_work;
@@ -537,6 +629,7 @@ class Compaction {
     ar.field(nb_.builds);
     for (Eigen::Vector3d* v : {&box_.lo, &box_.hi}) ar.field(*v);
     for (auto* v : {&p_.x, &p_.v, &nb_.x_build}) ar.field(*v);
+    for (auto* v : {&p_.r, &nb_.r_build}) ar.field(*v);
     density_.fields(ar);
     ar.field(nb_.contacts);
     ar.field(res_.curve);
@@ -575,6 +668,10 @@ class Compaction {
   const Packing& packing_;
   const Material& mat_;
   const LawOptions& law_;
+  std::vector<std::vector<common::CapPlane>> planes_;  // per particle, volume-conserving runs
+  std::vector<double> gain_;  // per particle: beta sum A_k / A_free, the radius's response
+  std::vector<std::vector<std::size_t>> owner_;  // per particle: the contact of each plane
+  std::vector<char> hidden_;  // per contact: hidden behind another (no force)
   const Params params_;
   const CompactionOptions& opt_;
   const RunHooks& hooks_;

@@ -122,7 +122,7 @@ void LocalDensity::tessellate(long step, const Particles& p, const Box& box) {
   margin_ = res.needed_margin;
   const std::size_t n = p.x.size();
   for (std::size_t i = 0; i < n; ++i)
-    rho_tess_[i] = 4.0 / 3.0 * std::numbers::pi * p.r[i] * p.r[i] * p.r[i] / res.volume[i];
+    rho_tess_[i] = 4.0 / 3.0 * std::numbers::pi * p.r0[i] * p.r0[i] * p.r0[i] / res.volume[i];
   if (tessellations_ > 0)  // how far the rho the law read had drifted from the cells
     for (std::size_t i = 0; i < n; ++i) {
       const double jump = std::abs(rho_tess_[i] - rho_local_[i]);

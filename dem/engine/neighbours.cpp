@@ -155,6 +155,8 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
   }
   contacts = std::move(fresh);
   x_build = p.x;
+  r_build = p.r;
+  radius_growth = 0.0;
   strain_build = strain;
   ++builds;
 }
@@ -166,7 +168,7 @@ bool NeighbourList::needs_rebuild(const Particles& p, const Box& box, double str
   }));
   // The loaded boundary moved by (strain since the build) x (box size) at most.
   const double boundary = (strain - strain_build) * box.size().maxCoeff();
-  return 2 * worst + boundary > skin;
+  return 2 * worst + boundary + 2 * radius_growth > skin;
 }
 
 }  // namespace densa::engine

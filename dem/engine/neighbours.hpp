@@ -15,6 +15,8 @@ struct NeighbourList {
   std::vector<Eigen::Vector3d> x_build;  // positions at the last build
   double strain_build = 0.0;            // accumulated boundary strain then
   double skin = 0.0;                    // [m]
+  std::vector<double> r_build;          // radii at the last build
+  double radius_growth = 0.0;           // largest r - r_build now (volume-conserving particles)
   long builds = 0;
 
   // Rebuilds. Periodic positions are wrapped into the box first (the grid needs it); the
@@ -23,7 +25,7 @@ struct NeighbourList {
   void build(Particles& p, const Box& box, double strain, int threads,
              std::vector<Eigen::Vector3d>& carried);
   // A particle moved, or the boundary moved (strain since the build x box size), by more than
-  // half the skin.
+  // half the skin, the growth of the radii counted as motion.
   bool needs_rebuild(const Particles& p, const Box& box, double strain, int threads) const;
 };
 

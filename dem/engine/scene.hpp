@@ -16,6 +16,8 @@ namespace densa::engine {
 struct Particles {
   std::vector<Eigen::Vector3d> x, v, f;
   std::vector<double> r, m;
+  std::vector<double> r0;         // solid radius: the volume 4/3 pi r0^3 (r grows from it when
+                                  // particles conserve their volume, r = r0 otherwise)
   std::vector<double> stiffness;  // sum of the contacts' critical stiffnesses [N/m]
   std::vector<int> original;      // input index of each (spatially sorted) particle
   double r_min = 0.0, r_max = 0.0;

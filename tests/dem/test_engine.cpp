@@ -335,3 +335,32 @@ TEST_CASE("The first-order cell update keeps rho closer to the cells than box sc
     CHECK(run[1].rho_jump_rms < 0.5 * run[0].rho_jump_rms);
   }
 }
+
+TEST_CASE("One volume-conserving sphere in a periodic cell is the volume-conserving unit cell",
+          "[dem][volume]") {
+  // The same truncated-sphere kernel in both, but the DEM finds the free radius from the
+  // contacts its neighbour list holds, one step behind, with its own time integration; the
+  // unit cell from the lattice, exactly. Issue #12 asks for the three stresses within 1 %.
+  LawOptions law = law_of(laws::kind_of<laws::Harthong>);
+  law.volume_conserving = true;
+  for (PathKind load : {PathKind::die, PathKind::isostatic}) {
+    CompactionOptions o = quick(load, 0.88);
+    o.strain_per_step = 1e-5;
+    const auto r = run_compaction(lattice(1, true), lead, law, o);
+    REQUIRE(r.reached_target);
+    std::vector<double> densities;
+    for (std::size_t i = 1; i < r.curve.size(); ++i) densities.push_back(r.curve[i].density);
+    const auto path = unitcell::path_through_densities("dem", path_direction(load), std::numbers::pi / 6, densities);
+    unitcell::UnitCellOptions uo;
+    uo.radius = R;
+    uo.volume_conserving = true;
+    const auto uc = unitcell::compact<double>(uo, path, make_law_model(law, lead));
+    for (std::size_t i = 1; i < r.curve.size(); ++i) {
+      if (r.curve[i].density < 0.6) continue;
+      INFO(path_name(load) << " rho " << r.curve[i].density);
+      for (int a = 0; a < 3; ++a) CHECK(r.curve[i].love_weber[a] == Approx(uc.points[i].stress[a]).epsilon(1e-2));
+    }
+    // The lateral faces are loaded: rigid spheres give none in the die.
+    if (load == PathKind::die) CHECK(r.curve.back().love_weber[0] > 0.3 * r.curve.back().love_weber[2]);
+  }
+}

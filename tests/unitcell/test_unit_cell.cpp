@@ -280,3 +280,49 @@ TEST_CASE("Lattice contact sets: first two shells, one of each +-pair", "[unitce
   CHECK(lattice_info(Lattice::bcc).contacts.size() == 4 + 3);
   CHECK(lattice_info(Lattice::fcc).contacts.size() == 6 + 3);
 }
+
+TEST_CASE("Volume-conserving SC cell: the free radius keeps the volume, Storakers on it",
+          "[unitcell][volume]") {
+  // Isostatic SC below rho 0.95: six caps at L/2 that do not meet (L^2/2 > R^2), so the free
+  // radius is the root of 4/3 pi R^3 - 6 pi c^2 (3R - c)/3 = 4/3 pi R0^3, c = R - L/2, found
+  // here by bisection on the closed form (not the kernel); the law acts on delta = 2R - L.
+  const auto model = make_law_model(law(laws::kind_of<laws::Storakers>), lead);
+  UnitCellOptions opt;
+  opt.radius = R;
+  opt.volume_conserving = true;
+  const auto c = compact<double>(opt, monotone_path(PathKind::isostatic, std::numbers::pi / 6, 0.93, 30), model);
+  const double pi = std::numbers::pi;
+  for (const auto& p : c.points) {
+    const double L = std::cbrt(sphere_volume() / p.rho);
+    auto excess = [&](double r) {
+      const double cap = std::max(0.0, r - L / 2);
+      return 4.0 / 3.0 * pi * r * r * r - 6.0 * pi * cap * cap * (3 * r - cap) / 3.0 - sphere_volume();
+    };
+    double lo = R, hi = 1.5 * R;
+    for (int i = 0; i < 200; ++i) (excess(0.5 * (lo + hi)) < 0 ? lo : hi) = 0.5 * (lo + hi);
+    const double r = 0.5 * (lo + hi);
+    CHECK(p.free_radius == Approx(r / R).epsilon(1e-12));
+    const double f = 2 * r - L > 0 ? laws::storakers_loading_force(2 * r - L, r / 2, lead.sigma0, lead.m) : 0.0;
+    for (int i = 0; i < 3; ++i) CHECK(p.stress[i] == Approx(f / (L * L)).epsilon(1e-9).margin(1e-9));
+  }
+}
+
+TEST_CASE("Volume-conserving SC die cell: the lateral contacts form by themselves", "[unitcell][volume]") {
+  UnitCellOptions opt;
+  opt.radius = R;
+  opt.volume_conserving = true;
+  const auto c = compact<double>(opt, monotone_path(PathKind::die, std::numbers::pi / 6, 0.9, 20),
+                                 make_law_model(law(laws::kind_of<laws::Harthong>), lead));
+  for (std::size_t i = 1; i < c.points.size(); ++i) {
+    const auto& p = c.points[i];
+    CHECK(p.free_radius > 1.0);
+    CHECK(p.stress[0] > 0.0);
+    CHECK(p.stress[0] == Approx(p.stress[1]).epsilon(1e-12));
+    CHECK(p.stress[0] < p.stress[2]);
+  }
+  // With no fraction of the cut-off volume moved out, the sphere stays rigid: no lateral stress.
+  opt.surface_fraction = 0.0;
+  const auto rigid = compact<double>(opt, monotone_path(PathKind::die, std::numbers::pi / 6, 0.9, 20),
+                                     make_law_model(law(laws::kind_of<laws::Harthong>), lead));
+  CHECK(rigid.points.back().stress[0] == 0.0);
+}
