@@ -188,6 +188,18 @@ struct IncrementalIntegrator {
     }
     s.f_max += adaptive(lo, b, std::abs(laws::scalar_of(s.f_max)), 0);
     s.h_max = T(hb);
+    // The elastic branch's floor: the largest loading tangent dF/ddelta met (the DEM's largest
+    // secant in the limit of small steps), sampled where the loading resumes and at its end.
+    if (lo > a) raise_floor(s, lo);
+    raise_floor(s, b);
+  }
+  void raise_floor(typename L::template State<T>& s, double t) const {
+    ++*evaluations;
+    const double rho = g.rho(t);
+    const auto [slope, at_cap] = L::loading_slope(h(t) / g.radius, rho, g.radius, p);
+    if (at_cap) *capped = true;
+    const T tangent = slope * T(per);
+    if (laws::scalar_of(tangent) > laws::scalar_of(s.k_floor)) s.k_floor = tangent;
   }
 };
 

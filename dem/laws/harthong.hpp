@@ -21,12 +21,26 @@
 // * Guard as rho -> 1: rho is capped at rho_cap (default 0.999) inside S, so S stays finite
 //   (S <= a3 (rho_cap - rho0)^2 / (1 - rho_cap)); the output flags `rho_capped` so the caller
 //   can stop or report. Loading beyond the cap is not physical for an incompressible solid.
-// * Unloading (the published law is loading-only; choice documented here): below the largest
-//   indentation h_max the force follows a linear elastic branch
-//     F = max(0, F_max - k_u (delta_max - delta)),  k_u = 2 E* a_max,  a_max = sqrt(2 R* delta_max)
-//   (Sneddon's contact stiffness with the geometric contact radius of the truncated spheres).
-//   The force never goes negative; reloading returns along the same line to (h_max, F_max)
-//   and continues on the incremental loading curve.
+// * Unloading (the published law is loading-only; choice documented here and in
+//   docs/physics.md): below the largest indentation h_max the force follows a linear elastic
+//   branch through the last loading point (delta_max, F_max),
+//     F = max(0, F_max - k_u (delta_max - delta)),
+//     k_u = max(2 E* a_max, k_floor),  a_max = sqrt(2 R* delta_max),
+//     k_floor = the largest loading secant so far, max over the increments of
+//               (F_new - F_old) / (delta_new - delta_old) = 2 sigma0 R S_mid dh/ddelta.
+//   2 E* a_max is Sneddon's contact stiffness with the geometric contact radius of the
+//   truncated spheres. The floor is needed because S grows like 1/(1 - rho): where the loading
+//   secant exceeds k_u, a load by e beyond delta_max and back ends above F_max's line, and the
+//   cycle returns 0.5 (secant - k_u) e^2 more work than it absorbed (bench/logs/
+//   dense-2026-12-16.txt: copper die runs blew up from it). With k_u >= every secant so far,
+//   and k_u never decreasing along the history (both terms only grow), every
+//   load-unload-reload cycle absorbs work >= 0, exactly in the increments the DEM takes. The
+//   floor binds above rho ~0.983 (copper) / ~0.994 (lead) at h/R = 0.2, and near zero overlap,
+//   where Sneddon's stiffness vanishes. The force never goes negative; reloading returns along
+//   the same line to (h_max, F_max) and continues on the incremental loading curve.
+// * Critical stiffness (the stable time step): the largest tangent the next step can see, the
+//   unloading stiffness and the loading tangent (at h on the loading branch, at h_max and the
+//   present rho on the elastic branch, from where the next step may load again).
 // Units: SI. delta total overlap [m], R* [m], sigma0 and E* [Pa], F [N].
 #include <algorithm>
 #include <array>
@@ -85,6 +99,7 @@ template <class T>
 struct HarthongState {
   T h_max{0.0};  // largest indentation reached [m]
   T f_max{0.0};  // loading-curve force at h_max [N]
+  T k_floor{0.0};  // largest loading secant dF/ddelta so far [N/m]: the unloading floor
 };
 
 template <class T>
@@ -122,13 +137,22 @@ T harthong_unloading_stiffness(const T& delta_max, const T& r_star, const T& e_s
   return T(2.0) * e_star * sqrt(T(2.0) * r_star * delta_max);
 }
 
+// Stiffness of the elastic branch of state `s`: Sneddon's at delta_max, floored by the
+// largest loading secant of the history.
+template <class T>
+T harthong_elastic_stiffness(const HarthongState<T>& s, const T& r_star, const HarthongParams<T>& p) {
+  const T per = T(indentation_per_overlap(p.h_convention));
+  const T sneddon = harthong_unloading_stiffness(s.h_max / per, r_star, p.e_star);
+  return scalar_of(s.k_floor) > scalar_of(sneddon) ? s.k_floor : sneddon;
+}
+
 // Force on the elastic branch of state `s` at overlap delta (below the largest overlap).
 template <class T>
 T harthong_elastic_force(const HarthongState<T>& s, const T& delta, const T& r_star,
                          const HarthongParams<T>& p) {
   const T per = T(indentation_per_overlap(p.h_convention));
   const T delta_max = s.h_max / per;
-  const T f = s.f_max - harthong_unloading_stiffness(delta_max, r_star, p.e_star) * (delta_max - delta);
+  const T f = s.f_max - harthong_elastic_stiffness(s, r_star, p) * (delta_max - delta);
   return scalar_of(f) > 0.0 ? f : T(0.0);
 }
 
@@ -146,16 +170,21 @@ HarthongOutput<T> harthong(const T& delta, const T& r_star, const T& rho,
     const T dh = h - h0;
     const T s_mid = harthong_s(p.coeffs, (h0 + T(0.5) * dh) / radius, rho, p.rho_cap);
     out.state.f_max = state.f_max + T(2.0) * p.sigma0 * radius * s_mid * dh;
+    const T secant = T(2.0) * p.sigma0 * radius * s_mid * per;  // (F - F_max)/(delta - delta_max)
     out.state.h_max = h;
+    if (scalar_of(secant) > scalar_of(state.k_floor)) out.state.k_floor = secant;
     out.force = out.state.f_max;
     out.stiffness =
         T(2.0) * p.sigma0 * radius * harthong_s(p.coeffs, h / radius, rho, p.rho_cap) * per;
-    const T elastic = harthong_unloading_stiffness(delta, r_star, p.e_star);
+    const T elastic = harthong_elastic_stiffness(out.state, r_star, p);
     out.critical_stiffness = scalar_of(elastic) > scalar_of(out.stiffness) ? elastic : out.stiffness;
   } else {
+    const T elastic = harthong_elastic_stiffness(state, r_star, p);
     out.force = harthong_elastic_force(state, delta, r_star, p);
-    out.critical_stiffness = harthong_unloading_stiffness(state.h_max / per, r_star, p.e_star);
-    out.stiffness = scalar_of(out.force) > 0.0 ? out.critical_stiffness : T(0.0);
+    out.stiffness = scalar_of(out.force) > 0.0 ? elastic : T(0.0);
+    const T loading =
+        T(2.0) * p.sigma0 * radius * harthong_s(p.coeffs, state.h_max / radius, rho, p.rho_cap) * per;
+    out.critical_stiffness = scalar_of(loading) > scalar_of(elastic) ? loading : elastic;
   }
   out.rho_capped = scalar_of(rho) >= p.rho_cap;
   return out;
@@ -242,7 +271,8 @@ struct Harthong {
             {"rho_cap", number(p.rho_cap, digits)},
             {"sigma0_Pa", number(p.sigma0, digits)},
             {"e_star_Pa", number(p.e_star, digits)},
-            {"unloading", "linear elastic, k = 2 E* sqrt(2 R* delta_max)"}};
+            {"unloading", "linear elastic through (delta_max, F_max), k = max(2 E* sqrt(2 R* delta_max), "
+                          "largest loading secant)"}};
   }
 };
 

@@ -2,6 +2,7 @@
 // physics.md's reference numbers, Storåkers at low density, unloading, the rho guard.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <random>
 
 #include "dem/laws/harthong.hpp"
 #include "dem/laws/storakers.hpp"
@@ -139,6 +140,91 @@ TEST_CASE("Harthong unloads elastically, never below zero, and reloads to the lo
   const auto reloaded = load(d2, rs, rho, p, 300, s);
   const auto monotone = load(d2, rs, rho, p, 800);
   CHECK(reloaded.force == Approx(monotone.force).epsilon(1e-5));
+}
+
+TEST_CASE("Harthong load-unload cycles absorb work at rho 0.99 and at tiny overlap",
+          "[laws][harthong]") {
+  // Random closed paths in delta around the largest overlap, one law evaluation per step (steps
+  // as coarse as the excursion). The work done on the contact over a closed path must be >= 0:
+  // the force is the law's exact path, the elastic line up to delta_max and the loading
+  // increment's straight line beyond it, so each step's work is a trapezoid (split at
+  // delta_max where a step crosses it); the engine's own bookkeeping, one trapezoid per step,
+  // must be >= 0 too. After each step the unloading line passes through (delta_max, F_max)
+  // and is at least as stiff as Sneddon's 2 E* sqrt(2 R* delta_max) and as every loading
+  // secant (F_new - F_old)/(delta_new - delta_old) seen so far, both computed here.
+  struct Case {
+    const char* what;
+    HarthongParams<double> p;
+    double delta_over_r, rho, rho_jitter;
+  };
+  // Copper: datasets/materials.toml, E* = E / (2 (1 - nu^2)) for two equal spheres.
+  const HarthongParams<double> copper{HarthongCoeffs<double>::from_m(3.33), 500e6,
+                                      120e9 / (2 * (1 - 0.34 * 0.34))};
+  const Case cases[] = {{"copper rho 0.99, h/R 0.2", copper, 0.4, 0.99, 0.0},
+                        {"lead rho 0.99, h/R 0.2", lead_params(), 0.4, 0.99, 0.0},
+                        {"copper rho 0.985-0.995 (DEM-like jitter)", copper, 0.4, 0.99, 0.005},
+                        {"copper tiny overlap", copper, 1e-6, 0.6, 0.0},
+                        {"lead tiny overlap", lead_params(), 1e-6, 0.6, 0.0},
+                        {"lead rho 0.9", lead_params(), 0.1, 0.9, 0.0}};
+  const double radius = 0.15e-3, rs = radius / 2;
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (const auto& c : cases) {
+    INFO(c.what);
+    const double d0 = c.delta_over_r * radius, e = 1e-3 * d0;  // excursions of ~1e-3 delta
+    HarthongState<double> s = load(d0, rs, c.rho, c.p, 200).state;
+    double delta = d0, force = s.f_max, max_secant = 0.0;
+    int violations = 0, line_misses = 0, soft = 0, loaded = 0;
+    for (int cycle = 0; cycle < 300; ++cycle) {
+      // Each cycle starts a little below the largest overlap (reached by unloading there).
+      delta = s.h_max / indentation_per_overlap(c.p.h_convention) - 2 * e * u(rng);
+      force = harthong(delta, rs, c.rho, c.p, s).force;
+      const double start = delta, f_start = force;
+      double work = 0.0, trapezoids = 0.0, scale = 0.0;
+      const int n = 2 + static_cast<int>(u(rng) * 5);
+      for (int i = 0; i <= n; ++i) {
+        // n random points in [start - e, start + 3e], then back to the start.
+        const double next = i < n ? start + e * (4 * u(rng) - 1) : start;
+        const double rho = c.rho + c.rho_jitter * (2 * u(rng) - 1);
+        const HarthongState<double> before = s;
+        const double dmax = before.h_max / indentation_per_overlap(c.p.h_convention);
+        const auto o = harthong(next, rs, rho, c.p, s);
+        s = o.state;
+        if (next > dmax) {  // elastic line to delta_max, then the loading increment
+          const double fa = delta < dmax ? before.f_max : force, da = std::max(delta, dmax);
+          work += 0.5 * (force + before.f_max) * (std::max(dmax - delta, 0.0)) +
+                  0.5 * (fa + o.force) * (next - da);
+          max_secant = std::max(max_secant, (o.force - before.f_max) / (next - dmax));
+          ++loaded;
+        } else {
+          work += 0.5 * (force + o.force) * (next - delta);
+        }
+        trapezoids += 0.5 * (force + o.force) * (next - delta);
+        scale += 0.5 * (force + o.force) * std::abs(next - delta);
+        delta = next;
+        force = o.force;
+        // The unloading line through (delta_max, F_max), at least as stiff as both bounds.
+        const double dm = s.h_max / indentation_per_overlap(c.p.h_convention), dd = 1e-3 * e;
+        const double at = harthong(dm, rs, rho, c.p, s).force;
+        const double below = harthong(dm - dd, rs, rho, c.p, s).force;
+        if (at != s.f_max) ++line_misses;
+        const double slope = (at - below) / dd;
+        const double sneddon = 2 * c.p.e_star * std::sqrt(2 * rs * dm);
+        if (slope < (1 - 1e-6) * std::max(sneddon, max_secant)) ++soft;
+      }
+      // Back at the start the force is at most what it was (lower once the path loaded).
+      CHECK(force <= f_start * (1 + 1e-12));
+      if (work < -1e-12 * scale || trapezoids < -1e-12 * scale) {
+        ++violations;
+        INFO("cycle " << cycle << ": work " << work << " J, trapezoids " << trapezoids << " J");
+        CHECK(false);
+      }
+    }
+    CHECK(loaded > 300);  // the paths did cross delta_max and load
+    CHECK(violations == 0);
+    CHECK(line_misses == 0);
+    CHECK(soft == 0);
+  }
 }
 
 TEST_CASE("Harthong guards rho -> 1 with rho_cap and flags it", "[laws][harthong]") {
