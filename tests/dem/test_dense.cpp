@@ -1,13 +1,12 @@
-// Compaction to full density with default settings (issue #12): copper in a closed die stops
-// between rho 0.96 and 0.99 with an overlap above 1.5 R. The cause (bench/logs/
+// Compaction to full density with default settings (issue #12): copper in a closed die used to
+// stop between rho 0.96 and 0.99 with an overlap above 1.5 R. The cause (bench/logs/
 // dense-2026-12-16.txt): the Harthong law's elastic unloading stiffness k_u = 2 E* a_max
-// (Sneddon) falls below its loading tangent 2 sigma0 R S dh/ddelta once S grows like
-// 1/(1 - rho), so a contact that loads a little and unloads again returns more work than it
-// absorbed; the contacts feed the kinetic energy until an overlap passes 1.5 R. The time step is
+// (Sneddon) fell below its loading tangent 2 sigma0 R S dh/ddelta once S grows like
+// 1/(1 - rho), so a contact that loads a little and unloads again returned more work than it
+// absorbed; the contacts fed the kinetic energy until an overlap passed 1.5 R. The time step was
 // not the cause: a critical stiffness that covers the loading tangent on the elastic branch
-// still stops (the log). Both tests below fail today and are tagged [!shouldfail] so that the
-// suite stays green; once the law's unloading branch is fixed Catch reports them as failing:
-// remove the tag then.
+// still stopped (the log). The fix floors k_u by the largest loading secant of the contact's
+// history (dem/laws/harthong.hpp); both tests below check it.
 #include <catch2/catch.hpp>
 #include <string>
 #include <variant>
@@ -26,7 +25,7 @@ Material copper() { return {"copper", 500.0e6, 3.33, 120.0e9, 0.34, 8960.0, "mat
 
 TEST_CASE("A Harthong contact at rho 0.99 does not return more work than a small load-unload "
           "cycle gave it",
-          "[dem][dense][!shouldfail]") {
+          "[dem][dense]") {
   // Dissipation: load from overlap d0 to d0 + e, come back to d0. The force at d0 after the
   // excursion must not exceed the force there on the way in, else the cycle's work
   // 0.5 e (F(d0) before - F(d0) after) (trapezoid, exact for the linear branches) is negative.
@@ -49,11 +48,11 @@ TEST_CASE("A Harthong contact at rho 0.99 does not return more work than a small
   }
 }
 
-TEST_CASE("Copper in a closed die reaches rho 0.99 with default settings", "[dem][dense][!shouldfail]") {
+TEST_CASE("Copper in a closed die reaches rho 0.99 with default settings", "[dem][dense]") {
   // Seeds 1 and 3 of the paper's set-up (32 spheres, R = 0.15 mm, 1 mm box, six walls): both
-  // stop today, and both still stop with a critical stiffness that covers the loading tangent
-  // on the elastic branch (the log), so the test tells that fix from one of the cause. About
-  // 2 s each.
+  // stopped before the fix, and both still stop with a critical stiffness that covers the
+  // loading tangent on the elastic branch (the log), so the test tells that fix from one of the
+  // cause. About 2 s each.
   const unsigned seed = GENERATE(1u, 3u);
   PackOptions po;
   po.seed = seed;
@@ -77,4 +76,8 @@ TEST_CASE("Copper in a closed die reaches rho 0.99 with default settings", "[dem
   const auto& m = r.curve.back();
   CHECK(m.contact_work > 0);
   CHECK(m.kinetic_energy + m.contact_work + m.damping_work == Approx(m.wall_work).epsilon(0.01));
+  // Quasi-static: the damping burns a small part of the boundary work. Energy returned by the
+  // contacts shows up here first (the log: 0.6-56 times the boundary work in runs that survived
+  // it with a smaller step, 0.0004-0.015 with a non-generative unloading).
+  CHECK(m.damping_work < 0.1 * m.wall_work);
 }
