@@ -182,9 +182,14 @@ HarthongOutput<T> harthong(const T& delta, const T& r_star, const T& rho,
     const T elastic = harthong_elastic_stiffness(state, r_star, p);
     out.force = harthong_elastic_force(state, delta, r_star, p);
     out.stiffness = scalar_of(out.force) > 0.0 ? elastic : T(0.0);
-    const T loading =
-        T(2.0) * p.sigma0 * radius * harthong_s(p.coeffs, state.h_max / radius, rho, p.rho_cap) * per;
-    out.critical_stiffness = scalar_of(loading) > scalar_of(elastic) ? loading : elastic;
+    out.critical_stiffness = elastic;
+    // From here the next step may load again, past h_max at this rho. Not for a contact that
+    // is apart (delta <= 0): it carries no stiffness, and the step that closes it reports its own.
+    if (scalar_of(delta) > 0.0) {
+      const T loading =
+          T(2.0) * p.sigma0 * radius * harthong_s(p.coeffs, state.h_max / radius, rho, p.rho_cap) * per;
+      if (scalar_of(loading) > scalar_of(elastic)) out.critical_stiffness = loading;
+    }
   }
   out.rho_capped = scalar_of(rho) >= p.rho_cap;
   return out;
