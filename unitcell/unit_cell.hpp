@@ -251,7 +251,8 @@ struct IncrementalIntegrator {
   void raise_floor(typename L::template State<T>& s, double t) const {
     ++*evaluations;
     const double rho = g.rho(t);
-    const auto [slope, at_cap] = L::loading_slope(h(t) / g.radius, rho, g.radius, p);
+    const double R = g.free_radius(t);  // the grown radius with volume-conserving particles
+    const auto [slope, at_cap] = L::loading_slope(h(t) / R, rho, R, p);
     if (at_cap) *capped = true;
     const T tangent = slope * T(per);
     if (laws::scalar_of(tangent) > laws::scalar_of(s.k_floor)) s.k_floor = tangent;
