@@ -34,6 +34,7 @@ struct FitArgs {
   bool volume_conserving = false;
   double surface_fraction = 1.0;
   bool fit_surface_fraction = false;
+  bool fit_density_exponent = false;
   std::string rho_range = "0,1";
   std::string out, plot, report;
 };
@@ -55,6 +56,7 @@ void run(const FitArgs& a, const Context& ctx) {
   opt.volume_conserving = a.volume_conserving;
   opt.surface_fraction = a.surface_fraction;
   opt.fit_surface_fraction = a.fit_surface_fraction;
+  opt.fit_density_exponent = a.fit_density_exponent;
   {
     const auto comma = a.rho_range.find(',');
     try {
@@ -129,6 +131,9 @@ void register_fit(CLI::App& app, const Context& ctx) {
       ->capture_default_str();
   cmd->add_flag("--fit-surface-fraction", a->fit_surface_fraction,
                "With --volume-conserving: fit the surface fraction too (1D search around the fit)");
+  cmd->add_flag("--fit-density-exponent", a->fit_density_exponent,
+               "Per material: fit p, the exponent of the density excess [max(0, rho - rho0)]^p "
+               "(2 in the published law)");
   cmd->add_option("--rho-range", a->rho_range,
                   "MIN,MAX: the densities fitted and reported (default all)")
       ->capture_default_str();

@@ -158,7 +158,7 @@ ceres::CostFunction* make_cost(const Prepared& p, const FitOptions& opt, long* e
 
 // Residuals of one curve in double, whatever the parameter count.
 bool residuals(const Prepared& p, const FitOptions& opt, const double* x, double* r, long* ev) {
-  return x && (opt.mode == FitMode::per_material ? CurveCost<6>{&p, &opt, ev}(x, r)
+  return x && (opt.mode == FitMode::per_material ? CurveCost<7>{&p, &opt, ev}(x, r)
                                                  : CurveCost<11>{&p, &opt, ev}(x, r));
 }
 
@@ -186,7 +186,7 @@ struct CeresProblem {
       : x(std::move(x0)), problem(std::make_unique<ceres::Problem>()) {
     const int n = static_cast<int>(x.size());
     for (const auto& p : prep)
-      problem->AddResidualBlock(n == 6 ? make_cost<6>(p, opt, &evaluations)
+      problem->AddResidualBlock(n == 7 ? make_cost<7>(p, opt, &evaluations)
                                        : make_cost<11>(p, opt, &evaluations),
                                 make_loss(opt), x.data());
     for (int i = 0; i < n; ++i) {
@@ -344,7 +344,7 @@ void finish(BandError& b) { b.rms = b.count ? std::sqrt(b.rms / b.count) : 0.0; 
 }  // namespace
 
 const std::vector<std::string>& parameter_names(FitMode mode) {
-  static const std::vector<std::string> per{"a1", "a2", "a3", "b1", "b2", "rho0"};
+  static const std::vector<std::string> per{"a1", "a2", "a3", "b1", "b2", "rho0", "p"};
   static const std::vector<std::string> fam{"k0", "k1", "k2", "k3", "k4", "k5",
                                             "k6", "k7", "k8", "k9", "rho0"};
   return mode == FitMode::per_material ? per : fam;
@@ -362,8 +362,8 @@ std::vector<double> published_parameters(FitMode mode) {
 
 void default_bounds(FitMode mode, std::vector<double>& lo, std::vector<double>& hi) {
   if (mode == FitMode::per_material) {
-    lo = {0.0, 0.0, 0.0, 1e-3, 1e-3, 0.3};
-    hi = {10.0, 50.0, 200.0, 20.0, 50.0, 0.99};
+    lo = {0.0, 0.0, 0.0, 1e-3, 1e-3, 0.3, 0.3};
+    hi = {10.0, 50.0, 200.0, 20.0, 50.0, 0.99, 4.0};
     return;
   }
   lo.clear();
@@ -553,6 +553,7 @@ FitResult fit(const std::vector<ReferenceCurve>& curves, const FitOptions& opt) 
     rigid.fit_surface_fraction = false;
     rigid.surface_fraction = 1.0;
     rigid.lateral_weight = 0.0;  // rigid spheres load no lateral face of the SC die cell
+    rigid.fit_density_exponent = false;  // the present pairwise law: the published form
     const FitResult r = fit_coefficients(curves, rigid);
     res.pairwise_error = r.fitted_error;
   }
@@ -579,7 +580,7 @@ FitResult fit_coefficients(const std::vector<ReferenceCurve>& curves, const FitO
     x0 = *opt.start;
   } else if (opt.mode == FitMode::per_material) {
     const auto k = laws::HarthongCoeffs<double>::from_m(curves[0].material.m);
-    x0 = {k.a1, k.a2, k.a3, k.b1, k.b2, k.rho0};
+    x0 = {k.a1, k.a2, k.a3, k.b1, k.b2, k.rho0, k.p};
   } else {
     x0 = published_parameters(opt.mode);
   }
@@ -594,7 +595,8 @@ FitResult fit_coefficients(const std::vector<ReferenceCurve>& curves, const FitO
   }
   std::vector<int> constant;
   for (std::size_t i = 0; i < n; ++i)
-    if (std::find(opt.fixed.begin(), opt.fixed.end(), names[i]) != opt.fixed.end())
+    if (std::find(opt.fixed.begin(), opt.fixed.end(), names[i]) != opt.fixed.end() ||
+        (names[i] == "p" && !opt.fit_density_exponent))  // the published square unless freed
       constant.push_back(static_cast<int>(i));
 
   std::vector<Prepared> prep;

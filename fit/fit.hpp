@@ -10,7 +10,8 @@
 // Points below the lattice's touching density, or with s_ref under stress_floor * max(s_ref),
 // are left out (their relative error is undefined).
 //
-// Parameters: per material  x = (a1, a2, a3, b1, b2, rho0);
+// Parameters: per material  x = (a1, a2, a3, b1, b2, rho0, p), p (the density exponent, 2 as
+//                            published) held unless fit_density_exponent;
 //             m-family      x = (k0 .. k9, rho0), the constants of the m-formulas
 //             a1 = k0 - k1/m, a2 = k2/(1 + k3/m) - k4, a3 = k5 (1 - k6/m), b1 = k7 (1 + k8/m),
 //             b2 = k9, fitted to curves of several m at once.
@@ -55,6 +56,7 @@ struct FitOptions {
   bool volume_conserving = false;     // the unit cell's particles keep their volume (physics.md)
   double surface_fraction = 1.0;      // with it: the part of the cut-off volume that moves out
   bool fit_surface_fraction = false;  // with it: fit surface_fraction too (outer 1D search)
+  bool fit_density_exponent = false;  // per material: fit p, the density excess's exponent
   double rho_min = 0.0, rho_max = 1.0;  // the points fitted and reported
   std::vector<std::string> fixed;     // parameter names held at their start values
   std::optional<std::vector<double>> start;  // default: the published values
@@ -79,13 +81,13 @@ const std::vector<std::string>& parameter_names(FitMode mode);
 std::vector<double> published_parameters(FitMode mode);
 void default_bounds(FitMode mode, std::vector<double>& lower, std::vector<double>& upper);
 
-// Coefficients for hardening exponent m from a parameter vector of size P (6: per material,
+// Coefficients for hardening exponent m from a parameter vector of size P (7: per material,
 // 11: m-family).
 template <int P, class T>
 laws::HarthongCoeffs<T> coeffs_from_parameters(const T* x, double m) {
-  static_assert(P == 6 || P == 11);
-  if constexpr (P == 6) {
-    return {x[0], x[1], x[2], x[3], x[4], x[5]};
+  static_assert(P == 7 || P == 11);
+  if constexpr (P == 7) {
+    return {x[0], x[1], x[2], x[3], x[4], x[5], x[6]};
   } else {
     laws::MFormula<T> f;
     for (int i = 0; i < 10; ++i) f.k[i] = x[i];
@@ -94,7 +96,7 @@ laws::HarthongCoeffs<T> coeffs_from_parameters(const T* x, double m) {
 }
 
 inline laws::HarthongCoeffs<double> coeffs_from_parameters(FitMode mode, const double* x, double m) {
-  return mode == FitMode::per_material ? coeffs_from_parameters<6>(x, m)
+  return mode == FitMode::per_material ? coeffs_from_parameters<7>(x, m)
                                        : coeffs_from_parameters<11>(x, m);
 }
 

@@ -94,7 +94,7 @@ std::string coeffs_json(const FitResult& r, const FitOptions& opt,
   j["confidence"] = opt.confidence;
   if (r.mode == FitMode::per_material) {
     j["coefficients"] = {{"a1", r.x[0]}, {"a2", r.x[1]}, {"a3", r.x[2]},
-                         {"b1", r.x[3]}, {"b2", r.x[4]}, {"rho0", r.x[5]}};
+                         {"b1", r.x[3]}, {"b2", r.x[4]}, {"rho0", r.x[5]}, {"p", r.x[6]}};
   } else {
     nlohmann::json mf;
     for (int i = 0; i < 10; ++i) mf[fmt::format("k{}", i)] = r.x[i];

@@ -52,6 +52,11 @@ CoeffsFile parse_coeffs_text(const std::string& text, const std::string& name) {
     f.coeffs = {number(c, "coefficients", "a1"), number(c, "coefficients", "a2"),
                 number(c, "coefficients", "a3"), number(c, "coefficients", "b1"),
                 number(c, "coefficients", "b2"), number(c, "coefficients", "rho0")};
+    if (c.contains("p")) {
+      f.coeffs.p = number(c, "coefficients", "p");
+      if (!(f.coeffs.p > 0.0 && f.coeffs.p <= 10.0))
+        throw InputError(fmt::format("{}: coefficients.p = {} is outside (0, 10]", name, f.coeffs.p));
+    }
   }
   if (!(f.coeffs.rho0 > 0.0 && f.coeffs.rho0 < 1.0))
     throw InputError(fmt::format("{}: rho0 = {} is outside (0, 1)", name, f.coeffs.rho0));

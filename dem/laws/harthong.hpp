@@ -7,8 +7,8 @@
 // corrections of docs/physics.md:
 //
 //   F(t + dt) = F(t) + 2 sigma0 R S dh
-//   S = a1 exp(b1 h/R) + a2 exp(-b2 h/R) + a3 [max(0, rho - rho0)]^2 / (1 - rho)
-//   a1 = 0.97 - 0.58/m,  a2 = 15/(1 + 3/m) - 4,  a3 = 15 (1 - 1/(2m)),
+//   S = a1 exp(b1 h/R) + a2 exp(-b2 h/R) + a3 [max(0, rho - rho0)]^p / (1 - rho)
+//   p = 2 (published; a refit may free it, see HarthongCoeffs::p), a1 = 0.97 - 0.58/m,  a2 = 15/(1 + 3/m) - 4,  a3 = 15 (1 - 1/(2m)),
 //   b1 = 1.75 (1 + 1/(2m)),  b2 = 8.
 //
 // * R = 2 R* (the particle radius for equal spheres; the paper's polydisperse rule).
@@ -73,6 +73,9 @@ template <class T>
 struct HarthongCoeffs {
   T a1, a2, a3, b1, b2;
   T rho0{kDefaultRho0};
+  // Exponent of the density excess: 2 in the published law; the volume-conserving refit frees
+  // it (docs/physics.md: the data ask for a gentler rise from rho0).
+  T p{2.0};
 
   // The published coefficients for hardening exponent m (or those of another m-formula).
   static HarthongCoeffs from_m(const T& m, const MFormula<T>& f = {}, const T& rho0 = T(kDefaultRho0)) {
@@ -125,7 +128,12 @@ T harthong_s(const HarthongCoeffs<T>& c, const T& h_over_r, const T& rho,
   if (scalar_of(r) > rho_cap) r = T(rho_cap);
   T s = c.a1 * exp(c.b1 * h_over_r) + c.a2 * exp(-c.b2 * h_over_r);
   const T excess = r - c.rho0;
-  if (scalar_of(excess) > 0.0) s += c.a3 * excess * excess / (T(1.0) - r);
+  if (scalar_of(excess) > 0.0) {
+    using std::pow;
+    // The published square exactly (bit for bit) unless the exponent is another or fitted.
+    const T power = scalar_of(c.p) == 2.0 && is_constant(c.p) ? excess * excess : T(pow(excess, c.p));
+    s += c.a3 * power / (T(1.0) - r);
+  }
   return s;
 }
 
@@ -270,7 +278,8 @@ struct Harthong {
     const auto& c = p.coeffs;
     return {{"coefficients", "a1=" + number(c.a1, digits) + " a2=" + number(c.a2, digits) +
                                  " a3=" + number(c.a3, digits) + " b1=" + number(c.b1, digits) +
-                                 " b2=" + number(c.b2, digits) + " rho0=" + number(c.rho0, digits)},
+                                 " b2=" + number(c.b2, digits) + " rho0=" + number(c.rho0, digits) +
+                                 (c.p != 2.0 ? " p=" + number(c.p, digits) : std::string())},
             {"h_convention", p.h_convention == HConvention::half_overlap ? "delta/2" : "delta"},
             {"rho0", number(c.rho0, digits)},
             {"rho_cap", number(p.rho_cap, digits)},

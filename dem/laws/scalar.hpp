@@ -10,6 +10,16 @@ namespace densa::laws {
 
 inline constexpr double kPi = std::numbers::pi;
 
+// True for a plain number, or a dual number that carries no derivative (a held parameter).
+template <class T>
+bool is_constant(const T& x) {
+  if constexpr (std::is_arithmetic_v<T>) {
+    return true;
+  } else {
+    return x.v.isZero();
+  }
+}
+
 // Plain double value of a scalar: the value itself for arithmetic types, the `a` part of a
 // dual number (ceres::Jet) otherwise. Used for branching and step control, never for results.
 template <class T>

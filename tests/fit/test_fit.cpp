@@ -17,11 +17,12 @@ laws::HarthongCoeffs<double> lead_truth() {
   return k;
 }
 std::vector<double> as_vector(const laws::HarthongCoeffs<double>& k) {
-  return {k.a1, k.a2, k.a3, k.b1, k.b2, k.rho0};
+  return {k.a1, k.a2, k.a3, k.b1, k.b2, k.rho0, k.p};
 }
-// Start 30 % away from the truth, alternating up and down.
+// Start 30 % away from the truth, alternating up and down (the density exponent p, held at its
+// published 2 unless freed, stays).
 std::vector<double> perturbed(std::vector<double> x) {
-  for (std::size_t i = 0; i < x.size(); ++i) x[i] *= (i % 2 ? 0.7 : 1.3);
+  for (std::size_t i = 0; i < x.size() && i < 6; ++i) x[i] *= (i % 2 ? 0.7 : 1.3);
   return x;
 }
 }  // namespace
@@ -110,7 +111,8 @@ TEST_CASE("With 1 % noise the true coefficients fall inside the 95 % intervals",
     for (std::size_t i = 0; i < truth.size(); ++i)
       if (r.ci_low[i] <= truth[i] && truth[i] <= r.ci_high[i]) ++inside[i];
   }
-  for (std::size_t i = 0; i < truth.size(); ++i) {
+  // p, the density exponent, is held at its published 2 (no interval): the six others.
+  for (std::size_t i = 0; i < 6; ++i) {
     INFO("coefficient " << parameter_names(FitMode::per_material)[i] << ": " << inside[i] << "/20");
     CHECK(inside[i] >= 16);
   }
@@ -150,7 +152,7 @@ TEST_CASE("Fit rejects inconsistent input", "[fit]") {
   CHECK_THROWS_WITH(fit::fit({curves[0]}, opt), Catch::Contains("unknown parameter 'a9'"));
   opt.fixed = {};
   opt.start = std::vector<double>{1, 2, 3};
-  CHECK_THROWS_WITH(fit::fit({curves[0]}, opt), Catch::Contains("3 values for 6 parameters"));
+  CHECK_THROWS_WITH(fit::fit({curves[0]}, opt), Catch::Contains("3 values for 7 parameters"));
   CHECK_THROWS_AS(fit::fit({}, {}), InputError);
 }
 
@@ -165,7 +167,7 @@ TEST_CASE("Ceres multistart ignores random starts the law cannot evaluate", "[fi
   opt.multistart = 12;
   opt.seed = 3;
   // Bounds that let a1 and a2 go negative make many random starts fail.
-  opt.lower = std::vector<double>{-10, -50, 0, 1e-3, 1e-3, 0.3};
+  opt.lower = std::vector<double>{-10, -50, 0, 1e-3, 1e-3, 0.3, 0.3};
   const auto r = fit::fit(curves, opt);
   CHECK(r.runs[0].cost >= 0.0);
   CHECK(r.n_residuals == 60);

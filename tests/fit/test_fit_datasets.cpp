@@ -54,13 +54,16 @@ TEST_CASE("Per-material fits reproduce the shipped FE curves and beat the publis
 
 TEST_CASE("Volume-conserving fits carry the die's lateral stress on the shipped FE curves",
           "[fit][datasets][volume]") {
-  // Issue #12's target is 3 % rms and 5 % max for each column (isostatic szz, die szz, die
-  // lateral) over rho 0.6-0.97; NOT yet met. What the law reaches (`densa fit
-  // --volume-conserving --fit-surface-fraction --lateral-weight 1 --rho-range 0.6,0.97`,
-  // 2026-12-16, surface fraction 0.833 for both): rms/max lead 0.023/0.055, 0.019/0.049,
-  // 0.037/0.094; copper 0.021/0.077, 0.025/0.075, 0.036/0.080 (rigid spheres: lateral 100 %
-  // off). Bounds: those with a margin of 0.005 rms and 0.02 max, so that a regression fails.
-  for (const char* material : {"lead", "copper"}) {
+  // Issue #12's target: the unit cell with one fitted coefficient set per material within 3 %
+  // rms and 5 % max of each FE column (isostatic szz, die szz, die lateral (sxx + syy)/2) over
+  // rho 0.6-0.97. Reached with volume-conserving particles and the density exponent p freed
+  // (`densa fit --volume-conserving --fit-surface-fraction --fit-density-exponent
+  // --lateral-weight 2 --rho-range 0.6,0.97`, 2026-12-16): rms/max lead 0.027/0.049,
+  // 0.008/0.028, 0.017/0.049 (surface fraction 0.836); copper 0.014/0.028, 0.008/0.023,
+  // 0.010/0.027 (0.833). Rigid spheres fitted the same way give no lateral stress at all.
+  // The bounds are the issue's targets themselves; the surface fractions are the search's
+  // results, held here (the search takes 20 s).
+  for (const auto& [material, fraction] : {std::pair{"lead", 0.836}, {"copper", 0.833}}) {
     bool present = true;
     for (const char* path : {"isostatic", "die"})
       present = present && std::filesystem::exists(std::string(DENSA_DATA_DIR) + "/fe/" + material +
@@ -72,8 +75,9 @@ TEST_CASE("Volume-conserving fits carry the die's lateral stress on the shipped 
     fit::FitOptions opt;
     opt.multistart = 4;
     opt.volume_conserving = true;
-    opt.surface_fraction = 0.833;  // the search's result, held: the scan takes 20 s
-    opt.lateral_weight = 1.0;
+    opt.surface_fraction = fraction;
+    opt.fit_density_exponent = true;
+    opt.lateral_weight = 2.0;
     opt.rho_min = 0.6;
     opt.rho_max = 0.97;
     const auto r = fit::fit(curves, opt);
@@ -81,12 +85,12 @@ TEST_CASE("Volume-conserving fits carry the die's lateral stress on the shipped 
       const auto& e = r.fitted_error[c];
       INFO(e.label << ": axial " << e.rms << "/" << e.max << ", lateral " << e.lateral.rms << "/"
                    << e.lateral.max);
-      CHECK(e.rms < 0.030);
-      CHECK(e.max < 0.10);
+      CHECK(e.rms < 0.03);
+      CHECK(e.max < 0.05);
       if (curves[c].path == PathKind::die) {
         REQUIRE(e.lateral.count > 10);
-        CHECK(e.lateral.rms < 0.042);
-        CHECK(e.lateral.max < 0.115);
+        CHECK(e.lateral.rms < 0.03);
+        CHECK(e.lateral.max < 0.05);
         CHECK(r.pairwise_error[c].lateral.rms == Approx(1.0));  // rigid spheres: none at all
       }
     }
