@@ -18,6 +18,9 @@ struct FeArgs {
   std::string path = "isostatic";
   double rho_max = 0.97;
   std::string mesh_size = "R/6";
+  std::string contact_mesh_size;  // empty: uniform mesh
+  double contact_grading = 0.0;   // x R; 0: not given (FeOptions' 0.5)
+  double contact_zone = -1.0;     // x R; < 0: not given (FeOptions' 0)
   std::string mesh_study;  // a second, coarser size: its difference is the uncertainty
   std::string work_dir = "fe-work";
   int threads = 2;
@@ -26,7 +29,7 @@ struct FeArgs {
   std::string out, plot;
 };
 
-double parse_mesh_size(const std::string& s) {
+double parse_mesh_size(const std::string& s, const char* option = "--mesh-size") {
   try {
     if (s.rfind("R/", 0) == 0) return 1.0 / std::stod(s.substr(2));
     std::size_t used = 0;
@@ -34,7 +37,7 @@ double parse_mesh_size(const std::string& s) {
     if (used == s.size()) return v;
   } catch (const std::exception&) {
   }
-  throw InputError(fmt::format("--mesh-size '{}' must be 'R/N' or a fraction of R such as 0.125", s));
+  throw InputError(fmt::format("{} '{}' must be 'R/N' or a fraction of R such as 0.125", option, s));
 }
 
 // Max relative difference of szz between two curves on their common density range above 0.6.
@@ -62,6 +65,14 @@ void run(const FeArgs& a, const Context& ctx) {
   o.path = parse_name(kAxialPathNames, a.path, "--path");
   o.rho_max = a.rho_max;
   o.mesh_fraction = parse_mesh_size(a.mesh_size);
+  if (!a.contact_mesh_size.empty()) {
+    o.contact_mesh_fraction = parse_mesh_size(a.contact_mesh_size, "--contact-mesh-size");
+    if (a.contact_grading != 0) o.contact_grading = a.contact_grading;
+    if (a.contact_zone >= 0) o.contact_zone = a.contact_zone;
+  } else if (a.contact_grading != 0 || a.contact_zone >= 0) {
+    throw InputError("--contact-grading and --contact-zone need --contact-mesh-size (they shape a "
+                     "contact-refined mesh)");
+  }
   o.work_dir = a.work_dir;
   o.threads = a.threads;
   o.max_increment = a.max_increment > 0 ? a.max_increment
@@ -127,6 +138,16 @@ void register_fe_reference(CLI::App& app, const Context& ctx) {
   cmd->add_option("--path", a->path, "isostatic or die")->capture_default_str();
   cmd->add_option("--rho-max", a->rho_max, "Target density, in (pi/6, 0.995)")->capture_default_str();
   cmd->add_option("--mesh-size", a->mesh_size, "Element size: R/N or a fraction of R")->capture_default_str();
+  cmd->add_option("--contact-mesh-size", a->contact_mesh_size,
+                  "Element size at the three contact points, growing to --mesh-size away from "
+                  "them (R/N or a fraction of R, finer than --mesh-size, coarser than R/100; the "
+                  "contact penalty then uses it); default: a uniform mesh");
+  cmd->add_option("--contact-zone", a->contact_zone,
+                  "Distance from the contact points, x R, kept at --contact-mesh-size, in [0, 0.5] "
+                  "(default 0)");
+  cmd->add_option("--contact-grading", a->contact_grading,
+                  "Distance beyond --contact-zone, x R, over which the graded size grows back to "
+                  "--mesh-size, in [0.05, 1.5] (default 0.5)");
   cmd->add_option("--mesh-study", a->mesh_study,
                   "Also run this (coarser) size; the difference goes into the metadata");
   cmd->add_option("--work-dir", a->work_dir, "Folder for meshes, decks and solver output (cache)")

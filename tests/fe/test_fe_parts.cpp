@@ -6,9 +6,11 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <fmt/format.h>
 #include <numbers>
 
 #include "dem/common/error.hpp"
+#include "unitcell/fe/calculix_deck.hpp"
 #include "unitcell/fe/ccx_run.hpp"
 #include "unitcell/fe/fe_reference.hpp"
 #include "unitcell/fe/process.hpp"
@@ -55,6 +57,49 @@ unitcell::fe::OctantMesh two_tets() {
   m.sphere_faces = {{0, 3}, {1, 4}};
   m.symmetry_nodes = {std::vector<int>{0, 1}, std::vector<int>{2}, std::vector<int>{}};
   return m;
+}
+
+// Edge lengths of the tets' straight corner edges, split by where the tet is: `near` the tets
+// with a corner within `near_r` of a contact point (R,0,0), (0,R,0), (0,0,R); `far` the tets
+// whose corners are all farther than `far_r` from every contact point.
+struct EdgeStats {
+  double near_max = 0.0, near_mean = 0.0, far_mean = 0.0;
+  int near_tets = 0, far_tets = 0;
+};
+
+EdgeStats edge_stats(const unitcell::fe::OctantMesh& m, double near_r, double far_r) {
+  const double R = m.radius;
+  const Eigen::Vector3d contact[3] = {{R, 0, 0}, {0, R, 0}, {0, 0, R}};
+  EdgeStats s;
+  double near_sum = 0.0, far_sum = 0.0;
+  for (const auto& t : m.tets) {
+    double dmin = 1e300, dmax_of_min = 0.0;  // nearest corner to a contact; farthest-from-all
+    for (int k = 0; k < 4; ++k) {
+      double dk = 1e300;
+      for (const auto& c : contact) dk = std::min(dk, (m.nodes[t[k]] - c).norm());
+      dmin = std::min(dmin, dk);
+      dmax_of_min = k == 0 ? dk : std::min(dmax_of_min, dk);
+    }
+    double longest = 0.0, sum = 0.0;
+    for (int a = 0; a < 4; ++a)
+      for (int b = a + 1; b < 4; ++b) {
+        const double l = (m.nodes[t[a]] - m.nodes[t[b]]).norm();
+        longest = std::max(longest, l);
+        sum += l / 6;
+      }
+    if (dmin < near_r) {
+      s.near_max = std::max(s.near_max, longest);
+      near_sum += sum;
+      ++s.near_tets;
+    }
+    if (dmax_of_min > far_r) {
+      far_sum += sum;
+      ++s.far_tets;
+    }
+  }
+  s.near_mean = s.near_tets ? near_sum / s.near_tets : 0.0;
+  s.far_mean = s.far_tets ? far_sum / s.far_tets : 0.0;
+  return s;
 }
 
 }  // namespace
@@ -229,4 +274,137 @@ TEST_CASE("The solver run writes atomically and its cache reuses only the same i
   CHECK_FALSE(fs::exists(d / "run" / "finished"));
   CHECK(slurp(d / "run" / "cell.log") == "started\n");
   CHECK_FALSE(has_part_file(d));
+}
+
+TEST_CASE("A contact-refined mesh is fine at the contact points and coarse away from them", "[fe]") {
+  const fs::path d = fresh_dir("densa_test_mesher_graded");
+  const double R = 0.15, h = R / 6, hc = R / 30, grading = 0.5 * R;
+  // Graded from the points themselves (zone 0): the cheapest graded mesh.
+  const auto g = unitcell::fe::mesh_octant_program(DENSA_MESH_BIN, R, h, (d / "g.mesh").string(), hc,
+                                                   0.0, grading);
+  CHECK(g.contact_size == hc);
+  CHECK(g.zone == 0.0);
+  CHECK(g.grading == grading);
+  const double octant = std::numbers::pi * R * R * R / 6;
+  CHECK(g.volume() < octant);
+  CHECK(g.volume() > 0.97 * octant);
+  const auto u = unitcell::fe::mesh_octant_program(DENSA_MESH_BIN, R, h, (d / "u.mesh").string());
+  CHECK(u.contact_size == 0.0);
+  // Gmsh's mean edge is up to about 1.25 x the size it is asked for (measured, tets by centroid:
+  // 1.23 h for uniform R/6, 1.28 h for R/10), so the bounds allow that. Near: tets
+  // whose centroid is within 0.05 R of a contact point, where the requested size is at most
+  // hc + (h - hc) 0.05 / 0.5 = 1.4 hc. Measured: mean 1.24 hc, longest edge 2.4 hc; the uniform
+  // R/6 mesh has 0.17-0.22 R (5-6.6 hc) there, so these bounds fail on it (checked below).
+  const auto s = edge_stats(g, 0.05 * R, 0.75 * R);
+  const auto su = edge_stats(u, 0.05 * R, 0.75 * R);
+  REQUIRE(s.near_tets > 0);
+  REQUIRE(s.far_tets > 0);
+  INFO("graded: near max " << s.near_max / R << " R, near mean " << s.near_mean / R
+                           << " R, far mean " << s.far_mean / R << " R");
+  INFO("uniform: near max " << su.near_max / R << " R, near mean " << su.near_mean / R
+                            << " R, far mean " << su.far_mean / R << " R");
+  CHECK(s.near_mean <= 1.4 * hc);
+  CHECK(s.near_max <= 3.0 * hc);
+  CHECK(su.near_mean > 3.0 * hc);
+  // Beyond the grading distance (every corner 0.75 R from every contact point) the size is
+  // back to h: measured mean 1.03 h graded, 1.12 h uniform.
+  CHECK(s.far_mean == Approx(h).epsilon(0.25));
+  CHECK(s.far_mean == Approx(su.far_mean).epsilon(0.15));
+  CHECK(g.tets.size() > u.tets.size() * 3 / 2);
+  // With a zone of 0.2 R the size is hc out to 0.2 R (centroids within 0.15 R measured).
+  const auto z = unitcell::fe::mesh_octant_program(DENSA_MESH_BIN, R, h, (d / "z.mesh").string(), hc,
+                                                   0.2 * R, grading);
+  const auto sz = edge_stats(z, 0.15 * R, 0.75 * R);
+  INFO("zone 0.2 R: near max " << sz.near_max / R << " R, near mean " << sz.near_mean / R << " R");
+  CHECK(sz.near_mean <= 1.4 * hc);
+  CHECK(sz.near_max <= 3.0 * hc);
+  // The graded mesh file says how it was made; the uniform one is as before.
+  CHECK(slurp(d / "z.mesh").find(fmt::format("contact {} zone {} grading {}", hc, 0.2 * R, grading)) !=
+        std::string::npos);
+  CHECK(slurp(d / "u.mesh").find("contact") == std::string::npos);
+  CHECK(unitcell::fe::read_mesh_file((d / "z.mesh").string()).zone == 0.2 * R);
+  // densa-mesh's own checks of the options.
+  const auto mesher = [&](std::vector<std::string> args) {
+    args.insert(args.begin(), {DENSA_MESH_BIN, "--radius", "0.15", "--size", "0.025", "--out",
+                               (d / "x.mesh").string()});
+    return unitcell::fe::run_process(args);
+  };
+  auto r = mesher({"--contact-size", "0.005"});
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("--contact-size and --grading go together"));
+  r = mesher({"--contact-size", "0.025", "--grading", "0.05"});
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("--contact-size must be smaller than --size"));
+  r = mesher({"--zone", "0.01"});
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("--zone needs --contact-size"));
+}
+
+TEST_CASE("The contact-refined mesh option is validated, keyed and recorded", "[fe]") {
+  unitcell::fe::FeOptions o;
+  o.material = lead();
+  o.mesh_fraction = 1.0 / 6;
+  // No option: the key text is exactly the one before the option existed (cached runs stay).
+  CHECK(o.cache_inputs("V") ==
+        "sigma0=20500000 m=4.17 E=16000000000 nu=0.44 path=iso rho_max=0.97 R=0.15 "
+        "mesh=0.16666666666666666 penalty=10 block=1000 increments=0.002,1e-07,0.01 "
+        "hardening=40,5 solver=V v4");
+  unitcell::fe::FeOptions g = o;
+  g.contact_mesh_fraction = 1.0 / 30;
+  CHECK_NOTHROW(g.validate());
+  CHECK(g.cache_inputs("V").find("mesh=0.16666666666666666 contact_mesh=0.03333333333333333 "
+                                 "zone=0 grading=0.5 ") != std::string::npos);
+  CHECK(g.cache_key("V") != o.cache_key("V"));
+  for (auto change : {+[](unitcell::fe::FeOptions& x) { x.contact_grading = 0.4; },
+                      +[](unitcell::fe::FeOptions& x) { x.contact_zone = 0.3; },
+                      +[](unitcell::fe::FeOptions& x) { x.contact_mesh_fraction = 1.0 / 15; }}) {
+    unitcell::fe::FeOptions x = g;
+    change(x);
+    CHECK(x.cache_key("V") != g.cache_key("V"));
+  }
+  unitcell::fe::FeOptions g2 = o;
+  g2.contact_grading = 0.4;  // without refinement zone and grading change nothing
+  g2.contact_zone = 0.3;
+  CHECK(g2.cache_key("V") == o.cache_key("V"));
+
+  g2 = g;
+  g2.contact_mesh_fraction = 1.0 / 6;  // not finer than --mesh-size
+  CHECK_THROWS_WITH(g2.validate(), Catch::Contains("--contact-mesh-size = 0.1666") &&
+                                       Catch::Contains("(0.01 R, --mesh-size = 0.1666"));
+  g2.contact_mesh_fraction = 0.005;
+  CHECK_THROWS_WITH(g2.validate(), Catch::Contains("--contact-mesh-size = 0.005 R is outside"));
+  g2.contact_mesh_fraction = -0.1;
+  CHECK_THROWS_AS(g2.validate(), InputError);
+  g2 = g;
+  g2.contact_grading = 2.0;
+  CHECK_THROWS_WITH(g2.validate(), Catch::Contains("--contact-grading = 2 R is outside [0.05, 1.5]"));
+  g2 = g;
+  g2.contact_zone = 0.6;
+  CHECK_THROWS_WITH(g2.validate(), Catch::Contains("--contact-zone = 0.6 R is outside [0, 0.5]"));
+
+  // The penalty slope is per element at the contact: 10 E / (R/30) when graded.
+  const auto slope = [](const std::string& deck) {
+    const std::string key = "PRESSURE-OVERCLOSURE=LINEAR\n";
+    const auto p = deck.find(key) + key.size();
+    return std::stod(deck.substr(p, deck.find('\n', p) - p));
+  };
+  const auto m = two_tets();
+  CHECK(slope(unitcell::fe::calculix_deck(m, o)) == Approx(10 * 16e3 / (0.15 / 6)).epsilon(1e-9));
+  CHECK(slope(unitcell::fe::calculix_deck(m, g)) == Approx(10 * 16e3 / (0.15 / 30)).epsilon(1e-9));
+
+  // The curve says how it was meshed.
+  unitcell::fe::FeResult r;
+  r.increments = {{0.5, 0.55, 1e6, 1e6, 1e6, 0.1, 0.1, 0.1}, {1.0, 0.6, 2e6, 2e6, 2e6, 0.2, 0.2, 0.2}};
+  r.nodes = 10;
+  r.elements = 2;
+  const auto cu = unitcell::fe::fe_curve(r, o, {});
+  CHECK(*cu.find_meta("mesh") == "Gmsh, C3D10 second-order tetrahedra, size 0.16666666666666666 R; "
+                                 "sphere: 10 nodes, 2 elements");
+  CHECK(cu.find_meta("contact")->find("10 E / element size") != std::string::npos);
+  g.contact_zone = 0.3;
+  const auto cg = unitcell::fe::fe_curve(r, g, {});
+  CHECK(cg.find_meta("mesh")->find("size 0.16666666666666666 R, 0.03333333333333333 R within 0.3 R "
+                                   "of the three contact points, growing linearly to the size over "
+                                   "0.5 R further") != std::string::npos);
+  CHECK(cg.find_meta("contact")->find("10 E / contact element size") != std::string::npos);
 }

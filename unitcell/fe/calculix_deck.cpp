@@ -116,9 +116,13 @@ std::string calculix_deck(const OctantMesh& mesh, const FeOptions& o) {
   s += fmt::format("*MATERIAL, NAME=STIFF\n*ELASTIC\n{:.10g}, 0.3\n", o.block_factor * E);
   s += "*SOLID SECTION, ELSET=SPHERE, MATERIAL=POWDER\n";
   s += "*SOLID SECTION, ELSET=BLOCKS, MATERIAL=STIFF\n";
+  // Penalty slope per element at the contact: K = factor E / h with h the size of the elements
+  // that touch the faces, i.e. the contact size of a graded mesh (contact_element_fraction).
+  // The slope is what keeps the overclosure a small fraction of one contact element; taking
+  // the far size would make a refined contact 5x softer relative to its own elements.
   s += fmt::format("*SURFACE INTERACTION, NAME=FRICTIONLESS\n*SURFACE BEHAVIOR, "
                    "PRESSURE-OVERCLOSURE=LINEAR\n{:.10g}\n",
-                   o.penalty_factor * E / (o.mesh_fraction * R));
+                   o.penalty_factor * E / (o.contact_element_fraction() * R));
   s += "*CONTACT PAIR, INTERACTION=FRICTIONLESS, TYPE=SURFACE TO SURFACE\nSSPHERE, SBLOCKS\n";
   s += "*BOUNDARY\nSYMX, 1, 1\nSYMY, 2, 2\nSYMZ, 3, 3\nBX, 2, 3\nBY, 1, 1\nBY, 3, 3\nBZ, 1, 2\n";
   const auto d = final_displacements(o);

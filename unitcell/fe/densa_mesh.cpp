@@ -3,6 +3,11 @@
 // fe-reference runs it like it runs ccx.
 //
 //   densa-mesh --radius 0.15 --size 0.0375 --out octant.mesh
+//   densa-mesh --radius 0.15 --size 0.025 --contact-size 0.005 --grading 0.075 --out octant.mesh
+//
+// --contact-size grades the elements down to that size within --zone (default 0) of the three
+// contact points, growing back to --size over the further distance --grading (--contact-size
+// and --grading go together, contact < size).
 //
 // Exit 0: written (atomically); 2: bad arguments; 3: Gmsh failed. Messages go to stderr.
 #include <charconv>
@@ -16,7 +21,9 @@
 
 namespace {
 
-constexpr const char* kUsage = "usage: densa-mesh --radius R --size H --out FILE (R, H in mm)\n";
+constexpr const char* kUsage =
+    "usage: densa-mesh --radius R --size H [--contact-size C [--zone Z] --grading D] --out FILE\n"
+    "       (mm; C < H: size C within Z of the contact points, growing to H over D more)\n";
 
 double positive(std::string_view name, std::string_view s) {
   double v = 0.0;
@@ -30,7 +37,8 @@ double positive(std::string_view name, std::string_view s) {
 
 int main(int argc, char** argv) {
   try {
-    double radius = 0.0, size = 0.0;
+    double radius = 0.0, size = 0.0, contact = 0.0, zone = 0.0, grading = 0.0;
+    bool zone_given = false;
     std::string out;
     for (int i = 1; i < argc; ++i) {
       const std::string_view a = argv[i];
@@ -42,12 +50,24 @@ int main(int argc, char** argv) {
       const std::string_view v = argv[++i];
       if (a == "--radius") radius = positive(a, v);
       else if (a == "--size") size = positive(a, v);
+      else if (a == "--contact-size") contact = positive(a, v);
+      else if (a == "--grading") grading = positive(a, v);
+      else if (a == "--zone") {
+        zone = v == "0" ? 0.0 : positive(a, v);
+        zone_given = true;
+      }
       else if (a == "--out") out = v;
       else throw densa::InputError("unknown option " + std::string(a));
     }
     if (!(radius > 0) || !(size > 0) || out.empty())
       throw densa::InputError("--radius, --size and --out are required");
-    densa::unitcell::fe::write_mesh_file(out, densa::unitcell::fe::mesh_octant(radius, size));
+    if ((contact > 0) != (grading > 0))
+      throw densa::InputError("--contact-size and --grading go together");
+    if (zone_given && !(contact > 0)) throw densa::InputError("--zone needs --contact-size");
+    if (contact > 0 && !(contact < size))
+      throw densa::InputError("--contact-size must be smaller than --size");
+    densa::unitcell::fe::write_mesh_file(
+        out, densa::unitcell::fe::mesh_octant(radius, size, contact, zone, grading));
   } catch (const densa::InputError& e) {
     std::fprintf(stderr, "densa-mesh: error: %s\n%s", e.what(), kUsage);
     return 2;

@@ -23,6 +23,21 @@ void FeOptions::validate() const {
   if (!(mesh_fraction >= 0.02 && mesh_fraction <= 0.5))
     throw InputError(fmt::format("fe-reference: mesh size = {} R is outside [0.02, 0.5] R",
                                  mesh_fraction));
+  if (contact_mesh_fraction != 0) {
+    if (!(contact_mesh_fraction > 0.01 && contact_mesh_fraction < mesh_fraction))
+      throw InputError(fmt::format("fe-reference: --contact-mesh-size = {} R is outside the allowed "
+                                   "range (0.01 R, --mesh-size = {} R): it must be finer than the "
+                                   "mesh size and coarser than R/100",
+                                   contact_mesh_fraction, mesh_fraction));
+    if (!(contact_zone >= 0 && contact_zone <= 0.5))
+      throw InputError(fmt::format("fe-reference: --contact-zone = {} R is outside [0, 0.5] R (the "
+                                   "distance from the contact points kept at --contact-mesh-size)",
+                                   contact_zone));
+    if (!(contact_grading >= 0.05 && contact_grading <= 1.5))
+      throw InputError(fmt::format("fe-reference: --contact-grading = {} R is outside [0.05, 1.5] "
+                                   "R (the distance over which the size grows back to --mesh-size)",
+                                   contact_grading));
+  }
   if (!(penalty_factor > 0 && block_factor >= 10))
     throw InputError("fe-reference: penalty factor must be > 0 and block factor >= 10");
   if (!(min_increment > 0 && min_increment <= initial_increment && initial_increment <= max_increment &&
@@ -37,14 +52,20 @@ void FeOptions::validate() const {
 // beyond the 10th digit make different decks, so they must not share a run. The solver's
 // version is part of it: another CalculiX may converge differently. The threads are left out, as
 // before (a run is reused whatever its thread count). "v4": bump when the deck changes.
+// A graded mesh adds "contact_mesh=.. zone=.. grading=.." after mesh=; a uniform one writes the text
+// it always did, so the runs already in a cache stay valid.
 std::string FeOptions::cache_inputs(const std::string& solver) const {
+  const std::string mesh =
+      graded() ? fmt::format("{} contact_mesh={} zone={} grading={}", mesh_fraction,
+                             contact_mesh_fraction, contact_zone, contact_grading)
+               : fmt::format("{}", mesh_fraction);
   return fmt::format(
       "sigma0={} m={} E={} nu={} path={} rho_max={} R={} mesh={} penalty={} block={} "
       "increments={},{},{} hardening={},{} solver={} v4",
       material.sigma0, material.m, material.young, material.poisson,
-      path == PathKind::isostatic ? "iso" : "die", rho_max, radius_mm, mesh_fraction,
-      penalty_factor, block_factor, initial_increment, min_increment, max_increment,
-      hardening_points, max_strain, solver);
+      path == PathKind::isostatic ? "iso" : "die", rho_max, radius_mm, mesh, penalty_factor,
+      block_factor, initial_increment, min_increment, max_increment, hardening_points, max_strain,
+      solver);
 }
 
 // FNV-1a, 64 bits: the folder name must not depend on the standard library's std::hash.

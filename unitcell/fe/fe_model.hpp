@@ -16,7 +16,13 @@ struct FeOptions {
   double rho_max = 0.97;        // target density; the solver may stop before
   double radius_mm = 0.15;      // sphere radius
   double mesh_fraction = 0.125; // element size / R
-  double penalty_factor = 10.0; // contact slope K = factor * E / element size [MPa/mm]
+  // Contact refinement (--contact-mesh-size): element size / R within contact_zone R of the
+  // three contact points, growing linearly to mesh_fraction over the further contact_grading R.
+  // contact_mesh_fraction 0: uniform mesh (zone and grading unused).
+  double contact_mesh_fraction = 0.0;
+  double contact_zone = 0.0;    // x R
+  double contact_grading = 0.5; // x R
+  double penalty_factor = 10.0; // contact slope K = factor * E / contact_element_size() [MPa/mm]
   double block_factor = 1000.0; // block modulus / E
   double initial_increment = 0.002, min_increment = 1e-7, max_increment = 0.01;  // of the step
   int hardening_points = 40;    // rows of the *PLASTIC table
@@ -26,6 +32,9 @@ struct FeOptions {
   std::string ccx = "ccx";
   std::string mesher;           // the densa-mesh program; empty: next to the running executable
 
+  bool graded() const { return contact_mesh_fraction > 0; }
+  // Element size / R where the sphere touches the faces: the contact size when graded.
+  double contact_element_fraction() const { return graded() ? contact_mesh_fraction : mesh_fraction; }
   void validate() const;  // names the field and the allowed range
   // Every input that changes the result, as one line of text (recorded with a finished run and
   // compared before it is reused); `solver` is the solver's version line.

@@ -29,10 +29,20 @@ FeResult run_fe_reference(const FeOptions& o, bool verbose) {
     if (verbose) std::fprintf(stderr, "densa fe-reference: reusing the finished run in %s\n", job.dir.c_str());
   } else {
     fs::create_directories(job.dir);
-    if (verbose) std::fprintf(stderr, "densa fe-reference: meshing (Gmsh, size %.3g R)\n", o.mesh_fraction);
+    if (verbose) {
+      if (o.graded())
+        std::fprintf(stderr, "densa fe-reference: meshing (Gmsh, size %.3g R, %.3g R within %.3g R of "
+                     "the contacts, graded over %.3g R)\n", o.mesh_fraction, o.contact_mesh_fraction,
+                     o.contact_zone, o.contact_grading);
+      else
+        std::fprintf(stderr, "densa fe-reference: meshing (Gmsh, size %.3g R)\n", o.mesh_fraction);
+    }
     const std::string mesher = o.mesher.empty() ? default_mesher_path() : o.mesher;
-    const OctantMesh mesh = mesh_octant_program(mesher, o.radius_mm, o.mesh_fraction * o.radius_mm,
-                                                (fs::path(job.dir) / "octant.mesh").string());
+    const double R = o.radius_mm;
+    const OctantMesh mesh = mesh_octant_program(
+        mesher, R, o.mesh_fraction * R, (fs::path(job.dir) / "octant.mesh").string(),
+        o.graded() ? o.contact_mesh_fraction * R : 0.0, o.graded() ? o.contact_zone * R : 0.0,
+        o.graded() ? o.contact_grading * R : 0.0);
     if (verbose)
       std::fprintf(stderr, "densa fe-reference: %zu nodes, %zu tetrahedra; running CalculiX in %s\n",
                    mesh.nodes.size(), mesh.tets.size(), job.dir.c_str());
@@ -110,13 +120,19 @@ io::CurveFile fe_curve(const FeResult& r, const FeOptions& o, const io::Meta& pr
   f.meta.emplace_back("model", fmt::format("1/8 sphere R = {} mm, 3 symmetry planes, NLGEOM, "
                                            "static, step time linear in rho",
                                            o.radius_mm));
-  f.meta.emplace_back("mesh", fmt::format("Gmsh, C3D10 second-order tetrahedra, size {} R; sphere: "
+  const std::string graded =
+      o.graded() ? fmt::format(", {} R within {} R of the three contact points, growing linearly "
+                               "to the size over {} R further (Gmsh Distance + Threshold fields)",
+                               o.contact_mesh_fraction, o.contact_zone, o.contact_grading)
+                 : "";
+  f.meta.emplace_back("mesh", fmt::format("Gmsh, C3D10 second-order tetrahedra, size {} R{}; sphere: "
                                           "{} nodes, {} elements",
-                                          o.mesh_fraction, r.nodes, r.elements));
+                                          o.mesh_fraction, graded, r.nodes, r.elements));
   f.meta.emplace_back("contact", fmt::format("frictionless surface-to-surface penalty, linear "
-                                             "pressure-overclosure slope {} E / element size; "
+                                             "pressure-overclosure slope {} E / {}element size; "
                                              "faces are C3D8 blocks of modulus {} E",
-                                             o.penalty_factor, o.block_factor));
+                                             o.penalty_factor, o.graded() ? "contact " : "",
+                                             o.block_factor));
   f.meta.emplace_back("hardening", fmt::format("*PLASTIC table of {} rows: sigma0 eps^(1/m) against "
                                                "plastic strain eps - sigma/E, total strain to {}, "
                                                "above linear elasticity",

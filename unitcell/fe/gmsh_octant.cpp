@@ -31,10 +31,21 @@ struct GmshSession {
 
 }  // namespace
 
-OctantMesh mesh_octant(double radius, double mesh_size) {
+OctantMesh mesh_octant(double radius, double mesh_size, double contact_size, double zone,
+                       double grading) {
+  const bool graded = contact_size > 0;
+  if (graded && !(contact_size < mesh_size && zone >= 0 && grading > 0))
+    throw InputError(fmt::format("the contact size {} must be below the size {}, the zone {} >= 0 "
+                                 "and the grading distance {} > 0",
+                                 contact_size, mesh_size, zone, grading));
   OctantMesh m;
   m.radius = radius;
   m.mesh_size = mesh_size;
+  if (graded) {
+    m.contact_size = contact_size;
+    m.zone = zone;
+    m.grading = grading;
+  }
   GmshSession session;
   try {
     gmsh::model::add("octant");
@@ -45,7 +56,35 @@ OctantMesh mesh_octant(double radius, double mesh_size) {
     gmsh::model::occ::intersect({{3, sphere}}, {{3, box}}, out, map);
     gmsh::model::occ::synchronize();
     gmsh::option::setNumber("Mesh.MeshSizeMax", mesh_size);
-    gmsh::option::setNumber("Mesh.MeshSizeMin", 0.5 * mesh_size);
+    gmsh::option::setNumber("Mesh.MeshSizeMin", 0.5 * (graded ? contact_size : mesh_size));
+    if (graded) {
+      // The octant's vertices where the sphere meets the cell faces: (R,0,0), (0,R,0), (0,0,R).
+      std::vector<std::pair<int, int>> points;
+      gmsh::model::getEntities(points, 0);
+      std::vector<double> contacts;
+      for (const auto& [dim, tag] : points) {
+        double x0, y0, z0, x1, y1, z1;
+        gmsh::model::getBoundingBox(dim, tag, x0, y0, z0, x1, y1, z1);
+        const double r = std::sqrt(x0 * x0 + y0 * y0 + z0 * z0);
+        const int on_axes = (std::abs(x0) < 1e-9 * radius) + (std::abs(y0) < 1e-9 * radius) +
+                            (std::abs(z0) < 1e-9 * radius);
+        if (std::abs(r - radius) < 1e-9 * radius && on_axes == 2) contacts.push_back(tag);
+      }
+      if (contacts.size() != 3)
+        throw SimulationError(fmt::format("Gmsh octant has {} contact-point vertices, not 3",
+                                          contacts.size()));
+      // Size = contact_size within `zone` of the points, growing linearly to mesh_size over the
+      // further distance `grading`.
+      const int dist = gmsh::model::mesh::field::add("Distance");
+      gmsh::model::mesh::field::setNumbers(dist, "PointsList", contacts);
+      const int thr = gmsh::model::mesh::field::add("Threshold");
+      gmsh::model::mesh::field::setNumber(thr, "InField", dist);
+      gmsh::model::mesh::field::setNumber(thr, "SizeMin", contact_size);
+      gmsh::model::mesh::field::setNumber(thr, "SizeMax", mesh_size);
+      gmsh::model::mesh::field::setNumber(thr, "DistMin", zone);
+      gmsh::model::mesh::field::setNumber(thr, "DistMax", zone + grading);
+      gmsh::model::mesh::field::setAsBackgroundMesh(thr);
+    }
     gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
     gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 0);
     gmsh::option::setNumber("Mesh.ElementOrder", 2);
@@ -117,8 +156,12 @@ OctantMesh mesh_octant(double radius, double mesh_size) {
   } catch (const SimulationError&) {
     throw;
   } catch (const std::exception& e) {
-    throw SimulationError(fmt::format("Gmsh failed to mesh the octant (R = {}, size = {}): {}",
-                                      radius, mesh_size, e.what()));
+    throw SimulationError(fmt::format("Gmsh failed to mesh the octant (R = {}, size = {}{}): {}",
+                                      radius, mesh_size,
+                                      graded ? fmt::format(", contact size = {}, zone = {}, grading = {}",
+                                                           contact_size, zone, grading)
+                                             : "",
+                                      e.what()));
   }
   if (m.sphere_faces.empty()) throw SimulationError("Gmsh mesh has no spherical surface");
   for (std::size_t i = 0; i < m.nodes.size(); ++i)

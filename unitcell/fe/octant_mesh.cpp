@@ -96,8 +96,10 @@ double OctantMesh::volume() const {
 }
 
 std::string format_mesh_text(const OctantMesh& m) {
-  std::string s = fmt::format("{}\nradius {} size {}\nnodes {}\n", kMagic, m.radius, m.mesh_size,
-                              m.nodes.size());
+  std::string s = fmt::format("{}\nradius {} size {}", kMagic, m.radius, m.mesh_size);
+  if (m.contact_size > 0)
+    s += fmt::format(" contact {} zone {} grading {}", m.contact_size, m.zone, m.grading);
+  s += fmt::format("\nnodes {}\n", m.nodes.size());
   for (const auto& x : m.nodes) s += fmt::format("{} {} {}\n", x.x(), x.y(), x.z());
   s += fmt::format("tets {}\n", m.tets.size());
   for (const auto& t : m.tets)
@@ -119,10 +121,20 @@ OctantMesh parse_mesh_text(const std::string& text, const std::string& name) {
   if (r.line() != kMagic)
     r.fail(fmt::format("expected '{}' (a mesh written by densa-mesh), found '{}'", kMagic, r.line()));
   {
-    const auto f = r.fields(4, "'radius <R> size <h>'");
-    if (f[0] != "radius" || f[2] != "size") r.fail("expected 'radius <R> size <h>'");
+    const char* what = "'radius <R> size <h>' (and, graded, 'contact <c> zone <z> grading <d>')";
+    const auto f = r.next(what);
+    if ((f.size() != 4 && f.size() != 10) || f[0] != "radius" || f[2] != "size" ||
+        (f.size() == 10 && (f[4] != "contact" || f[6] != "zone" || f[8] != "grading")))
+      r.fail(fmt::format("expected {}, found '{}'", what, r.line()));
     m.radius = r.number<double>(f[1], "radius");
     m.mesh_size = r.number<double>(f[3], "size");
+    if (f.size() == 10) {
+      m.contact_size = r.number<double>(f[5], "contact size");
+      m.zone = r.number<double>(f[7], "contact zone");
+      m.grading = r.number<double>(f[9], "grading distance");
+      if (!(m.contact_size > 0 && m.zone >= 0 && m.grading > 0))
+        r.fail("the contact size and the grading distance must be > 0, the zone >= 0");
+    }
   }
   const std::size_t n_nodes = r.section("nodes");
   m.nodes.reserve(n_nodes);
@@ -177,10 +189,15 @@ std::string default_mesher_path() {
 }
 
 OctantMesh mesh_octant_program(const std::string& mesher, double radius, double mesh_size,
-                               const std::string& out) {
+                               const std::string& out, double contact_size, double zone,
+                               double grading) {
   // Shortest-exact text: the mesher meshes exactly the numbers given here.
-  const auto r = run_process({mesher, "--radius", fmt::format("{}", radius), "--size",
-                              fmt::format("{}", mesh_size), "--out", out});
+  std::vector<std::string> argv{mesher, "--radius", fmt::format("{}", radius), "--size",
+                                fmt::format("{}", mesh_size), "--out", out};
+  if (contact_size > 0)
+    argv.insert(argv.end(), {"--contact-size", fmt::format("{}", contact_size), "--zone",
+                             fmt::format("{}", zone), "--grading", fmt::format("{}", grading)});
+  const auto r = run_process(argv);
   if (r.spawn_error != 0)
     throw InputError(fmt::format("fe-reference: cannot run the mesher '{}' ({}); it is built and "
                                  "installed next to densa",

@@ -17,6 +17,12 @@ namespace densa::unitcell::fe {
 struct OctantMesh {
   double radius = 0.0;
   double mesh_size = 0.0;
+  // Contact-refined meshes (contact_size > 0): the element size is contact_size within the
+  // distance `zone` of the three contact points (R,0,0), (0,R,0), (0,0,R) and grows linearly to
+  // mesh_size over the further distance `grading`. contact_size 0: uniform mesh_size.
+  double contact_size = 0.0;
+  double zone = 0.0;
+  double grading = 0.0;
   std::vector<Eigen::Vector3d> nodes;                 // node i has id i + 1
   std::vector<std::array<int, 10>> tets;             // C3D10 order, 0-based node indices
   std::vector<std::pair<int, int>> sphere_faces;     // (tet index, C3D10 face 1..4)
@@ -24,12 +30,16 @@ struct OctantMesh {
   double volume() const;                              // of the straight-sided tets
 };
 
-// Meshes the octant with Gmsh at target element size `mesh_size`; throws SimulationError
-// (naming Gmsh) when meshing fails. Defined in densa_fe_gmsh (linked by densa-mesh only).
-OctantMesh mesh_octant(double radius, double mesh_size);
+// Meshes the octant with Gmsh at target element size `mesh_size`, graded down to
+// `contact_size` within `zone` of the contact points, over the further distance `grading`, when contact_size > 0 (Gmsh
+// Distance + Threshold fields); throws SimulationError (naming Gmsh) when meshing fails.
+// Defined in densa_fe_gmsh (linked by densa-mesh only).
+OctantMesh mesh_octant(double radius, double mesh_size, double contact_size = 0.0,
+                       double zone = 0.0, double grading = 0.0);
 
 // The mesh file densa-mesh writes and densa reads: a "densa octant mesh 1" line, then counted
-// sections (nodes, tets, faces, sym x|y|z). Numbers are written shortest-exact, so a mesh read
+// sections (nodes, tets, faces, sym x|y|z); a graded mesh's second line also carries
+// "contact <c> zone <z> grading <d>" (a uniform mesh's file is as before). Numbers are written shortest-exact, so a mesh read
 // back is bit-identical to the one Gmsh made.
 std::string format_mesh_text(const OctantMesh& mesh);
 // Throws InputError naming `name`, the line and what is wrong (counts, indices out of range).
@@ -41,7 +51,9 @@ OctantMesh read_mesh_file(const std::string& path);
 std::string default_mesher_path();
 // Runs `mesher` (argv, no shell) to mesh into `out` and reads the result back. Throws
 // InputError when the program is missing, SimulationError (with its message) when it fails.
+// contact_size > 0 asks for the graded mesh (mesh_octant).
 OctantMesh mesh_octant_program(const std::string& mesher, double radius, double mesh_size,
-                               const std::string& out);
+                               const std::string& out, double contact_size = 0.0,
+                               double zone = 0.0, double grading = 0.0);
 
 }  // namespace densa::unitcell::fe
