@@ -335,6 +335,9 @@ TEST_CASE("A contact-refined mesh is fine at the contact points and coarse away 
   r = mesher({"--contact-size", "0.025", "--grading", "0.05"});
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Catch::Contains("--contact-size must be smaller than --size"));
+  r = mesher({"--contact-size", "0.005", "--zone", "-0.01", "--grading", "0.05"});
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("--zone '-0.01' must be a number >= 0"));
   r = mesher({"--zone", "0.01"});
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Catch::Contains("--zone needs --contact-size"));

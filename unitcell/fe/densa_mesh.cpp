@@ -25,11 +25,12 @@ constexpr const char* kUsage =
     "usage: densa-mesh --radius R --size H [--contact-size C [--zone Z] --grading D] --out FILE\n"
     "       (mm; C < H: size C within Z of the contact points, growing to H over D more)\n";
 
-double positive(std::string_view name, std::string_view s) {
+double number(std::string_view name, std::string_view s, bool zero_allowed = false) {
   double v = 0.0;
   const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc{} || p != s.data() + s.size() || !(v > 0))
-    throw densa::InputError(std::string(name) + " '" + std::string(s) + "' must be a number > 0");
+  if (ec != std::errc{} || p != s.data() + s.size() || !(v > 0 || (zero_allowed && v == 0)))
+    throw densa::InputError(std::string(name) + " '" + std::string(s) + "' must be a number " +
+                            (zero_allowed ? ">= 0" : "> 0"));
   return v;
 }
 
@@ -48,12 +49,12 @@ int main(int argc, char** argv) {
       }
       if (i + 1 >= argc) throw densa::InputError(std::string(a) + " needs a value");
       const std::string_view v = argv[++i];
-      if (a == "--radius") radius = positive(a, v);
-      else if (a == "--size") size = positive(a, v);
-      else if (a == "--contact-size") contact = positive(a, v);
-      else if (a == "--grading") grading = positive(a, v);
+      if (a == "--radius") radius = number(a, v);
+      else if (a == "--size") size = number(a, v);
+      else if (a == "--contact-size") contact = number(a, v);
+      else if (a == "--grading") grading = number(a, v);
       else if (a == "--zone") {
-        zone = v == "0" ? 0.0 : positive(a, v);
+        zone = number(a, v, true);
         zone_given = true;
       }
       else if (a == "--out") out = v;
