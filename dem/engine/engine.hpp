@@ -5,6 +5,8 @@
 // One step, in order (engine.cpp, class Compaction: one member function per stage):
 //   1. neighbours (neighbours.hpp): rebuilt only when a particle, the walls or the cell moved
 //      more than half the skin since the last build (pairs kept with their history);
+//   1b. free radii of volume-conserving particles (LawOptions::volume_conserving only): each
+//      from its contact planes so that the cut sphere keeps its volume (truncated_sphere.hpp);
 //   2. local solid fraction (local_density.hpp): power-Voronoi cells, only for a law that
 //      reads rho, only once contacts exist, refreshed by its policy and updated to first order
 //      in between;
