@@ -93,6 +93,33 @@ TEST_CASE("densa unitcell rejects malformed coefficient files", "[cli]") {
   expect_error("unitcell --coeffs /nonexistent/c.json", "cannot open the coefficients file");
 }
 
+TEST_CASE("Volume-conserving options and coefficient files are checked", "[cli][volume]") {
+  expect_error("unitcell --surface-fraction 0.5", "--surface-fraction needs --volume-conserving");
+  expect_error("unitcell --volume-conserving --surface-fraction 1.5",
+               "--surface-fraction = 1.5 is outside the allowed range [0, 1]");
+  const auto vc = scratch() / "vc_coeffs.json";
+  std::ofstream(vc) << R"({"coefficients": {"a1": 0.01, "a2": 3.7, "a3": 2.0, "b1": 9.0, "b2": 3.0,
+    "rho0": 0.64, "p": 0.57}, "particles": "volume-conserving", "surface_fraction": 0.836})";
+  // Coefficients fitted with volume-conserving particles hold only with them.
+  expect_error("unitcell --coeffs " + vc.string(), "was fitted with volume-conserving particles: add --volume-conserving");
+  expect_error("unitcell --volume-conserving --surface-fraction 0.5 --coeffs " + vc.string(),
+               "--surface-fraction 0.5 contradicts");
+  const auto bad = scratch() / "vc_bad.json";
+  std::ofstream(bad) << R"({"coefficients": {"a1": 0.01, "a2": 3.7, "a3": 2.0, "b1": 9.0, "b2": 3.0,
+    "rho0": 0.64, "p": -1}})";
+  expect_error("unitcell --coeffs " + bad.string(), "coefficients.p = -1 is outside (0, 10]");
+  // With them, the file runs and its surface fraction is recorded.
+  const auto out = scratch() / "vc_curve.csv";
+  const auto r = run_densa("unitcell --path die --rho-max 0.9 --points 10 --volume-conserving --coeffs " +
+                           vc.string() + " --out " + out.string());
+  INFO(r.output);
+  REQUIRE(r.status == 0);
+  std::ifstream in(out);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  CHECK_THAT(text, Catch::Contains("# surface_fraction: 0.836"));
+  CHECK_THAT(text, Catch::Contains("R_over_R0"));
+}
+
 TEST_CASE("densa without a subcommand or with --help", "[cli]") {
   CHECK(run_densa("").status != 0);
   const auto h = run_densa("unitcell --help");
