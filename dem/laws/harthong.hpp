@@ -8,7 +8,8 @@
 //
 //   F(t + dt) = F(t) + 2 sigma0 R S dh
 //   S = a1 exp(b1 h/R) + a2 exp(-b2 h/R) + a3 [max(0, rho - rho0)]^p / (1 - rho)
-//   p = 2 (published; a refit may free it, see HarthongCoeffs::p), a1 = 0.97 - 0.58/m,  a2 = 15/(1 + 3/m) - 4,  a3 = 15 (1 - 1/(2m)),
+//   p = 2 (published; a refit may free it, see HarthongCoeffs::p),
+//   a1 = 0.97 - 0.58/m,  a2 = 15/(1 + 3/m) - 4,  a3 = 15 (1 - 1/(2m)),
 //   b1 = 1.75 (1 + 1/(2m)),  b2 = 8.
 //
 // * R = 2 R* (the particle radius for equal spheres; the paper's polydisperse rule).
