@@ -132,8 +132,11 @@ T harthong_s(const HarthongCoeffs<T>& c, const T& h_over_r, const T& rho,
   if (scalar_of(excess) > 0.0) {
     using std::pow;
     // The published square exactly (bit for bit) unless the exponent is another or fitted.
-    const T power = scalar_of(c.p) == 2.0 && is_constant(c.p) ? excess * excess : T(pow(excess, c.p));
-    s += c.a3 * power / (T(1.0) - r);
+    // (the same order of operations as before p existed: the rounding is part of the result)
+    if (scalar_of(c.p) == 2.0 && is_constant(c.p))
+      s += c.a3 * excess * excess / (T(1.0) - r);
+    else
+      s += c.a3 * T(pow(excess, c.p)) / (T(1.0) - r);
   }
   return s;
 }
