@@ -192,4 +192,32 @@ double free_radius(double r0, std::span<const CapPlane> planes, double guess, do
   return R;
 }
 
+RadiusStep free_radius_step(double r0, std::span<const CapPlane> planes, std::span<const double> dd_dR,
+                            double R, double beta) {
+  if (!(beta > 0.0)) return {r0, 0.0};
+  R = std::max(R, r0);
+  bool cut = false;
+  for (const auto& q : planes) cut = cut || q.d < R;
+  if (!cut) return {r0, 0.0};  // no cap: the volume is that of the ball of radius R >= R0
+  const double v0 = 4.0 / 3.0 * kPi * r0 * r0 * r0;
+  const ClippedSphere c = clipped_sphere(R, planes);
+  const double volume = beta * c.volume + (1.0 - beta) * 4.0 / 3.0 * kPi * R * R * R;
+  const double free = beta * c.free_area + (1.0 - beta) * 4.0 * kPi * R * R;
+  double disks = 0.0, coupled = 0.0;
+  for (std::size_t k = 0; k < planes.size(); ++k) {
+    const double a = kPi * std::max(0.0, R * R - planes[k].d * planes[k].d);
+    disks += a;
+    coupled += a * dd_dR[k];
+  }
+  const double slope = free + beta * coupled;
+  double next = R - (volume - v0) / slope;
+  if (!(free > 0.0) || !(slope > 0.0) || !std::isfinite(next)) {
+    next = free_radius(r0, planes, R, beta);  // throws when no free surface is left
+    const ClippedSphere cn = clipped_sphere(next, planes);
+    const double fn = beta * cn.free_area + (1.0 - beta) * 4.0 * kPi * next * next;
+    return {next, fn > 0.0 ? beta * disks / fn : 0.0};
+  }
+  return {std::max(next, r0), beta * disks / free};
+}
+
 }  // namespace densa::common

@@ -54,4 +54,22 @@ bool beyond_three_planes(double R, std::span<const CapPlane> planes);
 double free_radius(double r0, std::span<const CapPlane> planes, double guess = 0.0,
                    double beta = 1.0);
 
+// One Newton step of the free radius from R, for a particle whose own radius moves its planes:
+// d_k(R) with slope dd_dR[k] = d d_k / d R (R / D for the radical plane of a pair with another
+// particle, 0 for a wall or the particle's own periodic image). The step's slope is the free
+// area plus beta sum A_k dd_dR[k] (A_k the contact disk's area): the particle's own radius is
+// implicit, its neighbours' stay where they are. Applied once a step from the last radius this
+// tracks the root as the planes move (the residual is that of the present planes, so errors do
+// not add up), and the coupling through the neighbours, beta A_kl dd_dR / slope, stays below 1
+// where the fixed-point iteration R <- free_radius(planes(R)) has it at ~ beta sum A_k / A_free,
+// which exceeds 1 in dense packings (bench/logs/vc-dem-2026-12-16.txt). Also returns the
+// radius's response to one plane, gain = beta sum A_k / A_free at R. Falls back to free_radius
+// (and its errors) when the cut ball has no free surface left at R.
+struct RadiusStep {
+  double radius = 0.0;
+  double gain = 0.0;
+};
+RadiusStep free_radius_step(double r0, std::span<const CapPlane> planes, std::span<const double> dd_dR,
+                            double R, double beta = 1.0);
+
 }  // namespace densa::common

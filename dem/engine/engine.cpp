@@ -314,6 +314,8 @@ class Compaction {
     const int n = p_.size();
     planes_.resize(n);
     for (auto& v : planes_) v.clear();
+    slopes_.resize(n);
+    for (auto& v : slopes_) v.clear();
     const Eigen::Vector3d L = box_.size();
     owner_.resize(n);
     for (auto& v : owner_) v.clear();
@@ -330,6 +332,10 @@ class Compaction {
         owner_[i].push_back(ci);
         planes_[c.j].push_back({-d / D, D - di});
         owner_[c.j].push_back(ci);
+        // How each plane moves with its own particle's radius (not at all against the
+        // particle's own periodic image: both ends grow alike).
+        slopes_[i].push_back(c.j == i ? 0.0 : ri / D);
+        slopes_[c.j].push_back(c.j == i ? 0.0 : rj / D);
       } else {
         const int w = -c.j - 1, a = w / 2;
         const double gap = (w % 2 == 0) ? p_.x[i][a] - box_.lo[a] : box_.hi[a] - p_.x[i][a];
@@ -338,6 +344,7 @@ class Compaction {
         nw[a] = (w % 2 == 0) ? -1.0 : 1.0;
         planes_[i].push_back({nw, gap});
         owner_[i].push_back(ci);
+        slopes_[i].push_back(0.0);
       }
     }
     // Hidden contacts (the disk wholly beyond another plane) drop out of the particle and of
@@ -351,28 +358,33 @@ class Compaction {
     for (int i = 0; i < n; ++i) {
       std::size_t keep = 0;
       for (std::size_t k = 0; k < planes_[i].size(); ++k)
-        if (!hidden_[owner_[i][k]]) planes_[i][keep++] = planes_[i][k];
+        if (!hidden_[owner_[i][k]]) {
+          slopes_[i][keep] = slopes_[i][k];
+          planes_[i][keep++] = planes_[i][k];
+        }
       planes_[i].resize(keep);
+      slopes_[i].resize(keep);
     }
-    gain_.assign(n, 0.0);
+    // One Newton step a step from the last radius, the particle's own radius implicit in its
+    // planes (common::free_radius_step). Solving each radius to convergence at its neighbours'
+    // last radii instead is a Jacobi iteration of the coupled radii, one sweep a step, whose
+    // alternating mode (one particle up, its neighbour down) has the factor ~ -gain: past
+    // gain ~ 1.5 (rho ~ 0.82 in a random die packing) the radii oscillated from step to step
+    // with a growing amplitude until an overlap passed 1.5 R (bench/logs/vc-dem-2026-12-16.txt).
+    gain_.resize(n);
+    grown_.resize(n);
     const double beta = law_.surface_fraction;
-    std::vector<double> grown(n);
     std::vector<std::string> errors(chunk_count(opt_.threads, n));
     for_chunks(opt_.threads, n, [&](int t, std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i) {
         try {
-          grown[i] = common::free_radius(p_.r0[i], planes_[i], p_.r[i], beta);
+          const common::RadiusStep s = common::free_radius_step(p_.r0[i], planes_[i], slopes_[i], p_.r[i], beta);
+          grown_[i] = s.radius;
+          gain_[i] = s.gain;
         } catch (const SimulationError& ex) {
           errors[t] = fmt::format("step {}: particle {}: {}", clock_.step, p_.original[i], ex.what());
-          grown[i] = p_.r[i];
-          continue;
-        }
-        if (grown[i] > p_.r0[i]) {
-          const common::ClippedSphere cs = common::clipped_sphere(grown[i], planes_[i]);
-          double area = 0.0;
-          for (const auto& q : planes_[i]) area += std::numbers::pi * std::max(0.0, grown[i] * grown[i] - q.d * q.d);
-          const double free = beta * cs.free_area + (1.0 - beta) * 4.0 * std::numbers::pi * grown[i] * grown[i];
-          gain_[i] = free > 0.0 ? beta * area / free : 0.0;
+          grown_[i] = p_.r[i];
+          gain_[i] = 0.0;
         }
       }
     });
@@ -380,8 +392,8 @@ class Compaction {
       if (!e.empty()) throw SimulationError(e);
     double growth = 0.0;
     for (int i = 0; i < n; ++i) {
-      p_.r[i] = grown[i];
-      growth = std::max(growth, grown[i] - nb_.r_build[i]);
+      p_.r[i] = grown_[i];
+      growth = std::max(growth, grown_[i] - nb_.r_build[i]);
     }
     p_.r_max = *std::max_element(p_.r.begin(), p_.r.end());
     nb_.radius_growth = growth;
@@ -670,6 +682,8 @@ class Compaction {
   const LawOptions& law_;
   std::vector<std::vector<common::CapPlane>> planes_;  // per particle, volume-conserving runs
   std::vector<double> gain_;  // per particle: beta sum A_k / A_free, the radius's response
+  std::vector<double> grown_;  // per particle: the new free radius
+  std::vector<std::vector<double>> slopes_;  // per particle and plane: d d_k / d R
   std::vector<std::vector<std::size_t>> owner_;  // per particle: the contact of each plane
   std::vector<char> hidden_;  // per contact: hidden behind another (no force)
   const Params params_;
