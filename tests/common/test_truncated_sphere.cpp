@@ -112,3 +112,35 @@ TEST_CASE("free_radius: the cut ball keeps the particle's volume", "[common][tru
   }
   if (rt > 0.0) CHECK(common::beyond_three_planes(rt, tight));
 }
+
+TEST_CASE("One Newton step a step tracks the free radius", "[truncated]") {
+  const double r0 = 1.0;
+  // Fixed planes (slopes 0): repeated steps from R0 reach free_radius's root.
+  std::vector<CapPlane> planes{{Eigen::Vector3d(0, 0, 1), 0.8}, {Eigen::Vector3d(1, 0, 0), 0.85},
+                               {Eigen::Vector3d(0, 0, -1), 0.9}};
+  const std::vector<double> none(planes.size(), 0.0);
+  for (double beta : {1.0, 0.5}) {
+    double R = r0;
+    for (int k = 0; k < 8; ++k) R = free_radius_step(r0, planes, none, R, beta).radius;
+    CHECK(R == Approx(free_radius(r0, planes, 0.0, beta)).epsilon(1e-12));
+  }
+  // No plane inside the ball: back to R0, no gain.
+  const std::vector<CapPlane> far{{Eigen::Vector3d(0, 0, 1), 1.2}};
+  const auto s = free_radius_step(r0, far, std::vector<double>{0.5}, 1.1);
+  CHECK(s.radius == r0);
+  CHECK(s.gain == 0.0);
+  // A plane whose distance grows with R (a radical plane, d = d0 + (R^2 - R_last^2) / (2 D)):
+  // the steps reach the root of the coupled problem, which one solve at the last R misses.
+  const double D = 1.7;
+  auto coupled = [&](double R) {
+    return std::vector<CapPlane>{{Eigen::Vector3d(0, 0, 1), (D * D + R * R - r0 * r0) / (2 * D)},
+                                 {Eigen::Vector3d(0, 0, -1), 0.8}};
+  };
+  double R = r0;
+  for (int k = 0; k < 10; ++k) {
+    const auto pl = coupled(R);
+    R = free_radius_step(r0, pl, std::vector<double>{R / D, 0.0}, R).radius;
+  }
+  const auto pl = coupled(R);
+  CHECK(clipped_sphere(R, pl).volume == Approx(4.0 / 3.0 * std::numbers::pi).epsilon(1e-12));
+}

@@ -364,3 +364,31 @@ TEST_CASE("One volume-conserving sphere in a periodic cell is the volume-conserv
     if (load == PathKind::die) CHECK(r.curve.back().love_weber[0] > 0.3 * r.curve.back().love_weber[2]);
   }
 }
+
+TEST_CASE("Volume-conserving particles in a random die packing stay stable past rho 0.82",
+          "[dem][volume]") {
+  // Issue #12: the radii were solved each step at the neighbours' last radii, a Jacobi sweep of
+  // the coupled radii whose alternating mode grows by ~ gain = beta sum A_k / A_free a step;
+  // past gain ~ 1.5 (rho ~ 0.82 here) the radii oscillated from step to step until an overlap
+  // passed 1.5 R (bench/logs/vc-dem-2026-12-16.txt; this run stopped at step 30038, rho 0.82).
+  // The radius is now one Newton step a step with its own planes implicit. About 1 s.
+  LawOptions law = law_of(laws::kind_of<laws::Harthong>);
+  law.volume_conserving = true;
+  CompactionOptions o = quick(PathKind::die, 0.9);
+  std::string stop = "none";
+  CompactionResult r;
+  try {
+    r = run_compaction(paper_packing(1), lead, law, o);
+  } catch (const SimulationError& e) {
+    stop = e.what();
+  }
+  INFO("stop: " << stop);
+  REQUIRE(stop == "none");
+  CHECK(r.reached_target);
+  // The damping burns a small part of the boundary work (the contact work is not checked
+  // against it: a growing radius raises every overlap of its particle without a force doing
+  // work on it, so the contacts take more than the boundary gives).
+  const auto& m = r.curve.back();
+  INFO("damping / boundary work " << m.damping_work / m.wall_work);
+  CHECK(m.damping_work < 0.05 * m.wall_work);
+}
