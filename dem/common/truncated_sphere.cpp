@@ -57,8 +57,10 @@ ClippedSphere double_cap(double R, const CapPlane& a, const CapPlane& b) {
   const double c = std::clamp(a.n.dot(b.n), -1.0, 1.0);
   const double sn = std::sqrt(std::max(0.0, 1.0 - c * c));
   if (sn < 1e-12) return c > 0.0 ? cap(R, std::max(a.d, b.d)) : ClippedSphere{};
-  // The caps meet only if the angle between the normals is below the sum of their half-angles.
-  if (std::acos(c) >= std::acos(a.d / R) + std::acos(b.d / R)) return {};
+  // The caps meet only if the angle between the normals is below the sum of their half-angles
+  // alpha + beta (cos alpha = d_a / R), in [0, pi]: cos of the angle above cos(alpha + beta).
+  const double sa = std::sqrt(std::max(0.0, R * R - a.d * a.d)), sb = std::sqrt(std::max(0.0, R * R - b.d * b.d));
+  if (c * R * R <= a.d * b.d - sa * sb) return {};
   // Slices s = x.n_a in [d_a, R]: disks of radius r; plane b cuts each at y0 along the part of
   // n_b normal to n_a. The segment beyond y0 changes form where y0 = +-r: split there.
   auto y0 = [&](double s) { return (b.d - s * c) / sn; };
