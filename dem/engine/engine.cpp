@@ -122,8 +122,13 @@ void force_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
     c.history.last_delta = delta;
     c.history.last_force = force;
     if (force <= 0.0 && delta <= 0.0) continue;
-    // Overlaps beyond 1.5 R (centres nearly crossing) only come from an unstable step.
-    if (delta > 1.5 * std::min(p.r[i], c.j >= 0 ? p.r[c.j] : p.r[i]) || !std::isfinite(force))
+    // Overlaps beyond 1.5 R (centres nearly crossing) only come from an unstable step. A
+    // volume-conserving particle (hidden != null) is cut deeper, its free radius growing where it
+    // is free: near rho 0.98 in a die a wall plane comes to 0.25 R of the centre (delta = 1.5 R)
+    // smoothly, the radii and the kinetic energy steady (bench/logs/vc-dem-2026-12-16.txt);
+    // there the limit is the centre at 0.05 R of the plane.
+    const double limit = hidden ? 1.9 : 1.5;
+    if (delta > limit * std::min(p.r[i], c.j >= 0 ? p.r[c.j] : p.r[i]) || !std::isfinite(force))
       throw SimulationError(fmt::format(
           "step {}: contact {}-{}{} has overlap delta/R = {:.3f} and force {:.3g} N (stiffness {:.3g} "
           "N/m, dt {:.3g} s): the run is unstable; lower dt_safety or the strain per step",
