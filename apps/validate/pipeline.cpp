@@ -172,7 +172,8 @@ void fit_and_set_laws(ValidationReport& rep) {
   if (rep.options.volume_conserving) {
     rep.fit_options.volume_conserving = true;
     rep.fit_options.fit_surface_fraction = true;
-    rep.fit_options.lateral_weight = 1.0;
+    rep.fit_options.fit_density_exponent = true;  // the recipe of datasets/README.md
+    rep.fit_options.lateral_weight = 2.0;
     rep.fit_options.rho_min = 0.6;
     rep.fit_options.rho_max = 0.97;
   }
@@ -184,7 +185,7 @@ void fit_and_set_laws(ValidationReport& rep) {
   rep.laws[0].name = "storakers";
   rep.laws[0].law.kind = laws::kind_of<laws::Storakers>;
   rep.laws[1].name = "harthong-published";
-  rep.laws[2].name = "harthong-fitted";
+  rep.laws[2].name = rep.options.volume_conserving ? "harthong-fitted-volume-conserving" : "harthong-fitted";
   rep.laws[2].law.coeffs = fit::coeffs_from_parameters(rep.fit.mode, rep.fit.x.data(), rep.material.m);
   rep.laws[2].law.coeffs_source = "file " + rep.coeffs_file;
   rep.laws[2].law.volume_conserving = rep.options.volume_conserving;

@@ -68,8 +68,9 @@ std::string path_table(const ValidationReport& r, const PathComparison& pc) {
   // The die's lateral stress, what sets die-wall friction and ejection: lateral / axial.
   md += "Lateral / axial stress in the die: DEM mean of the four side walls over the moving "
         "z walls (mean over seeds, min-max); FE unit cell: its lateral faces over its axial "
-        "face. On the SC die cell no pairwise law gives any lateral stress (issue #12); in a "
-        "random packing it comes from the contact orientations alone.\n\n" +
+        "face. On the SC die cell no pairwise law on rigid spheres gives any lateral stress; "
+        "in a random packing of rigid spheres it comes from the contact orientations alone, "
+        "with volume-conserving particles also from the grown radii.\n\n" +
         table_head(at, {}) + table_row("FE unit cell", pc.fe_ratio_at) + "\n";
   for (const auto& lp : pc.laws) md += table_row(lp.law, lp.ratio_spread) + "\n";
   return md + "\n";
@@ -151,10 +152,17 @@ std::string render_markdown(const ValidationReport& r) {
   for (const auto& pc : r.paths) md += path_table(r, pc);
   md += lattice_section(r);
   if (r.large) md += large_section(*r.large);
-  md += "## 4. Known limits\n\n- In closed die no pairwise law loads the lateral faces of the cubic "
-        "cell (the FE sphere does); in random packings lateral stress comes from contact "
-        "orientation only.\n- Strain-controlled isostatic loading of 32 random spheres gives "
-        "axis stresses that differ by the packing's fabric.\n\n";
+  md += r.options.volume_conserving
+            ? "## 4. Known limits\n\n- Volume-conserving particles grow uniformly (Arzt), with one "
+              "surface fraction per material: the FE's bulge is not resolved; the random packing "
+              "is another structure than the SC cell, so its lateral / axial ratio need not be the "
+              "cell's.\n"
+            : "## 4. Known limits\n\n- In closed die no pairwise law on rigid spheres loads the "
+              "lateral faces of the cubic cell (the FE sphere does; `--volume-conserving` fits and "
+              "runs the law with growing particles); in random packings lateral stress comes from "
+              "contact orientation only.\n";
+  md += "- Strain-controlled isostatic loading of 32 random spheres gives axis stresses that "
+        "differ by the packing's fabric.\n\n";
   md += fmt::format("Total wall time {:.0f} s.\n", r.total_seconds);
   return md;
 }
