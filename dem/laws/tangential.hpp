@@ -1,0 +1,165 @@
+#pragma once
+// Tangential contact with history: a Mindlin-type linear elastic spring with Coulomb sliding,
+// integrated incrementally (issue #13; the engine integration comes separately).
+//
+//   k_t = 8 G* a,   1/G* = 2 (2 - nu_i)(1 + nu_i)/E_i + 2 (2 - nu_j)(1 + nu_j)/E_j
+//   each step:  xi <- rotate(xi, n)  (into the current contact plane, length kept)
+//               xi <- xi + (du - (du.n) n)      (tangential relative displacement increment)
+//               F_t = -k_t xi
+//               if |F_t| > mu F_n:  xi <- xi mu F_n / (k_t |xi|)   (slide to the Coulomb cone)
+//                                   W += mu F_n |slip|,  |slip| = |xi_trial| - mu F_n / k_t
+//
+// k_t is the initial tangential stiffness of Mindlin (J. Appl. Mech. 16 (1949) 259), the
+// linear-spring limit of Mindlin & Deresiewicz (J. Appl. Mech. 20 (1953) 327) with the
+// partial-slip annulus ignored: full stick until the Coulomb limit, then full slip. Johnson,
+// Contact Mechanics (1985), eq. 7.43 gives the compliance 1/(8 G* a) at Q = 0.
+//
+// a is the contact radius of the *normal law in use*, passed in by the caller: the tangential
+// traction acts on that law's contact area, so each law supplies its own a (helpers below):
+//   Hertz      a = sqrt(R* delta)                          (hertz.hpp: dF/ddelta = 2 E* a)
+//   Storåkers  a = sqrt(2 c^2 R* delta), c^2 = 1.43 exp(-0.97/m) (storakers.hpp: A = pi a^2)
+//   Harthong   a = sqrt(2 R* delta), the geometric radius of the truncated spheres (the one
+//              its elastic unloading uses; the law itself gives no contact area)
+// All at the current overlap delta; on the elastic unloading branches of the two plastic laws
+// the real contact radius differs from it (to revisit with the engine integration).
+//
+// Rotation rule (the history rotation of LAMMPS `pair_style granular`, Luding, Granular Matter
+// 10 (2008) 235, eq. 17): remove the component of xi along the new normal n, then rescale to the
+// old length. The rescale keeps the stored elastic energy 0.5 k_t |xi|^2 through a rigid
+// rotation of the contact; plain projection would shorten xi by cos(theta) every step.
+//
+// Sign convention: du is the displacement of body i relative to body j at the contact point,
+// n the unit normal; F_t is the force on i (on j: -F_t). Units: SI; xi and du [m], F [N], G* [Pa].
+#include <array>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "dem/laws/law.hpp"
+#include "dem/laws/scalar.hpp"
+#include "dem/laws/storakers.hpp"
+
+namespace densa::laws {
+
+template <class T>
+using Vec3 = std::array<T, 3>;
+
+// Materials -> G*, Mindlin's effective shear modulus (G = E / (2 (1 + nu))).
+inline double effective_shear_modulus(double e_i, double nu_i, double e_j, double nu_j) {
+  return 1.0 / (2.0 * (2.0 - nu_i) * (1.0 + nu_i) / e_i + 2.0 * (2.0 - nu_j) * (1.0 + nu_j) / e_j);
+}
+
+template <class T>
+struct TangentialParams {
+  T mu;      // Coulomb friction coefficient, >= 0
+  T g_star;  // effective shear modulus G* [Pa], > 0
+
+  void validate() const {
+    auto bad = [](const char* field, double v, const char* range) {
+      throw std::invalid_argument(std::string("tangential contact: ") + field + " = " +
+                                  number(v, 8) + " is outside the allowed range " + range);
+    };
+    if (!(std::isfinite(scalar_of(mu)) && scalar_of(mu) >= 0.0)) bad("mu", scalar_of(mu), "[0, inf)");
+    if (!(std::isfinite(scalar_of(g_star)) && scalar_of(g_star) > 0.0))
+      bad("G*", scalar_of(g_star), "(0, inf) Pa");
+  }
+};
+
+// Per-contact history: the spring and the work it has dissipated by sliding. Four doubles, so
+// it fits a StateSlot like the normal laws' states.
+template <class T>
+struct TangentialState {
+  Vec3<T> xi{T(0.0), T(0.0), T(0.0)};  // tangential spring displacement [m], in the contact plane
+  T dissipated{0.0};                   // friction work mu F_n |slip| summed over the history [J]
+};
+
+template <class T>
+struct TangentialOutput {
+  Vec3<T> force;    // F_t on body i [N], in the contact plane
+  T stiffness;      // k_t = 8 G* a [N/m] (the stable time step must see it)
+  T dissipated;     // friction work of this step [J], >= 0
+  bool sliding;     // the step ended on the Coulomb limit
+};
+
+template <class T>
+T dot3(const Vec3<T>& a, const Vec3<T>& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+// k_t = 8 G* a (Mindlin 1949).
+template <class T>
+T tangential_stiffness(const T& g_star, const T& a) {
+  return T(8.0) * g_star * a;
+}
+
+// xi rotated into the plane of unit normal n, its length kept (Luding 2008, eq. 17).
+template <class T>
+Vec3<T> rotate_into_plane(const Vec3<T>& xi, const Vec3<T>& n) {
+  using std::sqrt;
+  const T along = dot3(xi, n);
+  if (scalar_of(along) == 0.0) return xi;  // already in the plane (the common, unrotated case)
+  const T old_len2 = dot3(xi, xi);
+  Vec3<T> r{xi[0] - along * n[0], xi[1] - along * n[1], xi[2] - along * n[2]};
+  const T new_len2 = dot3(r, r);
+  // xi along n (a 90 degree turn in one step): no direction left in the plane, the spring is lost.
+  if (!(scalar_of(new_len2) > 0.0)) return {T(0.0), T(0.0), T(0.0)};
+  const T scale = sqrt(old_len2 / new_len2);
+  return {r[0] * scale, r[1] * scale, r[2] * scale};
+}
+
+// One step: n the current unit normal, du the relative displacement increment of i w.r.t. j
+// (its normal part is dropped here), f_n >= 0 the normal force of this step, a the normal law's
+// contact radius. Updates `s`.
+template <class T>
+TangentialOutput<T> tangential(const Vec3<T>& n, const Vec3<T>& du, const T& f_n, const T& a,
+                               const TangentialParams<T>& p, TangentialState<T>& s) {
+  using std::sqrt;
+  TangentialOutput<T> out{{T(0.0), T(0.0), T(0.0)}, T(0.0), T(0.0), false};
+  const T k = tangential_stiffness(p.g_star, a);
+  // No contact area or no normal force: no spring, nothing to slide against (the history is
+  // dropped, as a contact that opens loses it).
+  if (!(scalar_of(k) > 0.0) || !(scalar_of(f_n) > 0.0)) {
+    s.xi = {T(0.0), T(0.0), T(0.0)};
+    return out;
+  }
+  out.stiffness = k;
+  Vec3<T> xi = rotate_into_plane(s.xi, n);
+  const T du_n = dot3(du, n);
+  for (int c = 0; c < 3; ++c) xi[c] += du[c] - du_n * n[c];
+
+  const T limit = p.mu * f_n;  // Coulomb: |F_t| <= mu F_n
+  const T len = sqrt(dot3(xi, xi));
+  if (scalar_of(k * len) > scalar_of(limit)) {
+    const T xi_max = limit / k;  // the spring length on the Coulomb cone
+    const T scale = xi_max / len;
+    for (auto& c : xi) c *= scale;
+    // The slip is the part of the trial spring that did not stay elastic; the force along it
+    // is mu F_n, so that is the work turned into heat.
+    out.dissipated = limit * (len - xi_max);
+    out.sliding = true;
+  }
+  s.xi = xi;
+  s.dissipated += out.dissipated;
+  for (int c = 0; c < 3; ++c) out.force[c] = -k * xi[c];
+  return out;
+}
+
+// Each law's own contact radius at total overlap delta (0 out of contact): the area the
+// tangential traction acts on.
+template <class T>
+T hertz_contact_radius(const T& delta, const T& r_star) {
+  using std::sqrt;
+  return scalar_of(delta) > 0.0 ? T(sqrt(r_star * delta)) : T(0.0);
+}
+template <class T>
+T storakers_contact_radius(const T& delta, const T& r_star, const StorakersParams<T>& p) {
+  using std::sqrt;
+  return scalar_of(delta) > 0.0 ? T(sqrt(T(2.0) * cached_c2(p) * r_star * delta)) : T(0.0);
+}
+template <class T>
+T harthong_contact_radius(const T& delta, const T& r_star) {
+  using std::sqrt;
+  return scalar_of(delta) > 0.0 ? T(sqrt(T(2.0) * r_star * delta)) : T(0.0);
+}
+
+}  // namespace densa::laws
