@@ -128,16 +128,17 @@ void force_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
     // smoothly, the radii and the kinetic energy steady (bench/logs/vc-dem-2026-12-16.txt);
     // there the limit is the centre at 0.05 R of the plane.
     const double limit = hidden ? 1.9 : 1.5;
-    if (delta > limit * std::min(p.r[i], c.j >= 0 ? p.r[c.j] : p.r[i]) || !std::isfinite(force))
+    const double r_small = std::min(p.r[i], c.j >= 0 ? p.r[c.j] : p.r[i]);  // R of delta/R below
+    if (delta > limit * r_small || !std::isfinite(force))
       throw SimulationError(fmt::format(
-          "step {}: contact {}-{}{} has overlap delta/R = {:.3f} and force {:.3g} N (stiffness {:.3g} "
+          "step {}: contact {}-{}{} has overlap delta/R = {:.3f} (R the smaller radius) and force {:.3g} N (stiffness {:.3g} "
           "N/m, dt {:.3g} s): the run is unstable; lower dt_safety or the strain per step",
           step, p.original[i], c.j >= 0 ? std::to_string(p.original[c.j]) : "wall" + std::to_string(-c.j - 1),
           // which periodic image of the partner, when it is not the particle itself
           c.shift == std::array<int, 3>{0, 0, 0}
               ? std::string()
               : fmt::format(" (image {},{},{})", c.shift[0], c.shift[1], c.shift[2]),
-          delta / p.r[i], force, k, dt));
+          delta / r_small, force, k, dt));
     if (viscous > 0 && c.j >= 0 && delta > 0) {  // viscous normal damping, fraction of critical
       const double m_eff = p.m[i] * p.m[c.j] / (p.m[i] + p.m[c.j]);
       const double vn = (p.v[c.j] - p.v[i]).dot(n);

@@ -31,7 +31,7 @@ void check_finite(const CompactionResult& r) {
 // (or whose force is not finite), and a particle whose position is not finite.
 const std::string kContactStop =
     R"(step (\d+): contact (\d+)-(\d+|wall[0-5])( \(image -?\d+,-?\d+,-?\d+\))? has overlap delta/R = )"
-    R"((-?[0-9.]+) and force (\S+) N )"
+    R"((-?[0-9.]+) \(R the smaller radius\) and force (\S+) N )"
     R"(\(stiffness (\S+) N/m, dt (\S+) s\): the run is unstable; lower dt_safety or the strain per step)";
 const std::string kParticleStop =
     R"(step (\d+): particle (\d+) has a non-finite position \(dt (\S+) s, stiffness (\S+) N/m\))";

@@ -90,7 +90,7 @@ TEST_CASE("Storakers against a wall is within the FE unit cell's stated band",
   // indents the sphere, which is the wall contact), rows of datasets/fe/{lead,copper}_sc_die.csv
   // at u/R 0.023-0.031. Lateral edges stay 2R, so the face's indentation is
   // delta_w = R - Lz/2 with Lz = (4/3 pi R^3) / (rho 4 R^2). datasets/README.md: there the FE
-  // force is 0.76-0.78 of Storakers (finite E lowers it), mesh uncertainty 3-5 %. A wrong factor
+  // force is 0.76-0.78 of Storakers (mostly the closed form's own excess; bench/logs/fe-mesh-2026-12-16.txt), mesh uncertainty 3-5 %. A wrong factor
   // of 2 in delta or R* scales Storakers by 2^(1 +- 1/(2m)), about 1.8-2.2, out of this band.
   struct Row {
     double sigma0, m, rho, fz;

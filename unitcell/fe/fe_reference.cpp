@@ -147,7 +147,7 @@ io::CurveFile fe_curve(const FeResult& r, const FeOptions& o, const io::Meta& pr
                                 "current full face area; compression positive");
   const auto checks = fe_checks(r, o);
   f.meta.emplace_back("check_storakers",
-                      fmt::format("F_FE / F_Storakers = {:.3f} at u/R = {:.4f} (finite E lowers it)",
+                      fmt::format("F_FE / F_Storakers = {:.3f} at u/R = {:.4f} (below 1 mostly from the closed form itself; finite E and mesh a few %, bench/logs/fe-mesh-2026-12-16.txt)",
                                   checks.storakers_ratio, checks.storakers_at));
   if (iso)
     f.meta.emplace_back("check_faces", fmt::format("face forces agree within {:.2f} % (max spread "
