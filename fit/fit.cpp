@@ -504,20 +504,17 @@ FitResult fit(const std::vector<ReferenceCurve>& curves, const FitOptions& opt) 
     // the fraction but the unit cell's derivative with respect to it is not available to Ceres.
     FitOptions o = opt;
     o.fit_surface_fraction = false;
-    std::map<double, FitResult> tried;
+    std::map<double, FitResult> fitted;  // the fractions whose inner fit ran
+    std::map<double, double> costs;      // every fraction tried; INFINITY: not a candidate
     auto cost = [&](double f) {
+      if (const auto it = costs.find(f); it != costs.end()) return it->second;
       o.surface_fraction = f;
-      auto it = tried.find(f);
-      if (it == tried.end()) {
-        double c = INFINITY;
-        try {
-          it = tried.emplace(f, fit_coefficients(curves, o)).first;
-          c = it->second.runs.front().cost;
-        } catch (const std::runtime_error&) {  // InputError, SimulationError
-          return c;  // e.g. no lateral stress at all at a small fraction: not a candidate
-        }
-      }
-      return it->second.runs.front().cost;
+      double c = INFINITY;
+      try {
+        c = fitted.emplace(f, fit_coefficients(curves, o)).first->second.runs.front().cost;
+      } catch (const std::runtime_error&) {  // InputError, SimulationError: e.g. no lateral
+      }                                      // stress at all at a small fraction
+      return costs[f] = c;
     };
     const double g = (std::sqrt(5.0) - 1.0) / 2.0;
     double a = 0.05, b = 1.0, x1 = b - g * (b - a), x2 = a + g * (b - a);
@@ -530,16 +527,15 @@ FitResult fit(const std::vector<ReferenceCurve>& curves, const FitOptions& opt) 
       }
     }
     for (double end : {0.05, 1.0}) cost(end);
-    auto best = tried.end();
-    for (auto it = tried.begin(); it != tried.end(); ++it) {
-      res.surface_fraction_scan.emplace_back(it->first, it->second.runs.front().cost);
-      if (best == tried.end() || it->second.runs.front().cost < best->second.runs.front().cost) best = it;
-    }
-    if (best == tried.end()) throw SimulationError("fit: no surface fraction in [0.05, 1] could be fitted");
-    auto scan = std::move(res.surface_fraction_scan);
+    auto best = fitted.end();
+    for (auto it = fitted.begin(); it != fitted.end(); ++it)
+      if (best == fitted.end() || it->second.runs.front().cost < best->second.runs.front().cost) best = it;
+    if (best == fitted.end()) throw SimulationError("fit: no surface fraction in [0.05, 1] could be fitted");
+    std::vector<std::pair<double, double>> scan;  // before the best result is moved out
+    for (const auto& [f, r] : fitted) scan.emplace_back(f, r.runs.front().cost);
     res = std::move(best->second);
-    res.surface_fraction_scan = std::move(scan);
     res.surface_fraction = best->first;
+    res.surface_fraction_scan = std::move(scan);
     res.notes.push_back(fmt::format("surface fraction {:.3f} fitted by a golden-section search on [0.05, 1] "
                                     "(to 0.01; no interval)", res.surface_fraction));
   } else {

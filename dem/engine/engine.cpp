@@ -62,6 +62,26 @@ struct Clock {
   bool have_contact = false;
 };
 
+// A pair contact's branch vector, from i to j's periodic image (L: the box edges).
+inline Eigen::Vector3d branch_vector(const Particles& p, const Eigen::Vector3d& L, const Contact& c) {
+  return p.x[c.j] + Eigen::Vector3d(c.shift[0] * L[0], c.shift[1] * L[1], c.shift[2] * L[2]) - p.x[c.i];
+}
+
+// A wall contact (c.j < 0): the centre's distance to the wall and the unit normal from the
+// particle towards it.
+struct WallSide {
+  int axis;
+  double gap;
+  Eigen::Vector3d n;
+};
+inline WallSide wall_side(const Particles& p, const Box& box, const Contact& c) {
+  const int w = -c.j - 1, axis = w / 2;
+  WallSide s{axis, (w % 2 == 0) ? p.x[c.i][axis] - box.lo[axis] : box.hi[axis] - p.x[c.i][axis],
+             Eigen::Vector3d::Zero()};
+  s.n[axis] = (w % 2 == 0) ? -1.0 : 1.0;
+  return s;
+}
+
 // Contact forces of contacts [begin, end) for law L: geometry -> law kernel -> sums.
 template <class Law>
 void force_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
@@ -87,21 +107,18 @@ void force_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
     laws::ContactGeometry<double> g;
     int axis = -1;
     if (c.j >= 0) {
-      const Eigen::Vector3d d =
-          p.x[c.j] + Eigen::Vector3d(c.shift[0] * L_box[0], c.shift[1] * L_box[1], c.shift[2] * L_box[2]) - p.x[i];
+      const Eigen::Vector3d d = branch_vector(p, L_box, c);
       branch_len = d.norm();
       g = laws::pair_geometry(p.r[i], p.r[c.j], branch_len);
       n = d / branch_len;
       if constexpr (Law::reads_rho) rho = 0.5 * (rho_local[i] + rho_local[c.j]);
     } else {  // wall: mirror rule
-      const int w = -c.j - 1;
-      axis = w / 2;
-      const double gap = (w % 2 == 0) ? p.x[i][axis] - box.lo[axis] : box.hi[axis] - p.x[i][axis];
-      n = Eigen::Vector3d::Zero();
-      n[axis] = (w % 2 == 0) ? -1.0 : 1.0;  // from the particle towards the wall
-      g = laws::wall_geometry(p.r[i], gap);
+      const WallSide ws = wall_side(p, box, c);
+      axis = ws.axis;
+      n = ws.n;
+      g = laws::wall_geometry(p.r[i], ws.gap);
       if constexpr (Law::reads_rho) rho = rho_local[i];
-      branch_len = gap;
+      branch_len = ws.gap;
     }
     // A contact hidden behind another of its particle's (volume-conserving radii only) touches
     // nothing: the geometry of the cut particle says so.
@@ -329,8 +346,7 @@ class Compaction {
       const auto& c = nb_.contacts[ci];
       const int i = c.i;
       if (c.j >= 0) {
-        const Eigen::Vector3d d =
-            p_.x[c.j] + Eigen::Vector3d(c.shift[0] * L[0], c.shift[1] * L[1], c.shift[2] * L[2]) - p_.x[i];
+        const Eigen::Vector3d d = branch_vector(p_, L, c);
         const double D = d.norm(), ri = p_.r[i], rj = p_.r[c.j];
         if (!(D < ri + rj)) continue;
         const double di = (D * D + ri * ri - rj * rj) / (2.0 * D);  // radical plane
@@ -343,12 +359,9 @@ class Compaction {
         slopes_[i].push_back(c.j == i ? 0.0 : ri / D);
         slopes_[c.j].push_back(c.j == i ? 0.0 : rj / D);
       } else {
-        const int w = -c.j - 1, a = w / 2;
-        const double gap = (w % 2 == 0) ? p_.x[i][a] - box_.lo[a] : box_.hi[a] - p_.x[i][a];
-        if (!(gap < p_.r[i])) continue;
-        Eigen::Vector3d nw = Eigen::Vector3d::Zero();
-        nw[a] = (w % 2 == 0) ? -1.0 : 1.0;
-        planes_[i].push_back({nw, gap});
+        const WallSide ws = wall_side(p_, box_, c);
+        if (!(ws.gap < p_.r[i])) continue;
+        planes_[i].push_back({ws.n, ws.gap});
         owner_[i].push_back(ci);
         slopes_[i].push_back(0.0);
       }
