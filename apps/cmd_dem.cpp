@@ -1,4 +1,5 @@
 // densa pack, densa compact, densa voronoi: the DEM engine from the command line.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fmt/format.h>
@@ -69,6 +70,8 @@ struct CompactArgs {
   bool no_voronoi_skip = false;
   bool no_voronoi_predict = false;
   bool servo = false;
+  bool single_action = false;
+  double friction = 0.0, wall_friction = 0.0, punch_friction = 0.0;
   double output_drho = 0.005;
   int threads = 1;
   std::string out, plot, vtk, checkpoint;
@@ -101,6 +104,10 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
   o.voronoi_skip_below_rho0 = !a.no_voronoi_skip;
   o.voronoi_predict = !a.no_voronoi_predict;
   o.servo = a.servo;
+  o.single_action = a.single_action;
+  o.friction = a.friction;
+  o.wall_friction = a.wall_friction;
+  o.punch_friction = a.punch_friction;
   o.output_drho = a.output_drho;
   o.threads = a.threads;
   o.checkpoint = a.checkpoint;
@@ -153,7 +160,9 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
                                         "law read rho at rho_cap there (its stiffness capped)",
                                         r.rho_cap_steps, r.rho_cap_first_step, r.rho_cap_contacts_max));
   f.meta.emplace_back("wall_seconds", fmt::format("{:.2f}", r.wall_seconds));
-  f.meta.emplace_back("stress_convention", "compression positive; s.. = Love-Weber, wall_.. = wall force / area");
+  f.meta.emplace_back("stress_convention",
+                      "compression positive; s.. = Love-Weber, wall_.. = wall force / area"
+                      "; shear_.. = |tangential force on the wall| / area (friction only)");
   f.columns = {"rho", "sxx_MPa", "syy_MPa", "szz_MPa", "p_MPa"};
   if (!periodic)
     for (const char* w : {"wall_xlo_MPa", "wall_xhi_MPa", "wall_ylo_MPa", "wall_yhi_MPa",
@@ -163,6 +172,14 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
                         "contact_work_J", "damping_work_J", "step", "time_s", "dt_s", "max_rho_local",
                         "contacts_at_rho_cap"})
     f.columns.push_back(c);
+  const bool friction = o.frictional();
+  if (friction) {
+    f.columns.push_back("friction_work_J");
+    if (!periodic)
+      for (const char* w : {"shear_xlo_MPa", "shear_xhi_MPa", "shear_ylo_MPa", "shear_yhi_MPa",
+                            "shear_zlo_MPa", "shear_zhi_MPa"})
+        f.columns.push_back(w);
+  }
   for (const auto& m : r.curve) {
     std::vector<double> row{m.density, m.love_weber[0] * 1e-6, m.love_weber[1] * 1e-6,
                             m.love_weber[2] * 1e-6,
@@ -173,6 +190,12 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
                      m.contact_work, m.damping_work, double(m.step), m.time, m.dt, m.max_rho_local,
                      double(m.contacts_at_rho_cap)})
       row.push_back(v);
+    if (friction) {
+      row.push_back(m.friction_work);
+      if (!periodic)
+        for (const auto& t : m.wall_shear)
+          row.push_back(std::sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]) * 1e-6);
+    }
     f.rows.push_back(std::move(row));
   }
   io::write_curve_file(a.out, f);
@@ -257,6 +280,13 @@ void register_dem(CLI::App& app, const Context& ctx) {
                   "Refresh even while every cell is certainly below rho0");
     cmd->add_flag("--no-voronoi-predict", a->no_voronoi_predict,
                   "Between tessellations scale the cells with the box (default: first-order update from the motion)");
+    cmd->add_flag("--single-action", a->single_action, "Die between walls: only the top punch moves");
+    cmd->add_option("--friction", a->friction, "Coulomb friction between particles, in [0, 2] (0: frictionless)")
+        ->capture_default_str();
+    cmd->add_option("--wall-friction", a->wall_friction, "Coulomb friction against the x and y walls (the die)")
+        ->capture_default_str();
+    cmd->add_option("--punch-friction", a->punch_friction, "Coulomb friction against the z walls (the punches)")
+        ->capture_default_str();
     cmd->add_option("--output-drho", a->output_drho, "A curve point every this much density")->capture_default_str();
     cmd->add_option("--threads", a->threads, "OpenMP threads (every per-particle and per-contact pass, and the tessellation's cells)")->capture_default_str();
     cmd->add_option("--out", a->out, "Curve CSV")->required();

@@ -1,7 +1,9 @@
-// The compaction: run_compaction chooses the law once and runs Compaction<Law>, whose run()
-// is the sequence of a step's stages, one member function each (engine.hpp lists them).
+// The compaction: run_compaction chooses the law and whether the scene has friction once and
+// runs Compaction<Law, Friction>, whose run() is the sequence of a step's stages, one member
+// function each (engine.hpp lists them).
 #include "dem/engine/engine.hpp"
 
+#include <Eigen/Geometry>  // cross products of the torques
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -19,28 +21,33 @@
 #include "dem/engine/local_density.hpp"
 #include "dem/engine/neighbours.hpp"
 #include "dem/common/parallel.hpp"
+#include "dem/laws/tangential.hpp"
 
 namespace densa::engine {
 namespace {
 
-constexpr const char* kCheckpointMagic = "DENSACK5";  // 5: the free radii
+constexpr const char* kCheckpointMagic = "DENSACK6";  // 6: the tangential springs, rotation
 
 // What the force pass accumulates; one per thread when the pass is split (cache-line aligned:
 // two threads' sums must not share a line).
 struct alignas(64) ForceSums {
   std::vector<Eigen::Vector3d> f;
+  std::vector<Eigen::Vector3d> torque;  // frictional scenes only
   std::vector<double> stiffness;
   std::array<double, 6> wall_force{};
+  std::array<std::array<double, 3>, 6> wall_shear{};  // tangential force on each wall [N]
   std::array<double, 3> love_weber{};
-  double contact_work = 0.0;
+  double contact_work = 0.0, friction_work = 0.0;
   int pair_contacts = 0;
   long capped = 0;  // contacts that read rho at the law's cap
-  void reset(std::size_t n) {
+  void reset(std::size_t n, bool friction) {
     f.assign(n, Eigen::Vector3d::Zero());
+    if (friction) torque.assign(n, Eigen::Vector3d::Zero());
     stiffness.assign(n, 0.0);
     wall_force.fill(0.0);
+    wall_shear = {};
     love_weber.fill(0.0);
-    contact_work = 0.0;
+    contact_work = friction_work = 0.0;
     pair_contacts = 0;
     capped = 0;
   }
@@ -49,8 +56,10 @@ struct alignas(64) ForceSums {
 // Boundary loads and the energy bookkeeping of the last step.
 struct Tallies {
   std::array<double, 6> wall_force{};  // xlo, xhi, ylo, yhi, zlo, zhi [N]
-  std::array<double, 3> love_weber{};  // sum f n_a n_a l [N m]
+  std::array<std::array<double, 3>, 6> wall_shear{};  // tangential force on each wall [N]
+  std::array<double, 3> love_weber{};  // sum f_a d_a over contacts [N m]
   double contact_work = 0.0, damping_work = 0.0, wall_work = 0.0;  // [J]
+  double friction_work = 0.0;  // [J], part of contact_work
   int pair_contacts = 0;
   long capped = 0;
 };
@@ -82,21 +91,85 @@ inline WallSide wall_side(const Particles& p, const Box& box, const Contact& c) 
   return s;
 }
 
-// Contact forces of contacts [begin, end) for law L: geometry -> law kernel -> sums.
+// What the tangential springs need from the run (frictional scenes).
+struct FrictionInputs {
+  double mu_pair = 0.0;
+  std::array<double, 3> mu_wall{};  // by the wall's axis: the die (x, y), the punches (z)
+  double g_star = 0.0;              // Mindlin's G* of the material against itself [Pa]
+  double dt = 0.0;                  // the step the positions last moved by
+  std::array<double, 3> remap{};    // 1/lambda - 1 of each axis's last affine remap (periodic)
+};
+
+// A solid sphere's translation and rotation both load a tangential spring k_t: the coupled
+// mode's stiffness over the mass is k_t (1/m + r^2/I) = 3.5 k_t / m.
+constexpr double kTangentialModeFactor = 1.0 + 1.0 / 0.4;
+
+// One contact's tangential spring: the contact point's displacement since the last step
+// (translation, rotation about each centre, the periodic cell's affine remap), the kernel at
+// the law's contact radius, and what the bodies get: F_t on i (-F_t on j) at lever li (lj) from
+// each centre along n, the stiffness each body sees, the work and friction work.
+struct TangentialPiece {
+  Eigen::Vector3d f = Eigen::Vector3d::Zero();
+  double stiffness = 0.0, work = 0.0, dissipated = 0.0, lever_i = 0.0, lever_j = 0.0;
+};
 template <class Law>
+TangentialPiece tangential_piece(const Particles& p, Contact& c, const Eigen::Vector3d& n, double D,
+                                 const laws::ContactGeometry<double>& g,
+                                 const typename Law::template State<double>& state, double f_n,
+                                 const typename Law::template Params<double>& params,
+                                 const FrictionInputs& fr, int axis) {
+  TangentialPiece t;
+  const bool pair = c.j >= 0;
+  const double mu = pair ? fr.mu_pair : fr.mu_wall[axis];
+  if (!(mu > 0.0 && f_n > 0.0)) {  // nothing to slide against: the spring is dropped
+    c.history.xi = {};
+    return t;
+  }
+  const int i = c.i;
+  Eigen::Vector3d du;
+  if (pair) {
+    const double ri = p.r[i], rj = p.r[c.j];
+    t.lever_i = (D * D + ri * ri - rj * rj) / (2.0 * D);  // to the radical plane
+    t.lever_j = D - t.lever_i;
+    du = (p.v[i] - p.v[c.j] + p.w[i].cross(t.lever_i * n) + p.w[c.j].cross(t.lever_j * n)) * fr.dt;
+    for (int a = 0; a < 3; ++a) du[a] += fr.remap[a] * D * n[a];  // d_before - d_after
+  } else {
+    // A rigid wall (the mirror rule): the sphere alone is compliant, so the wall contact is
+    // the mirror pair sliding by 2 du (G* twice the pair's), its work half the pair's.
+    t.lever_i = D;
+    du = 2.0 * (p.v[i] + p.w[i].cross(t.lever_i * n)) * fr.dt;
+  }
+  laws::TangentialState<double> s{c.history.xi, 0.0};
+  const double a = Law::contact_radius(g, params, state);
+  const auto o = laws::tangential<double>({n[0], n[1], n[2]}, {du[0], du[1], du[2]}, f_n, a,
+                                          {mu, fr.g_star}, s);
+  c.history.xi = s.xi;
+  const double share = pair ? 1.0 : 0.5;
+  t.f = {o.force[0], o.force[1], o.force[2]};
+  t.stiffness = kTangentialModeFactor * o.stiffness / share;
+  t.work = share * o.work;
+  t.dissipated = share * o.dissipated;
+  return t;
+}
+
+// Contact forces of contacts [begin, end) for law L: geometry -> law kernel -> sums; with
+// friction, the tangential spring and the torques too.
+template <class Law, bool Friction>
 void force_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
                  const std::vector<double>& rho_local, const typename Law::template Params<double>& params,
                  double viscous, double dt, long step, std::size_t begin, std::size_t end,
-                 ForceSums& acc, const std::vector<char>* hidden) {
+                 ForceSums& acc, const std::vector<char>* hidden, const FrictionInputs& fr) {
   using State = typename Law::template State<double>;
   const Eigen::Vector3d L_box = box.size();
   // Scalar sums in locals, not through `acc` (whose stores the compiler cannot keep in
   // registers next to the force array's).
   Eigen::Vector3d* const fo = acc.f.data();
+  Eigen::Vector3d* const to = Friction ? acc.torque.data() : nullptr;
   double* const ko = acc.stiffness.data();
   std::array<double, 6> wall_force{};
   std::array<double, 3> love_weber{};
-  double contact_work = 0.0;
+  double contact_work = 0.0, friction_work = 0.0;
+  std::array<std::array<double, 3>, 6> wall_shear{};
   int pair_contacts = 0;
   long capped = 0;
   for (std::size_t ci = begin; ci < end; ++ci) {
@@ -138,7 +211,10 @@ void force_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
     c.history.seen = true;
     c.history.last_delta = delta;
     c.history.last_force = force;
-    if (force <= 0.0 && delta <= 0.0) continue;
+    if (force <= 0.0 && delta <= 0.0) {
+      if constexpr (Friction) c.history.xi = {};  // an open contact loses its spring
+      continue;
+    }
     // Overlaps beyond 1.5 R (centres nearly crossing) only come from an unstable step. A
     // volume-conserving particle (hidden != null) is cut deeper, its free radius growing where it
     // is free: near rho 0.98 in a die a wall plane comes to 0.25 R of the centre (delta = 1.5 R)
@@ -172,10 +248,33 @@ void force_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
       wall_force[-c.j - 1] += force;
       love_weber[axis] += force * branch_len;
     }
+    if constexpr (Friction) {
+      const TangentialPiece t = tangential_piece<Law>(p, c, n, branch_len, g, state, force, params, fr, axis);
+      if (t.stiffness == 0.0) continue;
+      fo[i] += t.f;
+      to[i] += (t.lever_i * n).cross(t.f);
+      ko[i] += t.stiffness;
+      contact_work += t.work;
+      friction_work += t.dissipated;
+      if (c.j >= 0) {
+        fo[c.j] -= t.f;
+        to[c.j] += (t.lever_j * n).cross(t.f);
+        ko[c.j] += t.stiffness;
+        // -F_t is the force on j, d = D n the branch vector: trace-free, the pressure keeps.
+        for (int a = 0; a < 3; ++a) love_weber[a] -= t.f[a] * n[a] * branch_len;
+      } else {
+        for (int a = 0; a < 3; ++a) wall_shear[-c.j - 1][a] -= t.f[a];
+      }
+    }
   }
   for (int w = 0; w < 6; ++w) acc.wall_force[w] += wall_force[w];
   for (int a = 0; a < 3; ++a) acc.love_weber[a] += love_weber[a];
   acc.contact_work += contact_work;
+  if constexpr (Friction) {
+    for (int w = 0; w < 6; ++w)
+      for (int a = 0; a < 3; ++a) acc.wall_shear[w][a] += wall_shear[w][a];
+    acc.friction_work += friction_work;
+  }
   acc.pair_contacts += pair_contacts;
   acc.capped += capped;
 }
@@ -207,8 +306,9 @@ io::CheckpointKey input_key(const Packing& p, const Material& m, const LawOption
   return k;
 }
 
-// One compaction with law L: the stages of a step, in order, as member functions.
-template <class Law>
+// One compaction with law L, with or without friction: the stages of a step, in order, as
+// member functions.
+template <class Law, bool Friction>
 class Compaction {
  public:
   using Params = typename Law::template Params<double>;
@@ -225,8 +325,15 @@ class Compaction {
     // Ceiling of the step before contacts stiffen: the critical stiffness of a contact at 1 %
     // of the smallest radius.
     typename Law::template State<double> fresh{};
-    const double k_ref =
-        Law::evaluate({0.01 * p_.r_min, 0.5 * p_.r_min}, 0.5, params, fresh).critical_stiffness;
+    const laws::ContactGeometry<double> g_ref{0.01 * p_.r_min, 0.5 * p_.r_min};
+    double k_ref = Law::evaluate(g_ref, 0.5, params, fresh).critical_stiffness;
+    if constexpr (Friction) {
+      fr_.mu_pair = opt.friction;
+      fr_.mu_wall = {opt.wall_friction, opt.wall_friction, opt.punch_friction};
+      fr_.g_star = laws::effective_shear_modulus(mat.young, mat.poisson, mat.young, mat.poisson);
+      k_ref += kTangentialModeFactor *
+               laws::tangential_stiffness(fr_.g_star, Law::contact_radius(g_ref, params, fresh));
+    }
     dt_ceiling_ = opt.dt_safety * std::sqrt(*std::min_element(p_.m.begin(), p_.m.end()) / k_ref);
     solid_ = packing.solid_volume();
     loaded_ = loaded_axes(opt.loading);
@@ -302,6 +409,19 @@ class Compaction {
     p_.r_max = *std::max_element(p_.r.begin(), p_.r.end());
     for (double r : p_.r)
       p_.m.push_back(opt_.mass_scale * mat_.density * 4.0 / 3.0 * std::numbers::pi * r * r * r);
+    if constexpr (Friction) {
+      p_.w.assign(n, Eigen::Vector3d::Zero());
+      p_.torque.assign(n, Eigen::Vector3d::Zero());
+      for (int i = 0; i < n; ++i) p_.inertia.push_back(0.4 * p_.m[i] * p_.r[i] * p_.r[i]);
+      if (!hooks_.initial_angular_velocity.empty()) {
+        if (hooks_.initial_angular_velocity.size() != p_.x.size())
+          throw InputError("compaction: initial angular velocities do not match the particles");
+        for (int i = 0; i < n; ++i) p_.w[i] = hooks_.initial_angular_velocity[p_.original[i]];
+      }
+    } else if (!hooks_.initial_angular_velocity.empty()) {
+      throw InputError("compaction: initial angular velocities need friction (a frictionless "
+                       "scene does not rotate its particles)");
+    }
   }
 
   // The target density or stress, or the step budget; the last measurement.
@@ -434,11 +554,12 @@ class Compaction {
     std::vector<std::string> errors(t_count);
 #pragma omp parallel for num_threads(t_count) schedule(static, 1)
     for (int t = 0; t < t_count; ++t) {
-      sums_[t].reset(n);
+      sums_[t].reset(n, Friction);
       try {
-        force_range<Law>(p_, box_, nb_.contacts, density_.rho(), params_, opt_.viscous_damping,
-                       clock_.dt, clock_.step, nc * t / t_count, nc * (t + 1) / t_count, sums_[t],
-                       law_.volume_conserving ? &hidden_ : nullptr);
+        force_range<Law, Friction>(p_, box_, nb_.contacts, density_.rho(), params_,
+                                   opt_.viscous_damping, clock_.dt, clock_.step, nc * t / t_count,
+                                   nc * (t + 1) / t_count, sums_[t],
+                                   law_.volume_conserving ? &hidden_ : nullptr, fr_);
       } catch (const std::exception& e) {
         errors[t] = e.what();
       }
@@ -452,10 +573,16 @@ class Compaction {
           for (std::size_t i = b; i < e; ++i) {
             total.f[i] += sums_[t].f[i];
             total.stiffness[i] += sums_[t].stiffness[i];
+            if constexpr (Friction) total.torque[i] += sums_[t].torque[i];
           }
       });
     for (int t = 1; t < t_count; ++t) {
       for (int w = 0; w < 6; ++w) total.wall_force[w] += sums_[t].wall_force[w];
+      if constexpr (Friction) {
+        for (int w = 0; w < 6; ++w)
+          for (int a = 0; a < 3; ++a) total.wall_shear[w][a] += sums_[t].wall_shear[w][a];
+        total.friction_work += sums_[t].friction_work;
+      }
       for (int a = 0; a < 3; ++a) total.love_weber[a] += sums_[t].love_weber[a];
       total.contact_work += sums_[t].contact_work;
       total.pair_contacts += sums_[t].pair_contacts;
@@ -463,6 +590,11 @@ class Compaction {
     }
     p_.f.swap(total.f);
     p_.stiffness.swap(total.stiffness);
+    if constexpr (Friction) {
+      p_.torque.swap(total.torque);
+      t_.wall_shear = total.wall_shear;
+      t_.friction_work += total.friction_work;
+    }
     if (law_.volume_conserving)
       for (std::size_t i = 0; i < n; ++i) p_.stiffness[i] *= 1.0 + gain_[i];
     t_.wall_force = total.wall_force;
@@ -490,7 +622,8 @@ class Compaction {
                    clock_.step, t_.capped);
   }
 
-  // 4. Integration: semi-implicit Euler with Cundall's local damping.
+  // 4. Integration: semi-implicit Euler with Cundall's local damping (on the torques too,
+  // with friction).
   void integrate() {
     const int n = p_.size();
     const int chunks = chunk_count(opt_.threads, n);
@@ -510,6 +643,7 @@ class Compaction {
           work += damp * 0.5 * (v_old + p_.v[i][a]) * dt;
         }
         p_.x[i] += p_.v[i] * dt;
+        if constexpr (Friction) work += rotate(i, dt);
         if (bad[t] < 0 && !p_.x[i].allFinite()) bad[t] = static_cast<int>(i);
       }
       damping[t] = work;
@@ -521,6 +655,22 @@ class Compaction {
                                           clock_.step, p_.original[bad[t]], dt, p_.stiffness[bad[t]]));
       t_.damping_work += damping[t];
     }
+    fr_.dt = dt;  // what the tangential springs read next step
+  }
+
+  // One particle's angular velocity from its torque; returns the damping's work.
+  double rotate(std::size_t i, double dt) {
+    double work = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      const double tq = p_.torque[i][a];
+      double damp = 0.0;
+      if (opt_.local_damping > 0 && p_.w[i][a] != 0.0)
+        damp = opt_.local_damping * std::abs(tq) * (p_.w[i][a] > 0 ? 1.0 : -1.0);
+      const double w_old = p_.w[i][a];
+      p_.w[i][a] += (tq - damp) / p_.inertia[i] * dt;
+      work += damp * 0.5 * (w_old + p_.w[i][a]) * dt;
+    }
+    return work;
   }
 
   // Strain of each axis this step: fixed, or (servo) shared out so that each axis's stress
@@ -551,9 +701,11 @@ class Compaction {
   void move_boundary() {
     const std::array<double, 3> strain = axis_strain();
     auto& x_tess = density_.tessellated_positions();
+    fr_.remap = {};
     for (int a = 0; a < 3; ++a) {
       if (!loaded_[a]) continue;
       const double lambda = std::exp(-strain[a]);
+      if (box_.is_periodic) fr_.remap[a] = 1.0 / lambda - 1.0;
       const double L = box_.hi[a] - box_.lo[a];
       if (box_.is_periodic) {
         const double lo = box_.lo[a];
@@ -566,6 +718,10 @@ class Compaction {
         });
         box_.hi[a] = box_.lo[a] + L * lambda;
         t_.wall_work += t_.love_weber[a] * (1.0 - lambda);  // stress x volume change
+      } else if (opt_.single_action && a == 2) {  // the bottom punch stays
+        const double move = L * (1.0 - lambda);
+        box_.hi[a] -= move;
+        t_.wall_work += t_.wall_force[2 * a + 1] * move;
       } else {
         const double move = 0.5 * L * (1.0 - lambda);
         box_.lo[a] += move;
@@ -625,6 +781,13 @@ class Compaction {
     m.coordination = 2.0 * t_.pair_contacts / p_.size();
     double ke = 0.0;
     for (int i = 0; i < p_.size(); ++i) ke += 0.5 * p_.m[i] * p_.v[i].squaredNorm();
+    if constexpr (Friction) {
+      for (int i = 0; i < p_.size(); ++i) ke += 0.5 * p_.inertia[i] * p_.w[i].squaredNorm();
+      m.friction_work = t_.friction_work;
+      if (!box_.is_periodic)
+        for (int w = 0; w < 6; ++w)
+          for (int a = 0; a < 3; ++a) m.wall_shear[w][a] = t_.wall_shear[w][a] / (V / L[w / 2]);
+    }
     m.kinetic_energy = ke;
     m.wall_work = t_.wall_work;
     m.contact_work = t_.contact_work;
@@ -667,6 +830,11 @@ class Compaction {
     ar.field(res_.rho_cap_steps);
     ar.field(res_.rho_cap_contacts_max);
     ar.field(res_.rho_cap_first_step);
+    if constexpr (Friction) {  // the springs are in the contacts
+      ar.field(p_.w);
+      for (double* v : {&fr_.dt, &fr_.remap[0], &fr_.remap[1], &fr_.remap[2], &t_.friction_work})
+        ar.field(*v);
+    }
   }
   void save_checkpoint() {
     io::CheckpointWriter w(kCheckpointMagic, key_);
@@ -715,6 +883,7 @@ class Compaction {
   Tallies t_;
   Clock clock_;
   std::vector<ForceSums> sums_;
+  FrictionInputs fr_;  // frictional scenes: coefficients, and the last step's motion
   std::array<bool, 3> loaded_{};
   double dt_ceiling_ = 0.0, solid_ = 0.0;
   std::chrono::steady_clock::time_point last_progress_;
@@ -741,10 +910,15 @@ void CompactionOptions::validate() const {
   if (!(viscous_damping >= 0 && viscous_damping < 1)) bad("viscous_damping", viscous_damping, "[0, 1)");
   if (!(mass_scale >= 1)) bad("mass_scale", mass_scale, "[1, inf)");
   if (!(skin > 0 && skin <= 2)) bad("skin", skin, "(0, 2] (in smallest radii)");
+  if (!(friction >= 0 && friction <= 2)) bad("friction", friction, "[0, 2]");
+  if (!(wall_friction >= 0 && wall_friction <= 2)) bad("wall_friction", wall_friction, "[0, 2]");
+  if (!(punch_friction >= 0 && punch_friction <= 2)) bad("punch_friction", punch_friction, "[0, 2]");
   if (!(voronoi_displacement > 0)) bad("voronoi_displacement", voronoi_displacement, "(0, inf)");
   if (!(voronoi_volume > 0)) bad("voronoi_volume", voronoi_volume, "(0, inf)");
   if (voronoi_every < 0) bad("voronoi_every", voronoi_every, "[0, inf)");
   if (!(servo_gain > 0 && servo_gain <= 1000)) bad("servo_gain", servo_gain, "(0, 1000]");
+  if (single_action && loading != PathKind::die)
+    throw InputError("compaction option single_action (only the top punch moves) needs the die path");
   if (servo && loading != PathKind::isostatic)
     throw InputError("compaction option servo (equal axis stresses) needs the isostatic path");
   if (!(output_drho > 0 && output_drho < 0.5)) bad("output_drho", output_drho, "(0, 0.5)");
@@ -758,6 +932,7 @@ laws::Description CompactionOptions::describe() const {
   // Not here: max_steps (a budget: a run stopped by it continues), progress, checkpoint file
   // and interval, resume.
   return {{"loading", std::string(path_name(loading))},
+          {"single_action", single_action ? "on" : "off"},
           {"rho_max", num(rho_max)},
           {"servo", servo ? "on" : "off"},
           {"servo_gain", num(servo_gain)},
@@ -769,6 +944,9 @@ laws::Description CompactionOptions::describe() const {
           {"viscous_damping", num(viscous_damping)},
           {"mass_scale", num(mass_scale)},
           {"skin", num(skin)},
+          {"friction", num(friction)},
+          {"wall_friction", num(wall_friction)},
+          {"punch_friction", num(punch_friction)},
           {"voronoi_displacement", num(voronoi_displacement)},
           {"voronoi_volume", num(voronoi_volume)},
           {"voronoi_predict", voronoi_predict ? "on" : "off"},
@@ -794,7 +972,9 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
                                  opt.rho_max, packing.density()));
   // The law is chosen once: every stage below is compiled for it.
   return laws::visit_law<double>(make_law_model(law, mat), [&](auto row, const auto& params) {
-    return Compaction<decltype(row)>(packing, mat, law, params, opt, hooks).run();
+    using Row = decltype(row);
+    if (opt.frictional()) return Compaction<Row, true>(packing, mat, law, params, opt, hooks).run();
+    return Compaction<Row, false>(packing, mat, law, params, opt, hooks).run();
   });
 }
 

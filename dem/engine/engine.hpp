@@ -1,6 +1,6 @@
 #pragma once
 // The DEM engine: quasi-static compaction of a sphere packing between rigid walls or in a
-// periodic cell, frictionless, with the three normal laws of dem/laws/.
+// periodic cell, with the normal laws of dem/laws/ and, optionally, Coulomb friction.
 //
 // One step, in order (engine.cpp, class Compaction: one member function per stage):
 //   1. neighbours (neighbours.hpp): rebuilt only when a particle, the walls or the cell moved
@@ -19,7 +19,9 @@
 //   6. time step from the largest critical stiffness per particle: dt = safety sqrt(m_i / K_i);
 //      an overlap beyond 1.5 R or a non-finite force stops the run with the contact and step;
 //   7. measurement at density intervals; checkpoints (dem/io/checkpoint.hpp) on wall time.
-// No rotation or tangential work: the scenes are frictionless.
+// Friction (CompactionOptions::friction, wall_friction, punch_friction > 0): the tangential
+// spring of laws/tangential.hpp on every contact in stage 3, and rotation in stage 4; a
+// frictionless scene compiles neither (Compaction<Law, false>) and keeps its numbers.
 #include <Eigen/Core>
 #include <array>
 #include <functional>
@@ -34,6 +36,8 @@ namespace densa::engine {
 
 struct CompactionOptions {
   PathKind loading = PathKind::isostatic;  // isostatic or die (z compressed, x and y fixed)
+  bool single_action = false;       // die between walls: only the top punch (z hi) moves; the
+                                    // bottom one stays (default: both close, double action)
   double rho_max = 0.95;            // stop at this relative density, in (initial, 1)
   bool servo = false;               // isostatic by stress: the axes share the strain so that
                                     // their stresses stay equal (the mean strain per step kept)
@@ -46,6 +50,9 @@ struct CompactionOptions {
   double viscous_damping = 0.0;     // fraction of critical, pair contacts, in [0, 1)
   double mass_scale = 1.0;          // multiplies every mass (quasi-static runs), >= 1
   double skin = 0.2;                // neighbour skin / smallest radius
+  // Coulomb friction coefficients (0: frictionless): between particles, against the walls of x
+  // and y (the die wall), against the walls of z (the punches).
+  double friction = 0.0, wall_friction = 0.0, punch_friction = 0.0;
   // Refresh policy: with the first-order update, 0.3 / 0.05 keep the rho the law reads closer
   // to the cells than 0.1 / 0.02 did with plain box scaling, at a third of the tessellations
   // (bench_skip).
@@ -66,6 +73,7 @@ struct CompactionOptions {
   double checkpoint_seconds = 60.0; // wall time between checkpoints
   bool resume = false;              // continue from `checkpoint` when it exists (same inputs)
 
+  bool frictional() const { return friction > 0 || wall_friction > 0 || punch_friction > 0; }
   void validate() const;
   // Every option that changes a result, at full precision (provenance, checkpoint key).
   laws::Description describe() const;
@@ -79,10 +87,14 @@ struct Measurement {
   std::array<double, 6> wall_stress{};    // xlo, xhi, ylo, yhi, zlo, zhi [Pa] (walls only)
   double coordination = 0.0;              // particle-particle contacts per particle
   double inertial_number = 0.0;           // strain rate * d * sqrt(rho_s / p)
-  double kinetic_energy = 0.0, wall_work = 0.0;  // [J]
+  double kinetic_energy = 0.0, wall_work = 0.0;  // [J], kinetic with rotation
   // Energy bookkeeping: boundary work = kinetic + contact work (stored elastically and
   // dissipated plastically by the law) + local-damping dissipation, to discretisation error.
   double contact_work = 0.0, damping_work = 0.0;  // [J]
+  double friction_work = 0.0;  // [J] dissipated by sliding (part of contact_work)
+  // Net tangential force on each wall / its area [Pa], as a vector (walls and friction only):
+  // the force the particles drag the wall with.
+  std::array<std::array<double, 3>, 6> wall_shear{};
   long tessellations = 0, neighbour_builds = 0;
   double max_rho_local = 0.0;
   long contacts_at_rho_cap = 0;  // contacts that read rho at the law's cap in the last step
@@ -112,6 +124,7 @@ struct CompactionResult {
 // step with the positions and velocities (return false to stop the run).
 struct RunHooks {
   std::vector<Eigen::Vector3d> initial_velocity;
+  std::vector<Eigen::Vector3d> initial_angular_velocity;  // frictional scenes only
   std::function<bool(long step, double time, const std::vector<Eigen::Vector3d>& x,
                      const std::vector<Eigen::Vector3d>& v, int active_contacts)>
       observer;

@@ -16,6 +16,10 @@ namespace densa::engine {
 struct Particles {
   std::vector<Eigen::Vector3d> x, v, f;
   std::vector<double> r, m;
+  // Rotation, only in frictional scenes (empty otherwise): angular velocity [rad/s], torque
+  // [N m], moment of inertia 2/5 m r^2 [kg m^2].
+  std::vector<Eigen::Vector3d> w, torque;
+  std::vector<double> inertia;
   std::vector<double> r0;         // solid radius: the volume 4/3 pi r0^3 (r grows from it when
                                   // particles conserve their volume, r = r0 otherwise)
   std::vector<double> stiffness;  // sum of the contacts' critical stiffnesses [N/m]
@@ -44,10 +48,12 @@ struct Box {
 };
 
 // Per-contact history: the law's state (laws::StateSlot; a zeroed slot is a new contact) and
-// the last overlap and force for the contact work (trapezoid in delta).
+// the last overlap and force for the contact work (trapezoid in delta); the tangential spring
+// of frictional scenes (laws/tangential.hpp; zero in frictionless ones).
 struct ContactHistory {
   laws::StateSlot state{};
   double last_delta = 0.0, last_force = 0.0;
+  std::array<double, 3> xi{};
   bool seen = false;
 };
 
@@ -70,6 +76,7 @@ void serialize(A& ar, Contact& c) {
   ar.field(c.history.state);
   ar.field(c.history.last_delta);
   ar.field(c.history.last_force);
+  ar.field(c.history.xi);
   ar.field(c.history.seen);
 }
 

@@ -232,6 +232,15 @@ inline SMinimum harthong_s_minimum(const HarthongCoeffs<double>& c, double rho_c
   return best;
 }
 
+// The geometric contact radius a = sqrt(2 R* delta) of the truncated spheres (0 out of
+// contact): the one the elastic unloading uses, and the one friction acts on (the law itself
+// gives no contact area).
+template <class T>
+T harthong_contact_radius(const T& delta, const T& r_star) {
+  using std::sqrt;
+  return scalar_of(delta) > 0.0 ? T(sqrt(T(2.0) * r_star * delta)) : T(0.0);
+}
+
 // The registry's row (law.hpp lists what a row provides). Incremental: the unit cell
 // integrates loading_slope() along its path instead of stepping evaluate().
 struct Harthong {
@@ -257,6 +266,10 @@ struct Harthong {
     return o;
   }
   static double rho_threshold(const Params<double>& p) { return p.coeffs.rho0; }
+  template <class T>
+  static T contact_radius(const ContactGeometry<T>& g, const Params<T>&, const State<T>&) {
+    return harthong_contact_radius(g.delta, g.r_star);
+  }
 
   // dh/ddelta, and dF/dh = 2 sigma0 R S(h/R, rho) on the loading curve (R = 2 R*), with
   // whether rho reached the cap.

@@ -32,6 +32,13 @@ LawOutput<T> hertz(const T& delta, const T& r_star, const HertzParams<T>& p) {
   return {T(4.0 / 3.0) * p.e_star * a * delta, k, k, false};
 }
 
+// Hertz's contact radius a = sqrt(R* delta) (0 out of contact): the area friction acts on.
+template <class T>
+T hertz_contact_radius(const T& delta, const T& r_star) {
+  using std::sqrt;
+  return scalar_of(delta) > 0.0 ? T(sqrt(r_star * delta)) : T(0.0);
+}
+
 // The registry's row (law.hpp lists what a row provides).
 struct Hertz : ReversibleLaw<Hertz> {
   static constexpr const char* name = "hertz";
@@ -46,6 +53,10 @@ struct Hertz : ReversibleLaw<Hertz> {
   template <class T>
   static LawOutput<T> force(const T& delta, const T& r_star, const Params<T>& p) {
     return hertz(delta, r_star, p);
+  }
+  template <class T>
+  static T contact_radius(const ContactGeometry<T>& g, const Params<T>&, const NoState<T>&) {
+    return hertz_contact_radius(g.delta, g.r_star);
   }
   static Description describe(const Params<double>& p, int digits) {
     return {{"e_star_Pa", number(p.e_star, digits)}};

@@ -11,6 +11,7 @@
 // real contact it has neither Hertz's delta^(3/2) nor plasticity.
 // Reference: e.g. Cundall & Strack, Geotechnique 29 (1979) 47 (the linear spring of early DEM).
 #include <array>
+#include <cmath>
 
 #include "dem/laws/contact_geometry.hpp"
 #include "dem/laws/law.hpp"
@@ -46,6 +47,13 @@ struct Hooke : ReversibleLaw<Hooke> {
   template <class T>
   static LawOutput<T> force(const T& delta, const T& r_star, const Params<T>& p) {
     return hooke(delta, r_star, p);
+  }
+  // The spring has no contact area of its own: friction acts on Hertz's a = sqrt(R* delta),
+  // the area of the spheres it stands for.
+  template <class T>
+  static T contact_radius(const ContactGeometry<T>& g, const Params<T>&, const NoState<T>&) {
+    using std::sqrt;
+    return scalar_of(g.delta) > 0.0 ? T(sqrt(g.r_star * g.delta)) : T(0.0);
   }
   static Description describe(const Params<double>& p, int digits) {
     return {{"e_star_Pa", number(p.e_star, digits)},

@@ -16,6 +16,8 @@
 //   evaluate(g, rho, p, state)    force, tangent and critical stiffness; updates the state
 //   rho_threshold(p)              below it the law ignores rho (0: reads it everywhere)
 //   describe(p, digits)           every parameter, for provenance and the checkpoint key
+//   contact_radius(g, p, state)   the law's contact radius a: the area the tangential spring
+//                                 (tangential.hpp, k_t = 8 G* a) acts on in frictional runs
 //   parameters (optional)         numbers of the law's own a user may set (--law-param
 //                                 name=value): name, default, allowed range, unit; mix reads
 //                                 them from LawInputs::parameter(), and they join the

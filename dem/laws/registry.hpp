@@ -75,6 +75,7 @@ concept NormalLaw =
       { L::evaluate(g, rho, p, s) } -> std::same_as<LawOutput<double>>;
       { L::rho_threshold(p) } -> std::convertible_to<double>;
       { L::describe(p, 8) } -> std::same_as<Description>;
+      { L::contact_radius(g, p, s) } -> std::same_as<double>;
     } &&
     std::is_trivially_copyable_v<typename L::template State<double>> &&
     sizeof(typename L::template State<double>) <= sizeof(StateSlot) &&

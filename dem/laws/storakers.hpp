@@ -149,6 +149,14 @@ StorakersOutput<T> storakers(const T& delta, const T& r_star, const StorakersPar
   return out;
 }
 
+// Storåkers' contact radius a = sqrt(2 c^2 R* delta) at total overlap delta (0 out of
+// contact): the area A = pi a^2 the mean pressure acts on, and the one friction acts on.
+template <class T>
+T storakers_contact_radius(const T& delta, const T& r_star, const StorakersParams<T>& p) {
+  using std::sqrt;
+  return scalar_of(delta) > 0.0 ? T(sqrt(T(2.0) * cached_c2(p) * r_star * delta)) : T(0.0);
+}
+
 // The registry's row (law.hpp lists what a row provides).
 struct Storakers {
   static constexpr const char* name = "storakers";
@@ -173,6 +181,10 @@ struct Storakers {
     return o;
   }
   static double rho_threshold(const Params<double>&) { return 0.0; }
+  template <class T>
+  static T contact_radius(const ContactGeometry<T>& g, const Params<T>& p, const State<T>&) {
+    return storakers_contact_radius(g.delta, g.r_star, p);
+  }
   static Description describe(const Params<double>& p, int digits) {
     return {{"coefficients", "K(m)=" + number(cached_prefactor(p), digits)},
             {"sigma0_Pa", number(p.sigma0, digits)},

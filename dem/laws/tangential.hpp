@@ -15,13 +15,14 @@
 // Contact Mechanics (1985), eq. 7.43 gives the compliance 1/(8 G* a) at Q = 0.
 //
 // a is the contact radius of the *normal law in use*, passed in by the caller: the tangential
-// traction acts on that law's contact area, so each law supplies its own a (helpers below):
+// traction acts on that law's contact area, so each law supplies its own a (its row's
+// `contact_radius` trait in registry.hpp, a helper in the law's header):
 //   Hertz      a = sqrt(R* delta)                          (hertz.hpp: dF/ddelta = 2 E* a)
 //   Storåkers  a = sqrt(2 c^2 R* delta), c^2 = 1.43 exp(-0.97/m) (storakers.hpp: A = pi a^2)
 //   Harthong   a = sqrt(2 R* delta), the geometric radius of the truncated spheres (the one
 //              its elastic unloading uses; the law itself gives no contact area)
 // All at the current overlap delta; on the elastic unloading branches of the two plastic laws
-// the real contact radius differs from it (to revisit with the engine integration).
+// the real contact radius differs from it (docs/physics.md, "Tangential contact").
 //
 // Rotation rule (the history rotation of LAMMPS `pair_style granular`, Luding, Granular Matter
 // 10 (2008) 235, eq. 17): remove the component of xi along the new normal n, then rescale to the
@@ -37,7 +38,6 @@
 
 #include "dem/laws/law.hpp"
 #include "dem/laws/scalar.hpp"
-#include "dem/laws/storakers.hpp"
 
 namespace densa::laws {
 
@@ -78,6 +78,8 @@ struct TangentialOutput {
   Vec3<T> force;    // F_t on body i [N], in the contact plane
   T stiffness;      // k_t = 8 G* a [N/m] (the stable time step must see it)
   T dissipated;     // friction work of this step [J], >= 0
+  T work;           // work done on the contact this step, -F_t.du_t by the trapezoid rule [J]
+                    // (stored in the spring or dissipated: the energy bookkeeping's share)
   bool sliding;     // the step ended on the Coulomb limit
 };
 
@@ -114,7 +116,7 @@ template <class T>
 TangentialOutput<T> tangential(const Vec3<T>& n, const Vec3<T>& du, const T& f_n, const T& a,
                                const TangentialParams<T>& p, TangentialState<T>& s) {
   using std::sqrt;
-  TangentialOutput<T> out{{T(0.0), T(0.0), T(0.0)}, T(0.0), T(0.0), false};
+  TangentialOutput<T> out{{T(0.0), T(0.0), T(0.0)}, T(0.0), T(0.0), T(0.0), false};
   const T k = tangential_stiffness(p.g_star, a);
   // No contact area or no normal force: no spring, nothing to slide against (the history is
   // dropped, as a contact that opens loses it).
@@ -124,8 +126,13 @@ TangentialOutput<T> tangential(const Vec3<T>& n, const Vec3<T>& du, const T& f_n
   }
   out.stiffness = k;
   Vec3<T> xi = rotate_into_plane(s.xi, n);
+  const Vec3<T> xi_start = xi;
   const T du_n = dot3(du, n);
-  for (int c = 0; c < 3; ++c) xi[c] += du[c] - du_n * n[c];
+  Vec3<T> du_t;
+  for (int c = 0; c < 3; ++c) {
+    du_t[c] = du[c] - du_n * n[c];
+    xi[c] += du_t[c];
+  }
 
   const T limit = p.mu * f_n;  // Coulomb: |F_t| <= mu F_n
   const T len = sqrt(dot3(xi, xi));
@@ -141,25 +148,9 @@ TangentialOutput<T> tangential(const Vec3<T>& n, const Vec3<T>& du, const T& f_n
   s.xi = xi;
   s.dissipated += out.dissipated;
   for (int c = 0; c < 3; ++c) out.force[c] = -k * xi[c];
+  // -0.5 (F_start + F_end).du_t with F = -k xi: exact while the spring sticks at constant k.
+  out.work = T(0.5) * k * (dot3(xi_start, du_t) + dot3(xi, du_t));
   return out;
-}
-
-// Each law's own contact radius at total overlap delta (0 out of contact): the area the
-// tangential traction acts on.
-template <class T>
-T hertz_contact_radius(const T& delta, const T& r_star) {
-  using std::sqrt;
-  return scalar_of(delta) > 0.0 ? T(sqrt(r_star * delta)) : T(0.0);
-}
-template <class T>
-T storakers_contact_radius(const T& delta, const T& r_star, const StorakersParams<T>& p) {
-  using std::sqrt;
-  return scalar_of(delta) > 0.0 ? T(sqrt(T(2.0) * cached_c2(p) * r_star * delta)) : T(0.0);
-}
-template <class T>
-T harthong_contact_radius(const T& delta, const T& r_star) {
-  using std::sqrt;
-  return scalar_of(delta) > 0.0 ? T(sqrt(T(2.0) * r_star * delta)) : T(0.0);
 }
 
 }  // namespace densa::laws

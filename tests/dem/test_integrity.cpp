@@ -98,6 +98,11 @@ TEST_CASE("A resume with any other input is refused, naming what differs", "[dem
   // Every compaction option that changes a result.
   const std::vector<std::pair<Change, std::string>> options{
       {[](Inputs& in) { in.opt.loading = PathKind::die; }, "option.loading"},
+      {[](Inputs& in) {
+         in.opt.loading = PathKind::die;
+         in.opt.single_action = true;
+       },
+       "option.single_action"},  // named beside option.loading
       {[](Inputs& in) { in.opt.rho_max = 0.72; }, "option.rho_max"},
       {[](Inputs& in) { in.opt.servo = true; }, "option.servo"},
       {[](Inputs& in) { in.opt.servo_gain = 5; }, "option.servo_gain"},
@@ -109,6 +114,9 @@ TEST_CASE("A resume with any other input is refused, naming what differs", "[dem
       {[](Inputs& in) { in.opt.viscous_damping = 0.1; }, "option.viscous_damping"},
       {[](Inputs& in) { in.opt.mass_scale = 2; }, "option.mass_scale"},
       {[](Inputs& in) { in.opt.skin = 0.3; }, "option.skin"},
+      {[](Inputs& in) { in.opt.friction = 0.3; }, "option.friction"},
+      {[](Inputs& in) { in.opt.wall_friction = 0.3; }, "option.wall_friction"},
+      {[](Inputs& in) { in.opt.punch_friction = 0.3; }, "option.punch_friction"},
       {[](Inputs& in) { in.opt.voronoi_displacement = 0.2; }, "option.voronoi_displacement"},
       {[](Inputs& in) { in.opt.voronoi_volume = 0.02; }, "option.voronoi_volume"},
       {[](Inputs& in) { in.opt.voronoi_predict = false; }, "option.voronoi_predict"},

@@ -71,11 +71,12 @@ TEST_CASE("Tangential: a full load-reversal cycle dissipates 4 mu F_n (U - u*)",
   // trapezoidal loop area is exact.
   const double step = kUStar / 100.0;
   const int amplitude = 300;
+  double kernel_work = 0.0;  // the kernel's own work output, summed
   auto drive = [&](int from, int to, double& work) {
     const int dir = to > from ? 1 : -1;
     double f_old = kKt * s.xi[0];  // force the driver pushes with, -F_t = k_t xi
     for (int i = from; i != to; i += dir) {
-      tangential(n, Vec3<double>{dir * step, 0.0, 0.0}, kFn, kA, p, s);
+      kernel_work += tangential(n, Vec3<double>{dir * step, 0.0, 0.0}, kFn, kA, p, s).work;
       const double f_new = kKt * s.xi[0];
       work += 0.5 * (f_old + f_new) * dir * step;
       f_old = f_new;
@@ -85,12 +86,15 @@ TEST_CASE("Tangential: a full load-reversal cycle dissipates 4 mu F_n (U - u*)",
   drive(0, amplitude, first);  // virgin loading to U
   const double w0 = s.dissipated;
   CHECK(w0 == Approx(kMu * kFn * (amplitude * step - kUStar)).epsilon(1e-9));
+  CHECK(kernel_work == Approx(first).epsilon(1e-9));  // work of the virgin loading
+  kernel_work = 0.0;
   double loop = 0.0;
   drive(amplitude, -amplitude, loop);  // U -> -U
   drive(-amplitude, amplitude, loop);  // -U -> U
   const double expected = 4.0 * kMu * kFn * (amplitude * step - kUStar);
   CHECK(loop == Approx(expected).epsilon(1e-6));                 // the hysteresis loop's area
   CHECK(s.dissipated - w0 == Approx(expected).epsilon(1e-9));    // the kernel's counter
+  CHECK(kernel_work == Approx(expected).epsilon(1e-6));          // its work over the loop
   // The spring is back where the cycle started, on the Coulomb cone.
   CHECK(-kKt * s.xi[0] == Approx(-kMu * kFn).epsilon(1e-12));
 }
