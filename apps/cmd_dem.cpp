@@ -71,6 +71,11 @@ struct CompactArgs {
   bool no_voronoi_predict = false;
   bool servo = false;
   bool single_action = false;
+  bool cycle = false;
+  long hold_steps = 0;
+  double release_fraction = engine::CompactionOptions{}.release_fraction;
+  long cycle_output_steps = engine::CompactionOptions{}.cycle_output_steps;
+  double punch_stress_max_mpa = 0.0;
   double friction = 0.0, wall_friction = 0.0, punch_friction = 0.0;
   double output_drho = 0.005;
   int threads = 1;
@@ -105,6 +110,11 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
   o.voronoi_predict = !a.no_voronoi_predict;
   o.servo = a.servo;
   o.single_action = a.single_action;
+  o.cycle = a.cycle;
+  o.hold_steps = a.hold_steps;
+  o.release_fraction = a.release_fraction;
+  o.cycle_output_steps = a.cycle_output_steps;
+  o.punch_stress_max = a.punch_stress_max_mpa * 1e6;
   o.friction = a.friction;
   o.wall_friction = a.wall_friction;
   o.punch_friction = a.punch_friction;
@@ -119,8 +129,13 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
   if (!a.vtk.empty()) {
     std::filesystem::create_directories(a.vtk);
     hooks.on_measure = [&](const engine::Measurement& m, const auto& x, const auto& r, const auto& rho) {
-      io::write_vtk_particles(fmt::format("{}/particles_{:04d}.vtk", a.vtk, snapshot++), x, r, rho,
-                              fmt::format("densa compact step {} density {:.4f}", m.step, m.density));
+      // A press cycle's snapshots carry their phase in the name (one series per phase).
+      const std::string name = a.cycle ? fmt::format("{}/particles_{}_{:04d}.vtk", a.vtk,
+                                                     engine::kPhaseNames[m.phase], snapshot++)
+                                       : fmt::format("{}/particles_{:04d}.vtk", a.vtk, snapshot++);
+      io::write_vtk_particles(name, x, r, rho,
+                              fmt::format("densa compact step {} density {:.4f} phase {}", m.step,
+                                          m.density, engine::kPhaseNames[m.phase]));
     };
   }
   std::fprintf(stderr, "densa compact: %zu spheres, %s, %s, %s law, to rho %.3f\n",
@@ -142,7 +157,25 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
     for (const auto& [name, value] : o.describe()) options += (options.empty() ? "" : " ") + name + "=" + value;
     f.meta.emplace_back("options", options);
   }
-  f.meta.emplace_back("result", r.reached_target ? "reached rho_max" : "stopped: " + r.stop_reason);
+  f.meta.emplace_back("result", r.reached_target ? (a.cycle ? "press cycle done" : "reached rho_max")
+                                                 : "stopped: " + r.stop_reason);
+  if (r.cycle.done) {
+    const auto& c = r.cycle;
+    f.meta.emplace_back("phases", "0 compress, 1 hold, 2 unload (punch drawn back), 3 release (die walls "
+                                  "drawn back), 4 done");
+    f.meta.emplace_back("cycle_peak", fmt::format("density {:.6f}, top punch {:.6g} MPa, bottom/top {:.4f}, "
+                                                  "die walls {:.6g} MPa",
+                                                  c.peak_density, c.peak_punch_stress * 1e-6,
+                                                  c.peak_bottom_ratio, c.peak_die_stress * 1e-6));
+    f.meta.emplace_back("cycle_unloaded", fmt::format("density {:.6f} in the die, residual die-wall stress {:.6g} MPa",
+                                                      c.unloaded_density, c.residual_die_stress * 1e-6));
+    f.meta.emplace_back("cycle_released",
+                        fmt::format("density {:.6f} (particle extents), spring-back axial {:.4e} radial {:.4e}, "
+                                    "residual Love-Weber sxx {:.4g} syy {:.4g} szz {:.4g} MPa",
+                                    c.final_density, c.springback_axial, c.springback_radial,
+                                    c.residual_stress[0] * 1e-6, c.residual_stress[1] * 1e-6,
+                                    c.residual_stress[2] * 1e-6));
+  }
   f.meta.emplace_back("steps", fmt::format("{}{}", r.steps,
                                            r.resumed_from_step >= 0
                                                ? fmt::format(" (resumed at step {})", r.resumed_from_step)
@@ -172,6 +205,7 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
                         "contact_work_J", "damping_work_J", "step", "time_s", "dt_s", "max_rho_local",
                         "contacts_at_rho_cap"})
     f.columns.push_back(c);
+  if (a.cycle) f.columns.push_back("phase");
   const bool friction = o.frictional();
   if (friction) {
     f.columns.push_back("friction_work_J");
@@ -190,6 +224,7 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
                      m.contact_work, m.damping_work, double(m.step), m.time, m.dt, m.max_rho_local,
                      double(m.contacts_at_rho_cap)})
       row.push_back(v);
+    if (a.cycle) row.push_back(m.phase);
     if (friction) {
       row.push_back(m.friction_work);
       if (!periodic)
@@ -204,9 +239,26 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
                          "(from step %ld, at most %ld at once); see the curve's metadata\n",
                  law.rho_cap, r.rho_cap_steps, r.rho_cap_first_step, r.rho_cap_contacts_max);
   std::fprintf(stderr, "densa compact: %s in %ld steps, %.1f s (%ld tessellations, %.2f s) -> %s\n",
-               r.reached_target ? "reached rho_max" : r.stop_reason.c_str(), r.steps, r.wall_seconds,
-               r.tessellations, r.voronoi_seconds, a.out.c_str());
-  if (!a.plot.empty()) {
+               r.reached_target ? (a.cycle ? "press cycle done" : "reached rho_max") : r.stop_reason.c_str(),
+               r.steps, r.wall_seconds, r.tessellations, r.voronoi_seconds, a.out.c_str());
+  if (r.cycle.done)
+    std::fprintf(stderr, "densa compact: peak density %.4f, top punch %.4g MPa (bottom/top %.3f); residual die "
+                         "stress %.4g MPa; released: density %.4f, spring-back axial %.3g %%, radial %.3g %%\n",
+                 r.cycle.peak_density, r.cycle.peak_punch_stress * 1e-6, r.cycle.peak_bottom_ratio,
+                 r.cycle.residual_die_stress * 1e-6, r.cycle.final_density, 100 * r.cycle.springback_axial,
+                 100 * r.cycle.springback_radial);
+  if (!a.plot.empty() && a.cycle && !periodic) {
+    // The whole cycle: the punches and the die wall against the density (the unloading and the
+    // release come back along the density axis).
+    io::PlotSpec spec{fmt::format("DEM press cycle, {} spheres, {}, {} law", packing.centres.size(),
+                                  mat.name, a.law.law),
+                      "relative density (box)", "wall stress [MPa] (compression positive)", false, {}};
+    const auto rho = f.column("rho");
+    spec.series.push_back({"top punch (zhi)", rho, f.column("wall_zhi_MPa")});
+    spec.series.push_back({"bottom punch (zlo)", rho, f.column("wall_zlo_MPa")});
+    spec.series.push_back({"die wall (xlo)", rho, f.column("wall_xlo_MPa")});
+    io::plot(a.plot, spec);
+  } else if (!a.plot.empty()) {
     io::PlotSpec spec{fmt::format("DEM {} compaction, {} spheres, {}, {} law", a.path,
                                   packing.centres.size(), mat.name, a.law.law),
                       "relative density", "stress [MPa] (compression positive)", false, {}};
@@ -281,6 +333,17 @@ void register_dem(CLI::App& app, const Context& ctx) {
     cmd->add_flag("--no-voronoi-predict", a->no_voronoi_predict,
                   "Between tessellations scale the cells with the box (default: first-order update from the motion)");
     cmd->add_flag("--single-action", a->single_action, "Die between walls: only the top punch moves");
+    cmd->add_flag("--cycle", a->cycle,
+                  "Press cycle (die between walls): compress to --rho-max or --punch-stress-MPa, hold, "
+                  "unload the punch, release the die walls");
+    cmd->add_option("--punch-stress-MPa", a->punch_stress_max_mpa, "Die: stop compressing at this top punch stress (0: off)")
+        ->capture_default_str();
+    cmd->add_option("--hold-steps", a->hold_steps, "Press cycle: steps at rest after the compression")->capture_default_str();
+    cmd->add_option("--release-fraction", a->release_fraction,
+                    "Press cycle: a wall is off when its force is below this share of its value at the phase's start")
+        ->capture_default_str();
+    cmd->add_option("--cycle-output-steps", a->cycle_output_steps, "Press cycle: a curve point every this many steps after the compression")
+        ->capture_default_str();
     cmd->add_option("--friction", a->friction, "Coulomb friction between particles, in [0, 2] (0: frictionless)")
         ->capture_default_str();
     cmd->add_option("--wall-friction", a->wall_friction, "Coulomb friction against the x and y walls (the die)")

@@ -69,6 +69,9 @@ struct Clock {
   long step = 0;
   double time = 0.0, dt = 0.0, next_output = 0.0, strain = 0.0;
   bool have_contact = false;
+  Phase phase = Phase::compress;
+  long phase_start = 0;     // step the phase began
+  double phase_peak = 0.0;  // force on the walls the phase draws back, at its start [N]
 };
 
 // A pair contact's branch vector, from i to j's periodic image (L: the box edges).
@@ -424,22 +427,106 @@ class Compaction {
     }
   }
 
-  // The target density or stress, or the step budget; the last measurement.
+  // The target density or stress, or the step budget; the last measurement. In a press cycle
+  // the target ends the compression only, and the cycle's last phase ends the run.
   bool stop_reached() {
     const double d = density();
-    if (d >= opt_.rho_max) {
+    if (clock_.phase == Phase::compress && compression_target(d)) {
+      if (opt_.cycle) {
+        measure(d);
+        begin_phase(opt_.hold_steps > 0 ? Phase::hold : Phase::unload);
+        return false;
+      }
       res_.reached_target = true;
-    } else if (opt_.stress_max > 0 && mean_stress() >= opt_.stress_max) {
+    } else if (clock_.phase != Phase::compress && cycle_phase()) {
       res_.reached_target = true;
-      res_.stop_reason = fmt::format("mean stress reached {:.4g} Pa at density {:.4f}", opt_.stress_max, d);
     } else if (clock_.step >= opt_.max_steps) {
-      res_.stop_reason = fmt::format("max_steps = {} reached at density {:.4f}", opt_.max_steps, d);
+      res_.stop_reason = fmt::format("max_steps = {} reached at density {:.4f} ({})", opt_.max_steps, d,
+                                     kPhaseNames[int(clock_.phase)]);
     } else {
       return false;
     }
     measure(d);
     return true;
   }
+  bool compression_target(double d) {
+    if (d >= opt_.rho_max) return true;
+    if (opt_.stress_max > 0 && mean_stress() >= opt_.stress_max) {
+      res_.stop_reason = fmt::format("mean stress reached {:.4g} Pa at density {:.4f}", opt_.stress_max, d);
+      return true;
+    }
+    if (opt_.punch_stress_max > 0 && wall_stress(5) >= opt_.punch_stress_max) {
+      res_.stop_reason = fmt::format("top punch stress reached {:.4g} Pa at density {:.4f}",
+                                     opt_.punch_stress_max, d);
+      return true;
+    }
+    return false;
+  }
+
+  // 0b. The press cycle after the compression: hold, unload the punch until the larger punch
+  // force is below release_fraction of its value when the unloading began, then release the
+  // compact (die walls and punch drawn back) until every wall force is below that fraction of
+  // the largest at the release's start. Each phase's end is a curve point; true when done.
+  bool cycle_phase() {
+    const auto& F = t_.wall_force;
+    const double frac = opt_.release_fraction;
+    switch (clock_.phase) {
+      case Phase::hold:
+        if (clock_.step - clock_.phase_start < opt_.hold_steps) return false;
+        measure(density());
+        begin_phase(Phase::unload);
+        return false;
+      case Phase::unload:
+        if (std::max(F[4], F[5]) > frac * clock_.phase_peak) return false;
+        measure(density());
+        begin_phase(Phase::release);
+        return false;
+      case Phase::release:
+        if (*std::max_element(F.begin(), F.end()) > frac * clock_.phase_peak) return false;
+        finish_cycle();
+        return true;
+      default:
+        return true;
+    }
+  }
+  void begin_phase(Phase next) {
+    auto& c = res_.cycle;
+    const auto& F = t_.wall_force;
+    if (clock_.phase == Phase::compress) {
+      c.peak_density = density();
+      c.peak_punch_stress = wall_stress(5);
+      c.peak_bottom_ratio = c.peak_punch_stress > 0 ? wall_stress(4) / c.peak_punch_stress : 0.0;
+      c.peak_die_stress = die_stress();
+      box_at_peak_ = box_.size();
+    } else if (clock_.phase == Phase::unload) {
+      c.unloaded_density = density();
+      c.residual_die_stress = die_stress();
+    }
+    clock_.phase = next;
+    clock_.phase_start = clock_.step;
+    clock_.phase_peak = next == Phase::release ? *std::max_element(F.begin(), F.end())
+                                               : std::max(F[4], F[5]);
+  }
+  // The free compact. A wall drawn back until its force vanishes stands at the compact's
+  // surface (no overlap under the mirror rule), so the walls measure the spring-back against
+  // the die and the punch gap at the peak. Its density is the peak's over that growth.
+  void finish_cycle() {
+    auto& c = res_.cycle;
+    const Eigen::Vector3d box = box_.size();
+    const Eigen::Vector3d growth{box[0] / box_at_peak_[0], box[1] / box_at_peak_[1], box[2] / box_at_peak_[2]};
+    c.springback_axial = growth[2] - 1.0;
+    c.springback_radial = 0.5 * (growth[0] + growth[1]) - 1.0;
+    c.final_density = c.peak_density / growth.prod();
+    const double volume = solid_ / c.final_density;
+    for (int a = 0; a < 3; ++a) c.residual_stress[a] = t_.love_weber[a] / volume;
+    c.done = true;
+    clock_.phase = Phase::done;
+  }
+  double wall_stress(int w) const {
+    const Eigen::Vector3d L = box_.size();
+    return t_.wall_force[w] / (L.prod() / L[w / 2]);
+  }
+  double die_stress() const { return 0.25 * (wall_stress(0) + wall_stress(1) + wall_stress(2) + wall_stress(3)); }
 
   // 1. Neighbours: rebuilt on displacement (neighbours.hpp).
   void neighbours() {
@@ -678,6 +765,13 @@ class Compaction {
   // per step is kept, so the density path is that of the strain-controlled run.
   std::array<double, 3> axis_strain() const {
     std::array<double, 3> strain{};
+    if (clock_.phase != Phase::compress) {  // the press cycle draws walls back, or holds
+      if (clock_.phase == Phase::unload) strain[2] = -opt_.strain_per_step;
+      // Released, the compact grows axially too (the strain the die wall's friction held):
+      // the punch follows it out.
+      if (clock_.phase == Phase::release) strain = {-opt_.strain_per_step, -opt_.strain_per_step, -opt_.strain_per_step};
+      return strain;
+    }
     for (int a = 0; a < 3; ++a) strain[a] = loaded_[a] ? opt_.strain_per_step : 0.0;
     if (!(opt_.servo && opt_.loading == PathKind::isostatic)) return strain;
     const Eigen::Vector3d Ls = box_.size();
@@ -702,8 +796,10 @@ class Compaction {
     const std::array<double, 3> strain = axis_strain();
     auto& x_tess = density_.tessellated_positions();
     fr_.remap = {};
+    double largest = 0.0;
     for (int a = 0; a < 3; ++a) {
-      if (!loaded_[a]) continue;
+      largest = std::max(largest, std::abs(strain[a]));
+      if (!loaded_[a] && strain[a] == 0.0) continue;
       const double lambda = std::exp(-strain[a]);
       if (box_.is_periodic) fr_.remap[a] = 1.0 / lambda - 1.0;
       const double L = box_.hi[a] - box_.lo[a];
@@ -729,7 +825,7 @@ class Compaction {
         t_.wall_work += (t_.wall_force[2 * a] + t_.wall_force[2 * a + 1]) * move;
       }
     }
-    clock_.strain += *std::max_element(strain.begin(), strain.end());  // bounds wall motion
+    clock_.strain += largest;  // bounds wall motion
   }
 
   // 6. Time: the step taken, and the next step from the largest critical stiffness per
@@ -761,6 +857,10 @@ class Compaction {
 
   // 7. Measurement at density intervals.
   void measure_if_due() {
+    if (clock_.phase != Phase::compress) {
+      if ((clock_.step - clock_.phase_start) % opt_.cycle_output_steps == 0) measure(density());
+      return;
+    }
     const double d = density();
     if (d >= clock_.next_output + opt_.output_drho) {
       measure(d);
@@ -800,6 +900,7 @@ class Compaction {
     const auto& rho = density_.rho();
     m.max_rho_local = *std::max_element(rho.begin(), rho.end());
     m.contacts_at_rho_cap = t_.capped;
+    m.phase = int(clock_.phase);
     res_.curve.push_back(m);
     if (hooks_.on_measure)
       hooks_.on_measure(m, p_.in_input_order(p_.x), p_.in_input_order(p_.r), p_.in_input_order(rho));
@@ -830,6 +931,11 @@ class Compaction {
     ar.field(res_.rho_cap_steps);
     ar.field(res_.rho_cap_contacts_max);
     ar.field(res_.rho_cap_first_step);
+    ar.field(clock_.phase);
+    ar.field(clock_.phase_start);
+    ar.field(clock_.phase_peak);
+    ar.field(res_.cycle);
+    ar.field(box_at_peak_);
     if constexpr (Friction) {  // the springs are in the contacts
       ar.field(p_.w);
       for (double* v : {&fr_.dt, &fr_.remap[0], &fr_.remap[1], &fr_.remap[2], &t_.friction_work})
@@ -883,6 +989,7 @@ class Compaction {
   Tallies t_;
   Clock clock_;
   std::vector<ForceSums> sums_;
+  Eigen::Vector3d box_at_peak_ = Eigen::Vector3d::Ones();  // press cycle: the box at the peak
   FrictionInputs fr_;  // frictional scenes: coefficients, and the last step's motion
   std::array<bool, 3> loaded_{};
   double dt_ceiling_ = 0.0, solid_ = 0.0;
@@ -905,6 +1012,12 @@ void CompactionOptions::validate() const {
   if (!(dt_safety > 0 && dt_safety < 1.4)) bad("dt_safety", dt_safety, "(0, 1.4)");
   if (!(fixed_dt >= 0)) bad("fixed_dt", fixed_dt, "[0, inf)");
   if (!(stress_max >= 0)) bad("stress_max", stress_max, "[0, inf) Pa");
+  if (!(punch_stress_max >= 0)) bad("punch_stress_max", punch_stress_max, "[0, inf) Pa");
+  if ((cycle || punch_stress_max > 0) && loading != PathKind::die)
+    throw InputError("compaction options cycle and punch_stress_max need the die path");
+  if (hold_steps < 0) bad("hold_steps", double(hold_steps), "[0, inf)");
+  if (!(release_fraction > 0 && release_fraction < 0.5)) bad("release_fraction", release_fraction, "(0, 0.5)");
+  if (cycle_output_steps < 1) bad("cycle_output_steps", double(cycle_output_steps), "[1, inf)");
   if (threads < 1 || threads > 256) bad("threads", threads, "[1, 256]");
   if (!(local_damping >= 0 && local_damping < 1)) bad("local_damping", local_damping, "[0, 1)");
   if (!(viscous_damping >= 0 && viscous_damping < 1)) bad("viscous_damping", viscous_damping, "[0, 1)");
@@ -937,6 +1050,11 @@ laws::Description CompactionOptions::describe() const {
           {"servo", servo ? "on" : "off"},
           {"servo_gain", num(servo_gain)},
           {"stress_max", num(stress_max)},
+          {"punch_stress_max", num(punch_stress_max)},
+          {"cycle", cycle ? "on" : "off"},
+          {"hold_steps", std::to_string(hold_steps)},
+          {"release_fraction", num(release_fraction)},
+          {"cycle_output_steps", std::to_string(cycle_output_steps)},
           {"strain_per_step", num(strain_per_step)},
           {"dt_safety", num(dt_safety)},
           {"fixed_dt", num(fixed_dt)},
@@ -967,6 +1085,9 @@ CompactionResult run_compaction(const Packing& packing, const Material& mat, con
   const bool all_walls = !packing.periodic[0] && !packing.periodic[1] && !packing.periodic[2];
   if (!all_periodic && !all_walls)
     throw InputError("compaction: the box must be periodic along all axes or walled on all sides");
+  if (all_periodic && (opt.cycle || opt.punch_stress_max > 0 || opt.single_action))
+    throw InputError("compaction options cycle, punch_stress_max and single_action need a die "
+                     "between walls; the packing is periodic");
   if (!(opt.rho_max > packing.density()))
     throw InputError(fmt::format("compaction: rho_max = {} must exceed the packing's density {:.4f}",
                                  opt.rho_max, packing.density()));

@@ -19,6 +19,8 @@
 //   6. time step from the largest critical stiffness per particle: dt = safety sqrt(m_i / K_i);
 //      an overlap beyond 1.5 R or a non-finite force stops the run with the contact and step;
 //   7. measurement at density intervals; checkpoints (dem/io/checkpoint.hpp) on wall time.
+// A press cycle (CompactionOptions::cycle) runs the same stages through its phases (Phase):
+// after the compression the walls hold, then move back (stop_reached -> cycle_phase).
 // Friction (CompactionOptions::friction, wall_friction, punch_friction > 0): the tangential
 // spring of laws/tangential.hpp on every contact in stage 3, and rotation in stage 4; a
 // frictionless scene compiles neither (Compaction<Law, false>) and keeps its numbers.
@@ -34,6 +36,11 @@
 
 namespace densa::engine {
 
+// The phases of a press cycle (CompactionOptions::cycle), in order; a plain compaction stays
+// in `compress`.
+enum class Phase { compress, hold, unload, release, done };
+inline constexpr std::array<const char*, 5> kPhaseNames{"compress", "hold", "unload", "release", "done"};
+
 struct CompactionOptions {
   PathKind loading = PathKind::isostatic;  // isostatic or die (z compressed, x and y fixed)
   bool single_action = false;       // die between walls: only the top punch (z hi) moves; the
@@ -43,6 +50,17 @@ struct CompactionOptions {
                                     // their stresses stay equal (the mean strain per step kept)
   double servo_gain = 10.0;         // relative strain-rate change per relative stress excess
   double stress_max = 0.0;          // ... or when the mean stress reaches this [Pa] (0: off)
+  double punch_stress_max = 0.0;    // ... or when the top punch stress reaches this [Pa] (die
+                                    // between walls; 0: off)
+  // The press cycle (die between walls): the compression above, then `hold_steps` at rest,
+  // the punch drawn back until the larger punch force is below `release_fraction` of its peak,
+  // then the die walls drawn back until theirs are (the compact released, as after ejection,
+  // without the drag through the die: docs/physics.md, "Press cycle"). The walls move at
+  // strain_per_step in both.
+  bool cycle = false;
+  long hold_steps = 0;
+  double release_fraction = 1e-3;
+  long cycle_output_steps = 25;     // a curve point every this many steps after the compression
   double strain_per_step = 2e-6;    // log strain of each loaded axis per step (sets I)
   double dt_safety = 0.3;           // dt = safety * min_i sqrt(m_i / K_i), in (0, 1.4)
   double fixed_dt = 0.0;            // > 0: use this step instead (tests of the stability check)
@@ -98,6 +116,22 @@ struct Measurement {
   long tessellations = 0, neighbour_builds = 0;
   double max_rho_local = 0.0;
   long contacts_at_rho_cap = 0;  // contacts that read rho at the law's cap in the last step
+  int phase = 0;  // Phase, as its number
+};
+
+// What a press cycle leaves: the state at the peak, after unloading, after the release.
+struct CycleSummary {
+  bool done = false;
+  double peak_density = 0.0, peak_punch_stress = 0.0;  // top punch [Pa]
+  double peak_bottom_ratio = 0.0;  // bottom / top punch stress at the peak
+  double peak_die_stress = 0.0;    // mean of the four die walls [Pa]
+  double unloaded_density = 0.0;   // in the die, punch off
+  double residual_die_stress = 0.0;  // die walls after unloading [Pa]: the stress locked in
+  // The compact after the release: its spring-back against the die at the peak, axial
+  // (height) and radial (mean of x and y), measured by the walls where they let go
+  // (engine.cpp, finish_cycle), and its density (the peak's over that growth).
+  double final_density = 0.0, springback_axial = 0.0, springback_radial = 0.0;
+  std::array<double, 3> residual_stress{};  // Love-Weber of the free compact [Pa]
 };
 
 struct CompactionResult {
@@ -105,6 +139,7 @@ struct CompactionResult {
   long resumed_from_step = -1;  // >= 0 when the run continued a checkpoint
   bool reached_target = false;
   std::string stop_reason;
+  CycleSummary cycle;  // press cycles only
   double wall_seconds = 0.0;
   long steps = 0, tessellations = 0, neighbour_builds = 0;
   long refreshes_skipped = 0;  // steps whose refresh the policy asked for but the rho0 bound

@@ -107,6 +107,19 @@ TEST_CASE("A resume with any other input is refused, naming what differs", "[dem
       {[](Inputs& in) { in.opt.servo = true; }, "option.servo"},
       {[](Inputs& in) { in.opt.servo_gain = 5; }, "option.servo_gain"},
       {[](Inputs& in) { in.opt.stress_max = 1e8; }, "option.stress_max"},
+      {[](Inputs& in) {
+         in.opt.loading = PathKind::die;
+         in.opt.punch_stress_max = 1e8;
+       },
+       "option.punch_stress_max"},
+      {[](Inputs& in) {
+         in.opt.loading = PathKind::die;
+         in.opt.cycle = true;
+       },
+       "option.cycle"},
+      {[](Inputs& in) { in.opt.hold_steps = 100; }, "option.hold_steps"},
+      {[](Inputs& in) { in.opt.release_fraction = 0.01; }, "option.release_fraction"},
+      {[](Inputs& in) { in.opt.cycle_output_steps = 10; }, "option.cycle_output_steps"},
       {[](Inputs& in) { in.opt.strain_per_step = 1e-5; }, "option.strain_per_step"},
       {[](Inputs& in) { in.opt.dt_safety = 0.2; }, "option.dt_safety"},
       {[](Inputs& in) { in.opt.fixed_dt = 1e-9; }, "option.fixed_dt"},
