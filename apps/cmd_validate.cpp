@@ -49,6 +49,9 @@ void register_validate(CLI::App& app, const Context& ctx) {
                 "fitted, surface fraction fitted)");
   cmd->add_option("--large", o.large, "Also a periodic isostatic packing of this many spheres (e.g. 4000)")
       ->capture_default_str();
+  cmd->add_option("--friction", o.friction, "Press cycles: Coulomb friction between particles")->capture_default_str();
+  cmd->add_option("--wall-friction", o.wall_friction, "Press cycles: die-wall friction (also run without)")
+      ->capture_default_str();
   cmd->add_option("--strain-per-step", o.strain_per_step, "DEM log strain per step")->capture_default_str();
   cmd->add_option("--out", o.out, "Report folder")->capture_default_str();
   cmd->callback([a, &ctx] { run(*a, ctx); });

@@ -28,6 +28,8 @@ void ValidationOptions::validate() const {
   require(rho_max > 0 && rho_max < 1, "--rho-max", rho_max, "(0, 1)");
   require(strain_per_step > 0 && strain_per_step < 0.1, "--strain-per-step", strain_per_step,
           "(0, 0.1)");
+  require(friction >= 0 && friction <= 2, "--friction", friction, "[0, 2]");
+  require(wall_friction > 0 && wall_friction <= 2, "--wall-friction", wall_friction, "(0, 2]");
   if (densities.empty()) throw InputError("validate: densities is empty (comparison densities)");
   for (std::size_t k = 0; k < densities.size(); ++k) {
     require(densities[k] > 0 && densities[k] < 1, "densities[k]", densities[k], "(0, 1)");

@@ -23,6 +23,9 @@ struct ValidationOptions {
   // its surface fraction, and run so in the lattices and the random packings.
   bool volume_conserving = false;
   double strain_per_step = 2e-6;   // random packings (the lattices and the large run use their own)
+  // The frictional die: single-action press cycles of the random packings with the fitted law,
+  // particle friction `friction`, die-wall friction 0 and `wall_friction`.
+  double friction = 0.3, wall_friction = 0.3;
   std::vector<double> densities{0.7, 0.8, 0.85, 0.9, 0.95};  // where the DEM is compared
   std::string out = "out/validate";
   std::string command_line;        // recorded in every file

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "apps/common_options.hpp"
+#include "dem/common/error.hpp"
 #include "apps/validate/references.hpp"
 #include "dem/engine/engine.hpp"
 #include "dem/io/curve_file.hpp"
@@ -155,6 +156,39 @@ LargeRun run_large(const ValidationReport& rep) {
   return lr;
 }
 
+// Single-action press cycles with the fitted law and particle friction, without and with
+// die-wall friction, on the seeds' packings.
+PressSection run_press(const ValidationReport& rep) {
+  const auto& opt = rep.options;
+  PressSection ps{rep.laws[2].name, opt.friction, {}};
+  for (double mu_w : {0.0, opt.wall_friction}) {
+    PressCase pc{mu_w, {}, 0, 0.0};
+    for (int seed = 1; seed <= opt.seeds; ++seed) {
+      const auto [packing, pf] = seed_packing(opt, seed, rep.provenance);
+      engine::CompactionOptions o;
+      o.loading = PathKind::die;
+      o.single_action = true;
+      o.cycle = true;
+      o.rho_max = opt.rho_max;
+      o.strain_per_step = opt.strain_per_step;
+      o.friction = opt.friction;
+      o.wall_friction = mu_w;
+      o.progress_seconds = 0;
+      const auto r = engine::run_compaction(packing, rep.material, rep.laws[2].law, o);
+      if (!r.cycle.done)
+        throw SimulationError(fmt::format("validate: the press cycle of seed {} (die-wall friction {}) stopped: {}",
+                                          seed, mu_w, r.stop_reason));
+      pc.seeds.push_back(r.cycle);
+      pc.steps += r.steps;
+      pc.seconds += r.wall_seconds;
+      std::fprintf(stderr, "densa validate: press cycle, die-wall friction %g, seed %d: %ld steps, %.1f s\n",
+                   mu_w, seed, r.steps, r.wall_seconds);
+    }
+    ps.cases.push_back(std::move(pc));
+  }
+  return ps;
+}
+
 // Reads the references and chooses the two compared with the DEM, before any output.
 ReferenceRoles read_references(ValidationReport& rep) {
   const auto& opt = rep.options;
@@ -222,6 +256,7 @@ ValidationReport run_validation(const ValidationOptions& opt) {
   for (auto lat : {unitcell::Lattice::sc, unitcell::Lattice::bcc, unitcell::Lattice::fcc})
     rep.lattices.push_back(check_lattice(lat, rep.laws[2].law, rep));
   if (opt.large > 0) rep.large = run_large(rep);
+  rep.press = run_press(rep);
   rep.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return rep;
 }

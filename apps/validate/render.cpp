@@ -1,5 +1,7 @@
 #include "apps/validate/render.hpp"
 
+#include "apps/validate/pipeline.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <initializer_list>
@@ -16,8 +18,8 @@ namespace {
 
 std::string cell(double v) { return std::isfinite(v) ? fmt::format("{:.2f}", v) : "-"; }
 
-std::string cell(const Spread& s) {
-  return s.n ? fmt::format(" {:.2f} ({:.2f}-{:.2f}) |", s.mean, s.min, s.max) : " - |";
+std::string cell(const Spread& s, int digits = 2) {
+  return s.n ? fmt::format(" {0:.{3}f} ({1:.{3}f}-{2:.{3}f}) |", s.mean, s.min, s.max, digits) : " - |";
 }
 
 std::string header(const ValidationReport& r) {
@@ -106,6 +108,39 @@ std::string large_section(const LargeRun& l) {
   return md + "\n![large](dem_large.png)\n\n";
 }
 
+std::string press_section(const ValidationReport& r, const PressSection& ps) {
+  std::string md = fmt::format(
+      "## 4. The die as a press: single-action press cycles, {}, particle friction {}\n\n"
+      "Each seed's packing compressed by the top punch alone to rho {}, the punch drawn back until "
+      "it lets go, then the die walls released (docs/physics.md, \"Press cycle\"); mean over "
+      "seeds (min-max).\n\n"
+      "| die-wall friction | top punch at the peak [MPa] | bottom / top | die wall at the peak "
+      "[MPa] | residual die wall [MPa] | spring-back axial [%] | radial [%] | density released | steps "
+      "| s |\n|---|---|---|---|---|---|---|---|---|---|\n",
+      ps.law, ps.friction, r.options.rho_max);
+  for (const auto& pc : ps.cases) {
+    auto col = [&](auto get, double scale, int digits = 2) {
+      std::vector<double> v;
+      for (const auto& c : pc.seeds) v.push_back(get(c) * scale);
+      return cell(spread(v), digits);
+    };
+    const long runs = static_cast<long>(pc.seeds.size());
+    md += fmt::format("| {} |", pc.wall_friction) +
+          col([](const engine::CycleSummary& c) { return c.peak_punch_stress; }, 1e-6) +
+          col([](const engine::CycleSummary& c) { return c.peak_bottom_ratio; }, 1.0, 3) +
+          col([](const engine::CycleSummary& c) { return c.peak_die_stress; }, 1e-6) +
+          col([](const engine::CycleSummary& c) { return c.residual_die_stress; }, 1e-6) +
+          col([](const engine::CycleSummary& c) { return c.springback_axial; }, 100.0) +
+          col([](const engine::CycleSummary& c) { return c.springback_radial; }, 100.0, 3) +
+          col([](const engine::CycleSummary& c) { return c.final_density; }, 1.0, 4) +
+          fmt::format(" {} | {:.1f} |\n", runs ? pc.steps / runs : 0, pc.seconds);
+  }
+  return md + "\nDie-wall friction carries part of the punch load into the die: the bottom punch "
+              "sees less than the top one (the density gradient that cracks parts). The "
+              "Harthong law's elastic unloading is soft in a dense packing, so its spring-back "
+              "is larger than a real compact's.\n\n";
+}
+
 void write_path_outputs(const ValidationReport& r, const PathComparison& pc) {
   const auto& ref = r.references.at(pc.reference);
   io::PlotSpec spec{fmt::format("{}: {} {} spheres, DEM against FE unit cell", r.material.name,
@@ -152,12 +187,13 @@ std::string render_markdown(const ValidationReport& r) {
   for (const auto& pc : r.paths) md += path_table(r, pc);
   md += lattice_section(r);
   if (r.large) md += large_section(*r.large);
+  if (r.press) md += press_section(r, *r.press);
   md += r.options.volume_conserving
-            ? "## 4. Known limits\n\n- Volume-conserving particles grow uniformly (Arzt), with one "
+            ? "## 5. Known limits\n\n- Volume-conserving particles grow uniformly (Arzt), with one "
               "surface fraction per material: the FE's bulge is not resolved; the random packing "
               "is another structure than the SC cell, so its lateral / axial ratio need not be the "
               "cell's.\n"
-            : "## 4. Known limits\n\n- In closed die no pairwise law on rigid spheres loads the "
+            : "## 5. Known limits\n\n- In closed die no pairwise law on rigid spheres loads the "
               "lateral faces of the cubic cell (the FE sphere does; `--volume-conserving` fits and "
               "runs the law with growing particles); in random packings lateral stress comes from "
               "contact orientation only.\n";

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "apps/validate/options.hpp"
+#include "dem/engine/engine.hpp"
 #include "dem/io/provenance.hpp"
 #include "dem/common/law_model.hpp"
 #include "dem/common/material.hpp"
@@ -81,6 +82,20 @@ struct LargeRun {
   std::vector<LargeLaw> laws;
 };
 
+// The die as a press: single-action press cycles (compress to rho_max, unload, release) of
+// the seeds' packings with the fitted law and particle friction, per die-wall friction.
+struct PressCase {
+  double wall_friction = 0.0;
+  std::vector<engine::CycleSummary> seeds;
+  long steps = 0;
+  double seconds = 0.0;
+};
+struct PressSection {
+  std::string law;  // LawCase::name
+  double friction = 0.0;
+  std::vector<PressCase> cases;  // die-wall friction 0, then ValidationOptions::wall_friction
+};
+
 struct ValidationReport {
   ValidationOptions options;  // what was asked (sizes, seeds, densities, out)
   Material material;
@@ -93,6 +108,7 @@ struct ValidationReport {
   std::vector<PathComparison> paths;  // isostatic, then die
   std::vector<LatticeCheck> lattices;
   std::optional<LargeRun> large;
+  std::optional<PressSection> press;
   double total_seconds = 0.0;
 };
 

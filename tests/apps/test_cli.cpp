@@ -1,6 +1,7 @@
 // The densa CLI end to end: a good run writes a complete file; bad input gives a clear message
 // naming the option or file and the allowed values, a non-zero exit, and no output file.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -163,6 +164,44 @@ TEST_CASE("densa pack, compact and voronoi run and reject bad input", "[cli][dem
   expect_error("compact --packing " + pack + " --rho-max 0.2", "must exceed the packing's density");
   expect_error("compact --packing /nonexistent.txt", "cannot open the packing file");
   expect_error("pack --count 10 --density 0.7", "density = 0.7 must be in (0, 0.6)");
+  expect_error("compact --packing " + pack + " --friction 3",
+               "friction = 3 is outside the allowed range [0, 2]");
+  expect_error("compact --packing " + pack + " --path die --cycle",
+               "need a die between walls; the packing is periodic");
+}
+
+TEST_CASE("densa compact --cycle writes every phase: a phase column, the cycle's summary, VTK per phase",
+          "[cli][dem][cycle]") {
+  const auto dir = scratch();
+  const auto pack = (dir / "w32.txt").string();
+  auto r = run_densa("pack --count 32 --seed 4 --out " + pack);
+  REQUIRE(r.status == 0);
+  const auto curve = (dir / "cycle.csv").string();
+  const auto vtk = dir / "vtk";
+  r = run_densa("compact --packing " + pack + " --material lead --law harthong --path die --single-action "
+                "--cycle --friction 0.3 --wall-friction 0.3 --rho-max 0.8 --strain-per-step 2e-5 --out " +
+                curve + " --vtk " + vtk.string());
+  INFO(r.output);
+  REQUIRE(r.status == 0);
+  CHECK_THAT(r.output, Catch::Contains("press cycle done"));
+  const auto c = densa::io::read_curve_file(curve);
+  const auto phase = c.column("phase");
+  REQUIRE(!phase.empty());
+  CHECK(phase.front() == 0);
+  CHECK(phase.back() == 4);
+  CHECK(std::count(phase.begin(), phase.end(), 2.0) > 0);
+  CHECK(c.find_meta("cycle_released")->find("spring-back axial") != std::string::npos);
+  CHECK(c.find_meta("options")->find("cycle=on") != std::string::npos);
+  // 0.3 at full precision (17 significant digits), as in the checkpoint's key.
+  CHECK(c.find_meta("options")->find("wall_friction=0.29999999999999999") != std::string::npos);
+  CHECK(!c.column("friction_work_J").empty());
+  for (const char* ph : {"compress", "unload", "done"}) {
+    bool found = false;
+    for (const auto& e : std::filesystem::directory_iterator(vtk))
+      found = found || e.path().filename().string().rfind(std::string("particles_") + ph + "_", 0) == 0;
+    INFO(ph);
+    CHECK(found);
+  }
 }
 
 TEST_CASE("densa fe-reference rejects bad input before running the solver", "[cli][fe]") {
@@ -189,4 +228,5 @@ TEST_CASE("densa validate chooses its references by metadata and rejects bad inp
   expect_error("validate --material lead --data " + iso_copper + " " + die,
                "ref_copper_iso.csv: reference curve of material 'copper', not of --material 'lead'");
   expect_error("validate --seeds 0", "--seeds = 0 is outside the allowed range [1, inf)");
+  expect_error("validate --wall-friction 0", "--wall-friction = 0 is outside the allowed range (0, 2]");
 }

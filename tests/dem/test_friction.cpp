@@ -1,6 +1,6 @@
 // Friction in the engine: a sphere sliding and a sphere spinning between two punches at the
 // Coulomb limit against closed forms, the energy bookkeeping with the friction work, the force
-// balance of a frictional die, and a frictional checkpoint.
+// balance of a frictional die, Janssen's punch stress ratio, and a frictional checkpoint.
 #include <catch2/catch.hpp>
 #include <array>
 #include <cmath>
@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "dem/engine/engine.hpp"
+#include "dem/engine/janssen.hpp"
 #include "dem/common/error.hpp"
 
 using namespace densa;
@@ -242,4 +243,26 @@ TEST_CASE("A frictional run resumes from its checkpoint to the same curve; other
   CHECK_THROWS_WITH(run_compaction(packing, lead, law, o),
                     Catch::Contains("other inputs") && Catch::Contains("option.friction: checkpoint"));
   std::filesystem::remove(o.checkpoint);
+}
+
+TEST_CASE("A tall frictional die follows Janssen: bottom/top punch stress = exp(-4 mu_w K H / W)",
+          "[dem][friction][janssen]") {
+  // The scene of dem/engine/janssen.hpp (2000 spheres, W about 10.6 diameters), seed 1, K
+  // measured in the run. Tolerance 10 %: over 5 seeds (bench/logs/janssen-2026-12-17.txt)
+  // ratio / prediction - 1 has means of -4.0, -0.0, +3.6 % and standard deviations of 2.9,
+  // 3.5, 2.2 % for mu_w = 0.1, 0.2, 0.3 (largest of the 15 runs 7.2 %): 10 % is about the mean
+  // plus two standard deviations. In narrower dies (600 and 1200 spheres) the mu_w = 0.3 runs
+  // lie 12-17 % above Janssen on average: the benchmark shows the trend with the width.
+  const JanssenScene scene;
+  for (double mu_w : {0.1, 0.2, 0.3}) {
+    const JanssenRun j = janssen_run(scene, mu_w, 1);
+    INFO("mu_w " << mu_w << ": K " << j.k << ", H/W " << j.aspect << ", bottom/top " << j.ratio
+                 << ", Janssen " << j.predicted << ", mobilised mu " << j.mu_mobilised);
+    CHECK(j.k > 0.3);  // a lateral stress, well below the axial one
+    CHECK(j.k < 1.0);
+    CHECK(j.ratio == Approx(j.predicted).epsilon(0.10));
+    // Most of mu_w acts at the wall, and never more (Coulomb): 84-90 % in the benchmark.
+    CHECK(j.mu_mobilised > 0.7 * mu_w);
+    CHECK(j.mu_mobilised <= mu_w * (1 + 1e-12));
+  }
 }

@@ -12,6 +12,7 @@
 namespace v = densa::apps::validate;
 using densa::unitcell::Lattice;
 using densa::PathKind;
+namespace engine = densa::engine;
 
 namespace {
 densa::fit::ReferenceCurve curve(const std::string& file, const std::string& material,
@@ -121,6 +122,17 @@ TEST_CASE("render_markdown puts the report's numbers in its tables", "[validate]
   r.large = v::LargeRun{};
   r.large->count = 4000;
   r.large->laws.push_back({"storakers", {}, {}, {1.5, 2.5, 3.5, NAN}, 777, 12.4});
+  r.press = v::PressSection{"harthong-fitted", 0.3, {}};
+  v::PressCase press{0.3, {}, 2000, 3.5};
+  engine::CycleSummary c1, c2;
+  c1.peak_punch_stress = 20e6;
+  c2.peak_punch_stress = 30e6;
+  c1.peak_bottom_ratio = c2.peak_bottom_ratio = 0.85;
+  c1.springback_axial = 0.011;
+  c2.springback_axial = 0.013;
+  c1.final_density = c2.final_density = 0.8891;
+  press.seeds = {c1, c2};
+  r.press->cases.push_back(press);
   r.total_seconds = 41.6;
   const auto md = v::render_markdown(r);
   INFO(md);
@@ -135,6 +147,11 @@ TEST_CASE("render_markdown puts the report's numbers in its tables", "[validate]
   CHECK_THAT(md, Catch::Contains("| bcc | 16 | 1234 | 0.120 % | 0.950 |"));
   CHECK_THAT(md, Catch::Contains("## 3b. 4000 spheres, periodic, isostatic, seed 1"));
   CHECK_THAT(md, Catch::Contains("| storakers | 1.50 | 2.50 | 3.50 | - | 777 | 12 |"));
+  CHECK_THAT(md, Catch::Contains("## 4. The die as a press: single-action press cycles, harthong-fitted, "
+                                 "particle friction 0.3"));
+  CHECK_THAT(md, Catch::Contains("| 0.3 | 25.00 (20.00-30.00) | 0.850 (0.850-0.850) | 0.00 (0.00-0.00) | "
+                                 "0.00 (0.00-0.00) | 1.20 (1.10-1.30) | 0.000 (0.000-0.000) | "
+                                 "0.8891 (0.8891-0.8891) | 1000 | 3.5 |"));
   CHECK_THAT(md, Catch::Contains("Total wall time 42 s."));
 }
 
