@@ -1,11 +1,12 @@
 // Benchmark: what friction costs per contact-step. The same scene (4000 copper spheres, Hertz,
 // periodic isotropic compaction from rho 0.45 to 0.72, one thread, seed 1) frictionless and with
-// mu = 0.3 between particles; wall time per contact-step in the loose and the dense band and
+// mu = 0.3 between particles; wall time per contact-step in a loose and a dense band and
 // their ratio (target of issue #13: below 1.6). The frictional run jams at another density and
 // with fewer contacts, so the cost is per contact-step, not per run. Writes
 // bench/logs/friction-DATE.txt. Usage: bench_friction [log folder] [N]
 #include <fmt/format.h>
 
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -44,8 +45,14 @@ int main(int argc, char** argv) {
   law.kind = laws::kind_of<laws::Hertz>;
   out(fmt::format("{:>5} {:>12} {:>6} {:>16} {:>6} {:>17} {:>6} {:>7} {:>8}\n", "mu", "band", "Z",
                   "ns/contact-step", "ratio", "ns/particle-step", "ratio", "steps", "run_s"));
-  std::vector<Band> base;
-  for (double mu : {0.0, 0.3}) {
+  // One run: the loose band rho 0.46-0.52 (a few contacts per particle, after the start-up) and
+  // the dense one 0.68-0.72.
+  struct Run {
+    std::vector<Band> bands;
+    long steps = 0;
+    double seconds = 0.0;
+  };
+  auto run_once = [&](double mu) {
     engine::CompactionOptions o;
     o.rho_max = 0.72;
     o.strain_per_step = 5e-5;
@@ -61,31 +68,52 @@ int main(int argc, char** argv) {
       z.push_back(m.coordination);
       rho.push_back(m.density);
     };
+    Run run;
     const double t0 = now();
-    const auto r = engine::run_compaction(packing, copper, law, o, hooks);
-    const double run = now() - t0;
-    // The loose band: the first interval with contacts; the dense band: the last one.
-    std::vector<Band> bands;
-    for (std::size_t k = 1; k < t.size(); ++k) {
-      const double zz = 0.5 * (z[k] + z[k - 1]);
-      const double contact_steps = 0.5 * zz * n * double(step[k] - step[k - 1]);
-      if (!(zz > 0.5) || (k + 1 != t.size() && !bands.empty())) continue;
-      const double particle_steps = double(n) * double(step[k] - step[k - 1]);
-      bands.push_back({(t[k] - t[k - 1]) / contact_steps * 1e9, (t[k] - t[k - 1]) / particle_steps * 1e9,
-                       zz, rho[k - 1], rho[k]});
+    run.steps = engine::run_compaction(packing, copper, law, o, hooks).steps;
+    run.seconds = now() - t0;
+    for (int b = 0; b < 2; ++b) {
+      const double lo = b == 0 ? 0.46 : 0.68, hi = b == 0 ? 0.52 : 0.72 + 1e-9;
+      std::size_t first = 0, last = 0;
+      for (std::size_t k = 0; k < t.size(); ++k) {
+        if (rho[k] >= lo && first == 0) first = k;
+        if (rho[k] <= hi) last = k;
+      }
+      double contact_steps = 0.0, zz = 0.0;
+      for (std::size_t k = first + 1; k <= last; ++k)
+        contact_steps += 0.25 * (z[k] + z[k - 1]) * n * double(step[k] - step[k - 1]);
+      for (std::size_t k = first; k <= last; ++k) zz += z[k] / double(last - first + 1);
+      const double particle_steps = double(n) * double(step[last] - step[first]);
+      run.bands.push_back({(t[last] - t[first]) / contact_steps * 1e9, (t[last] - t[first]) / particle_steps * 1e9,
+                           zz, rho[first], rho[last]});
     }
-    if (mu == 0.0) base = bands;
-    for (std::size_t b = 0; b < bands.size(); ++b) {
-      const auto& B = bands[b];
-      const bool has = b < base.size();
-      out(fmt::format("{:>5.2f} {:>12} {:>6.2f} {:>16.2f} {:>6.2f} {:>17.2f} {:>6.2f} {:>7} {:>8.2f}\n", mu,
+    return run;
+  };
+  // Frictionless and frictional in turn, three times: the fastest of each band is kept (the
+  // machine's noise only slows), and drift in its speed touches both alike.
+  const std::array<double, 2> mus{0.0, 0.3};
+  std::array<Run, 2> best;
+  for (int rep = 0; rep < 3; ++rep)
+    for (int k = 0; k < 2; ++k) {
+      const Run r = run_once(mus[k]);
+      if (rep == 0) {
+        best[k] = r;
+        continue;
+      }
+      best[k].seconds = std::min(best[k].seconds, r.seconds);
+      for (int b = 0; b < 2; ++b)
+        if (r.bands[b].ns_per_contact_step < best[k].bands[b].ns_per_contact_step) best[k].bands[b] = r.bands[b];
+    }
+  for (int k = 0; k < 2; ++k)
+    for (int b = 0; b < 2; ++b) {
+      const Band& B = best[k].bands[b];
+      const Band& base = best[0].bands[b];
+      out(fmt::format("{:>5.2f} {:>12} {:>6.2f} {:>16.2f} {:>6.2f} {:>17.2f} {:>6.2f} {:>7} {:>8.2f}\n", mus[k],
                       fmt::format("{:.3f}-{:.3f}", B.rho_lo, B.rho_hi), B.z, B.ns_per_contact_step,
-                      has ? B.ns_per_contact_step / base[b].ns_per_contact_step : 0.0,
-                      B.ns_per_particle_step,
-                      has ? B.ns_per_particle_step / base[b].ns_per_particle_step : 0.0, r.steps, run));
+                      B.ns_per_contact_step / base.ns_per_contact_step, B.ns_per_particle_step,
+                      B.ns_per_particle_step / base.ns_per_particle_step, best[k].steps, best[k].seconds));
     }
-  }
-  out("# ratio: against the frictionless run's band of the same rank (first band with Z > 0.5, "
-      "last band); Z: pair contacts per particle\n");
+  out("# ratio: against the frictionless run's same band; Z: pair contacts per particle (mean over the "
+      "band); the fastest of three alternated runs per band; run_s: the fastest whole run\n");
   log.write(dir, "friction");
 }

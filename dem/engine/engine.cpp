@@ -131,8 +131,8 @@ TangentialPiece tangential_piece(const Particles& p, Contact& c, const Eigen::Ve
   const int i = c.i;
   Eigen::Vector3d du;
   if (pair) {
-    const double ri = p.r[i], rj = p.r[c.j];
-    t.lever_i = (D * D + ri * ri - rj * rj) / (2.0 * D);  // to the radical plane
+    // To the middle of the overlap (as LAMMPS `granular`; the radical plane for equal radii).
+    t.lever_i = p.r[i] - 0.5 * g.delta;
     t.lever_j = D - t.lever_i;
     du = (p.v[i] - p.v[c.j] + p.w[i].cross(t.lever_i * n) + p.w[c.j].cross(t.lever_j * n)) * fr.dt;
     for (int a = 0; a < 3; ++a) du[a] += fr.remap[a] * D * n[a];  // d_before - d_after
@@ -149,7 +149,7 @@ TangentialPiece tangential_piece(const Particles& p, Contact& c, const Eigen::Ve
   c.history.xi = s.xi;
   const double share = pair ? 1.0 : 0.5;
   t.f = {o.force[0], o.force[1], o.force[2]};
-  t.stiffness = kTangentialModeFactor * o.stiffness / share;
+  t.stiffness = kTangentialModeFactor * o.stiffness * (pair ? 1.0 : 2.0);
   t.work = share * o.work;
   t.dissipated = share * o.dissipated;
   return t;

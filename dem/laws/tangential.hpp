@@ -96,7 +96,7 @@ T tangential_stiffness(const T& g_star, const T& a) {
 
 // xi rotated into the plane of unit normal n, its length kept (Luding 2008, eq. 17).
 template <class T>
-Vec3<T> rotate_into_plane(const Vec3<T>& xi, const Vec3<T>& n) {
+[[gnu::always_inline]] inline Vec3<T> rotate_into_plane(const Vec3<T>& xi, const Vec3<T>& n) {
   using std::sqrt;
   const T along = dot3(xi, n);
   if (scalar_of(along) == 0.0) return xi;  // already in the plane (the common, unrotated case)
@@ -105,16 +105,22 @@ Vec3<T> rotate_into_plane(const Vec3<T>& xi, const Vec3<T>& n) {
   const T new_len2 = dot3(r, r);
   // xi along n (a 90 degree turn in one step): no direction left in the plane, the spring is lost.
   if (!(scalar_of(new_len2) > 0.0)) return {T(0.0), T(0.0), T(0.0)};
-  const T scale = sqrt(old_len2 / new_len2);
+  // sqrt(old / new) = sqrt(1 + q), q = along^2 / new. A step turns a contact by little: for
+  // q < 1e-8 the series 1 + q/2 is the root to within q^2/8 < 2e-17, below one rounding.
+  const T q = along * along / new_len2;
+  const T scale = scalar_of(q) < 1e-8 ? T(1.0) + T(0.5) * q : T(sqrt(old_len2 / new_len2));
   return {r[0] * scale, r[1] * scale, r[2] * scale};
 }
 
 // One step: n the current unit normal, du the relative displacement increment of i w.r.t. j
 // (its normal part is dropped here), f_n >= 0 the normal force of this step, a the normal law's
 // contact radius. Updates `s`.
+// Inlined into the force pass: called once per touching contact a step, its output and the
+// state otherwise go through memory.
 template <class T>
-TangentialOutput<T> tangential(const Vec3<T>& n, const Vec3<T>& du, const T& f_n, const T& a,
-                               const TangentialParams<T>& p, TangentialState<T>& s) {
+[[gnu::always_inline]] inline TangentialOutput<T> tangential(const Vec3<T>& n, const Vec3<T>& du, const T& f_n,
+                                                             const T& a, const TangentialParams<T>& p,
+                                                             TangentialState<T>& s) {
   using std::sqrt;
   TangentialOutput<T> out{{T(0.0), T(0.0), T(0.0)}, T(0.0), T(0.0), T(0.0), false};
   const T k = tangential_stiffness(p.g_star, a);
@@ -135,10 +141,12 @@ TangentialOutput<T> tangential(const Vec3<T>& n, const Vec3<T>& du, const T& f_n
   }
 
   const T limit = p.mu * f_n;  // Coulomb: |F_t| <= mu F_n
-  const T len = sqrt(dot3(xi, xi));
-  if (scalar_of(k * len) > scalar_of(limit)) {
-    const T xi_max = limit / k;  // the spring length on the Coulomb cone
-    const T scale = xi_max / len;
+  const T len2 = dot3(xi, xi);
+  // Squared, so that a sticking spring needs no square root.
+  if (scalar_of(k * k * len2) > scalar_of(limit * limit)) {
+    const T len = sqrt(len2);
+    const T scale = limit / (k * len);
+    const T xi_max = scale * len;  // the spring length on the Coulomb cone, mu F_n / k
     for (auto& c : xi) c *= scale;
     // The slip is the part of the trial spring that did not stay elastic; the force along it
     // is mu F_n, so that is the work turned into heat.
