@@ -63,6 +63,8 @@ struct CompactArgs {
   double strain_per_step = engine::CompactionOptions{}.strain_per_step;
   double dt_safety = engine::CompactionOptions{}.dt_safety;
   double damping = engine::CompactionOptions{}.local_damping;
+  double viscous_damping = engine::CompactionOptions{}.viscous_damping;
+  double fixed_dt = engine::CompactionOptions{}.fixed_dt;
   double mass_scale = engine::CompactionOptions{}.mass_scale;
   double voronoi_displacement = engine::CompactionOptions{}.voronoi_displacement;
   double voronoi_volume = engine::CompactionOptions{}.voronoi_volume;
@@ -102,6 +104,8 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
   o.strain_per_step = a.strain_per_step;
   o.dt_safety = a.dt_safety;
   o.local_damping = a.damping;
+  o.viscous_damping = a.viscous_damping;
+  o.fixed_dt = a.fixed_dt;
   o.mass_scale = a.mass_scale;
   o.voronoi_displacement = a.voronoi_displacement;
   o.voronoi_volume = a.voronoi_volume;
@@ -321,6 +325,11 @@ void register_dem(CLI::App& app, const Context& ctx) {
     cmd->add_option("--strain-per-step", a->strain_per_step, "Log strain per step of a loaded axis")->capture_default_str();
     cmd->add_option("--dt-safety", a->dt_safety, "Fraction of sqrt(m/K) used as step")->capture_default_str();
     cmd->add_option("--damping", a->damping, "Cundall local damping")->capture_default_str();
+    cmd->add_option("--viscous-damping", a->viscous_damping,
+                    "Viscous normal damping of pair contacts, fraction of critical, in [0, 1)")
+        ->capture_default_str();
+    cmd->add_option("--fixed-dt", a->fixed_dt, "A fixed time step [s] instead of the adaptive one (0: adaptive)")
+        ->capture_default_str();
     cmd->add_option("--mass-scale", a->mass_scale, "Mass scaling factor")->capture_default_str();
     cmd->add_option("--voronoi-displacement", a->voronoi_displacement,
                     "Re-tessellate when a particle moved this x R_min off the affine field")->capture_default_str();

@@ -134,7 +134,8 @@ TangentialPiece tangential_piece(const Particles& p, Contact& c, const Eigen::Ve
     // To the middle of the overlap (as LAMMPS `granular`; the radical plane for equal radii).
     t.lever_i = p.r[i] - 0.5 * g.delta;
     t.lever_j = D - t.lever_i;
-    du = (p.v[i] - p.v[c.j] + p.w[i].cross(t.lever_i * n) + p.w[c.j].cross(t.lever_j * n)) * fr.dt;
+    // w_i x (l_i n) + w_j x (l_j n), as one cross product.
+    du = (p.v[i] - p.v[c.j] + (t.lever_i * p.w[i] + t.lever_j * p.w[c.j]).cross(n)) * fr.dt;
     for (int a = 0; a < 3; ++a) du[a] += fr.remap[a] * D * n[a];  // d_before - d_after
   } else {
     // A rigid wall (the mirror rule): the sphere alone is compliant, so the wall contact is
@@ -255,13 +256,14 @@ void force_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
       const TangentialPiece t = tangential_piece<Law>(p, c, n, branch_len, g, state, force, params, fr, axis);
       if (t.stiffness == 0.0) continue;
       fo[i] += t.f;
-      to[i] += (t.lever_i * n).cross(t.f);
+      const Eigen::Vector3d nxf = n.cross(t.f);  // each torque is its lever times n x F_t
+      to[i] += t.lever_i * nxf;
       ko[i] += t.stiffness;
       contact_work += t.work;
       friction_work += t.dissipated;
       if (c.j >= 0) {
         fo[c.j] -= t.f;
-        to[c.j] += (t.lever_j * n).cross(t.f);
+        to[c.j] += t.lever_j * nxf;
         ko[c.j] += t.stiffness;
         // -F_t is the force on j, d = D n the branch vector: trace-free, the pressure keeps.
         for (int a = 0; a < 3; ++a) love_weber[a] -= t.f[a] * n[a] * branch_len;
@@ -415,7 +417,10 @@ class Compaction {
     if constexpr (Friction) {
       p_.w.assign(n, Eigen::Vector3d::Zero());
       p_.torque.assign(n, Eigen::Vector3d::Zero());
-      for (int i = 0; i < n; ++i) p_.inertia.push_back(0.4 * p_.m[i] * p_.r[i] * p_.r[i]);
+      for (int i = 0; i < n; ++i) {
+        p_.inertia.push_back(0.4 * p_.m[i] * p_.r[i] * p_.r[i]);
+        p_.inv_inertia.push_back(1.0 / p_.inertia.back());
+      }
       if (!hooks_.initial_angular_velocity.empty()) {
         if (hooks_.initial_angular_velocity.size() != p_.x.size())
           throw InputError("compaction: initial angular velocities do not match the particles");
@@ -754,7 +759,7 @@ class Compaction {
       if (opt_.local_damping > 0 && p_.w[i][a] != 0.0)
         damp = opt_.local_damping * std::abs(tq) * (p_.w[i][a] > 0 ? 1.0 : -1.0);
       const double w_old = p_.w[i][a];
-      p_.w[i][a] += (tq - damp) / p_.inertia[i] * dt;
+      p_.w[i][a] += (tq - damp) * p_.inv_inertia[i] * dt;
       work += damp * 0.5 * (w_old + p_.w[i][a]) * dt;
     }
     return work;

@@ -17,9 +17,10 @@ struct Particles {
   std::vector<Eigen::Vector3d> x, v, f;
   std::vector<double> r, m;
   // Rotation, only in frictional scenes (empty otherwise): angular velocity [rad/s], torque
-  // [N m], moment of inertia 2/5 m r^2 [kg m^2].
+  // [N m], moment of inertia 2/5 m r^2 [kg m^2] and its inverse (a product, not a division, in
+  // every step's rotation).
   std::vector<Eigen::Vector3d> w, torque;
-  std::vector<double> inertia;
+  std::vector<double> inertia, inv_inertia;
   std::vector<double> r0;         // solid radius: the volume 4/3 pi r0^3 (r grows from it when
                                   // particles conserve their volume, r = r0 otherwise)
   std::vector<double> stiffness;  // sum of the contacts' critical stiffnesses [N/m]

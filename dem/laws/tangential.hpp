@@ -157,7 +157,7 @@ template <class T>
   s.dissipated += out.dissipated;
   for (int c = 0; c < 3; ++c) out.force[c] = -k * xi[c];
   // -0.5 (F_start + F_end).du_t with F = -k xi: exact while the spring sticks at constant k.
-  out.work = T(0.5) * k * (dot3(xi_start, du_t) + dot3(xi, du_t));
+  out.work = T(0.5) * k * dot3(Vec3<T>{xi_start[0] + xi[0], xi_start[1] + xi[1], xi_start[2] + xi[2]}, du_t);
   return out;
 }
 
