@@ -116,7 +116,8 @@ struct TangentialPiece {
   double stiffness = 0.0, work = 0.0, dissipated = 0.0, lever_i = 0.0, lever_j = 0.0;
 };
 template <class Law>
-TangentialPiece tangential_piece(const Particles& p, Contact& c, const Eigen::Vector3d& n, double D,
+TangentialPiece tangential_piece(const Particles& p, const Contact& c, laws::Vec3<double>& xi,
+                                 const Eigen::Vector3d& n, double D,
                                  const laws::ContactGeometry<double>& g,
                                  const typename Law::template State<double>& state, double f_n,
                                  const typename Law::template Params<double>& params,
@@ -125,7 +126,7 @@ TangentialPiece tangential_piece(const Particles& p, Contact& c, const Eigen::Ve
   const bool pair = c.j >= 0;
   const double mu = pair ? fr.mu_pair : fr.mu_wall[axis];
   if (!(mu > 0.0 && f_n > 0.0)) {  // nothing to slide against: the spring is dropped
-    c.history.xi = {};
+    xi = {};
     return t;
   }
   const int i = c.i;
@@ -143,11 +144,11 @@ TangentialPiece tangential_piece(const Particles& p, Contact& c, const Eigen::Ve
     t.lever_i = D;
     du = 2.0 * (p.v[i] + p.w[i].cross(t.lever_i * n)) * fr.dt;
   }
-  laws::TangentialState<double> s{c.history.xi, 0.0};
+  laws::TangentialState<double> s{xi, 0.0};
   const double a = Law::contact_radius(g, params, state);
   const auto o = laws::tangential<double>({n[0], n[1], n[2]}, {du[0], du[1], du[2]}, f_n, a,
                                           {mu, fr.g_star}, s);
-  c.history.xi = s.xi;
+  xi = s.xi;
   const double share = pair ? 1.0 : 0.5;
   t.f = {o.force[0], o.force[1], o.force[2]};
   t.stiffness = kTangentialModeFactor * o.stiffness * (pair ? 1.0 : 2.0);
@@ -162,7 +163,8 @@ template <class Law, bool Friction>
 void force_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
                  const std::vector<double>& rho_local, const typename Law::template Params<double>& params,
                  double viscous, double dt, long step, std::size_t begin, std::size_t end,
-                 ForceSums& acc, const std::vector<char>* hidden, const FrictionInputs& fr) {
+                 ForceSums& acc, const std::vector<char>* hidden, const FrictionInputs& fr,
+                 std::vector<Spring>* springs) {
   using State = typename Law::template State<double>;
   const Eigen::Vector3d L_box = box.size();
   // Scalar sums in locals, not through `acc` (whose stores the compiler cannot keep in
@@ -216,7 +218,7 @@ void force_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
     c.history.last_delta = delta;
     c.history.last_force = force;
     if (force <= 0.0 && delta <= 0.0) {
-      if constexpr (Friction) c.history.xi = {};  // an open contact loses its spring
+      if constexpr (Friction) (*springs)[ci] = {};  // an open contact loses its spring
       continue;
     }
     // Overlaps beyond 1.5 R (centres nearly crossing) only come from an unstable step. A
@@ -253,7 +255,8 @@ void force_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
       love_weber[axis] += force * branch_len;
     }
     if constexpr (Friction) {
-      const TangentialPiece t = tangential_piece<Law>(p, c, n, branch_len, g, state, force, params, fr, axis);
+      const TangentialPiece t =
+          tangential_piece<Law>(p, c, (*springs)[ci], n, branch_len, g, state, force, params, fr, axis);
       if (t.stiffness == 0.0) continue;
       fo[i] += t.f;
       const Eigen::Vector3d nxf = n.cross(t.f);  // each torque is its lever times n x F_t
@@ -324,6 +327,7 @@ class Compaction {
     setup_particles();
     box_ = {packing.lo, packing.hi, packing.periodic, packing.periodic[0]};
     nb_.skin = opt.skin * p_.r_min;
+    nb_.track_springs = Friction;
     DensityPolicy policy{opt.voronoi_displacement, opt.voronoi_volume, opt.voronoi_predict,
                          opt.voronoi_every, opt.voronoi_skip_below_rho0, Law::rho_threshold(params)};
     density_ = LocalDensity(policy, p_, box_, packing.density(), opt.threads);
@@ -651,7 +655,8 @@ class Compaction {
         force_range<Law, Friction>(p_, box_, nb_.contacts, density_.rho(), params_,
                                    opt_.viscous_damping, clock_.dt, clock_.step, nc * t / t_count,
                                    nc * (t + 1) / t_count, sums_[t],
-                                   law_.volume_conserving ? &hidden_ : nullptr, fr_);
+                                   law_.volume_conserving ? &hidden_ : nullptr, fr_,
+                                   Friction ? &nb_.springs : nullptr);
       } catch (const std::exception& e) {
         errors[t] = e.what();
       }
@@ -941,7 +946,8 @@ class Compaction {
     ar.field(clock_.phase_peak);
     ar.field(res_.cycle);
     ar.field(box_at_peak_);
-    if constexpr (Friction) {  // the springs are in the contacts
+    if constexpr (Friction) {
+      ar.field(nb_.springs);
       ar.field(p_.w);
       for (double* v : {&fr_.dt, &fr_.remap[0], &fr_.remap[1], &fr_.remap[2], &t_.friction_work})
         ar.field(*v);

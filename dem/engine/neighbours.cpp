@@ -147,13 +147,19 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
       if (box.hi[a] - p.x[i][a] < p.r[i] + skin) fresh.push_back({i, -(2 * a + 2), {0, 0, 0}, {}});
     }
   std::sort(fresh.begin(), fresh.end());
-  // Carry the history of pairs that stay (both lists are sorted).
+  // Carry the history (and the springs) of pairs that stay (both lists are sorted).
+  std::vector<Spring> fresh_springs(track_springs ? fresh.size() : 0, Spring{});
   std::size_t k = 0;
-  for (auto& c : fresh) {
+  for (std::size_t m = 0; m < fresh.size(); ++m) {
+    auto& c = fresh[m];
     while (k < contacts.size() && contacts[k] < c) ++k;
-    if (k < contacts.size() && contacts[k].same_pair(c)) c.history = contacts[k].history;
+    if (k < contacts.size() && contacts[k].same_pair(c)) {
+      c.history = contacts[k].history;
+      if (track_springs && k < springs.size()) fresh_springs[m] = springs[k];
+    }
   }
   contacts = std::move(fresh);
+  springs = std::move(fresh_springs);
   x_build = p.x;
   r_build = p.r;
   radius_growth = 0.0;

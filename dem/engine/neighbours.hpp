@@ -12,6 +12,10 @@ namespace densa::engine {
 
 struct NeighbourList {
   std::vector<Contact> contacts;        // sorted (i, j, shift)
+  // Frictional scenes (track_springs): each contact's tangential spring, parallel to
+  // `contacts` and carried with its history; empty otherwise.
+  std::vector<Spring> springs;
+  bool track_springs = false;
   std::vector<Eigen::Vector3d> x_build;  // positions at the last build
   double strain_build = 0.0;            // accumulated boundary strain then
   double skin = 0.0;                    // [m]

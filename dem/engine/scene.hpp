@@ -49,14 +49,16 @@ struct Box {
 };
 
 // Per-contact history: the law's state (laws::StateSlot; a zeroed slot is a new contact) and
-// the last overlap and force for the contact work (trapezoid in delta); the tangential spring
-// of frictional scenes (laws/tangential.hpp; zero in frictionless ones).
+// the last overlap and force for the contact work (trapezoid in delta). The tangential spring
+// of frictional scenes is not here but beside the list (NeighbourList::springs): a
+// frictionless run streams these 80 bytes a contact, not 104.
 struct ContactHistory {
   laws::StateSlot state{};
   double last_delta = 0.0, last_force = 0.0;
-  std::array<double, 3> xi{};
   bool seen = false;
 };
+
+using Spring = std::array<double, 3>;  // the tangential spring xi of one contact [m]
 
 struct Contact {
   int i = 0, j = 0;                   // particles; j < 0: wall -(j + 1) in 0..5
@@ -77,7 +79,6 @@ void serialize(A& ar, Contact& c) {
   ar.field(c.history.state);
   ar.field(c.history.last_delta);
   ar.field(c.history.last_force);
-  ar.field(c.history.xi);
   ar.field(c.history.seen);
 }
 
