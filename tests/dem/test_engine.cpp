@@ -7,14 +7,16 @@
 
 #include "dem/engine/engine.hpp"
 #include "dem/common/error.hpp"
+#include "support/dem_scenes.hpp"
 #include "unitcell/unit_cell.hpp"
 
 using namespace densa;
 using namespace densa::engine;
 
 namespace {
-const double R = 0.15e-3;
-const Material lead{"lead", 20.5e6, 4.17, 16e9, 0.44, 11340, "test"};
+const double R = test::kPaperRadius;
+const Material& lead = test::kLead;
+using test::paper_packing;
 
 LawOptions law_of(laws::LawKind k) {
   LawOptions o;
@@ -50,15 +52,6 @@ std::vector<double> unit_cell_szz(const CompactionResult& r, laws::LawKind k, Pa
   std::vector<double> s{0.0};
   for (std::size_t i = 1; i < c.points.size(); ++i) s.push_back(c.points[i].stress[2]);
   return s;
-}
-
-// The paper's set-up: 32 spheres, R = 0.15 mm, in a 1 mm box with six walls.
-Packing paper_packing(unsigned seed) {
-  PackOptions po;
-  po.count = 32;
-  po.radius = R;
-  po.seed = seed;
-  return random_packing(po);
 }
 
 CompactionOptions quick(PathKind load, double rho_max) {

@@ -11,14 +11,15 @@
 #include "dem/engine/engine.hpp"
 #include "dem/engine/janssen.hpp"
 #include "dem/common/error.hpp"
+#include "support/dem_scenes.hpp"
 
 using namespace densa;
 using namespace densa::engine;
 
 namespace {
-const double R = 0.15e-3;
+const double R = test::kPaperRadius;
 const Material steel{"test", 200e6, 4.0, 10e9, 0.3, 8000, "test"};
-const Material lead{"lead", 20.5e6, 4.17, 16e9, 0.44, 11340, "test"};
+const Material& lead = test::kLead;
 
 LawOptions law_of(laws::LawKind k) {
   LawOptions o;

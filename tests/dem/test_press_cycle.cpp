@@ -7,22 +7,16 @@
 
 #include "dem/engine/engine.hpp"
 #include "dem/common/error.hpp"
+#include "support/dem_scenes.hpp"
 
 using namespace densa;
 using namespace densa::engine;
 
 namespace {
-const double R = 0.15e-3;
-const Material lead{"lead", 20.5e6, 4.17, 16e9, 0.44, 11340, "test"};
-const Material copper{"copper", 500e6, 3.33, 120e9, 0.34, 8960, "test"};
-
-Packing paper_packing(unsigned seed) {
-  PackOptions po;
-  po.count = 32;
-  po.radius = R;
-  po.seed = seed;
-  return random_packing(po);
-}
+const double R = test::kPaperRadius;
+const Material& lead = test::kLead;
+const Material& copper = test::kCopper;
+using test::paper_packing;
 
 CompactionOptions cycle_options(double rho_max, double mu, double strain) {
   CompactionOptions o;
