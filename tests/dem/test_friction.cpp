@@ -173,11 +173,7 @@ TEST_CASE("Energy bookkeeping closes with friction: boundary = kinetic + contact
 TEST_CASE("In a single-action frictional die the punch force lost on the way down is the die "
           "walls' friction",
           "[dem][friction]") {
-  PackOptions po;
-  po.count = 32;
-  po.radius = R;
-  po.seed = 3;
-  const Packing packing = random_packing(po);
+  const Packing packing = test::paper_packing(3);
   CompactionOptions o;
   o.loading = PathKind::die;
   o.single_action = true;
@@ -212,11 +208,7 @@ TEST_CASE("In a single-action frictional die the punch force lost on the way dow
 
 TEST_CASE("A frictional run resumes from its checkpoint to the same curve; other friction is refused",
           "[dem][friction][checkpoint]") {
-  PackOptions po;
-  po.count = 32;
-  po.radius = R;
-  po.seed = 2;
-  const Packing packing = random_packing(po);
+  const Packing packing = test::paper_packing(2);
   CompactionOptions o;
   o.rho_max = 0.7;
   o.strain_per_step = 2e-5;
