@@ -941,6 +941,13 @@ class Compaction {
     ar.field(res_.rho_cap_steps);
     ar.field(res_.rho_cap_contacts_max);
     ar.field(res_.rho_cap_first_step);
+    // The last step's boundary loads: the stop tests and the press cycle's phases read them
+    // before the next force pass (a cycle resumed without them left its unloading at once).
+    ar.field(t_.wall_force);
+    ar.field(t_.love_weber);
+    ar.field(t_.wall_shear);
+    ar.field(t_.pair_contacts);
+    ar.field(t_.capped);
     ar.field(clock_.phase);
     ar.field(clock_.phase_start);
     ar.field(clock_.phase_peak);

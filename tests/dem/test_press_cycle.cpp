@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 #include "dem/engine/engine.hpp"
 #include "dem/common/error.hpp"
@@ -111,4 +112,37 @@ TEST_CASE("A press cycle needs a die between walls", "[dem][cycle]") {
   o = cycle_options(0.9, 0.0, 1e-5);
   o.release_fraction = 0.7;
   CHECK_THROWS_WITH(o.validate(), Catch::Contains("release_fraction = 0.7") && Catch::Contains("(0, 0.5)"));
+}
+
+TEST_CASE("A press cycle stopped while unloading resumes from its checkpoint to the same end",
+          "[dem][cycle][checkpoint]") {
+  CompactionOptions o = cycle_options(0.8, 0.3, 2e-5);
+  const auto whole = run_compaction(paper_packing(4), lead, harthong(), o);
+  REQUIRE(whole.cycle.done);
+  // The first step of the unloading, from the curve: stop a little after it.
+  long unload_step = -1;
+  for (const auto& m : whole.curve)
+    if (m.phase == int(Phase::unload)) {
+      unload_step = m.step;
+      break;
+    }
+  REQUIRE(unload_step > 0);
+  o.checkpoint = (std::filesystem::temp_directory_path() / "densa_test_cycle_checkpoint.bin").string();
+  std::filesystem::remove(o.checkpoint);
+  o.max_steps = unload_step + 10;
+  const auto first = run_compaction(paper_packing(4), lead, harthong(), o);
+  REQUIRE_FALSE(first.reached_target);
+  CHECK(first.curve.back().phase == int(Phase::unload));
+  o.max_steps = 50000000;
+  o.resume = true;
+  const auto second = run_compaction(paper_packing(4), lead, harthong(), o);
+  REQUIRE(second.cycle.done);
+  CHECK(second.steps == whole.steps);
+  CHECK(second.cycle.springback_axial == whole.cycle.springback_axial);  // bit for bit
+  CHECK(second.cycle.residual_die_stress == whole.cycle.residual_die_stress);
+  CHECK(second.cycle.peak_punch_stress == whole.cycle.peak_punch_stress);
+  o.hold_steps = 5;  // another cycle: refused
+  CHECK_THROWS_WITH(run_compaction(paper_packing(4), lead, harthong(), o),
+                    Catch::Contains("option.hold_steps: checkpoint"));
+  std::filesystem::remove(o.checkpoint);
 }
