@@ -267,18 +267,27 @@ TEST_CASE("Two threads give the one-thread result", "[dem]") {
   po.periodic = {true, true, true};
   po.seed = 9;
   const auto p = random_packing(po);
-  double lw[2][3];
-  for (int threads : {1, 2}) {
-    CompactionOptions o = quick(PathKind::isostatic, 0.95);
-    o.threads = threads;
-    o.strain_per_step = 1e-4;
-    o.max_steps = 600;
-    const auto r = run_compaction(p, lead, law_of(laws::kind_of<laws::Hertz>), o);
-    REQUIRE(r.curve.back().coordination > 2.0);
-    REQUIRE(r.neighbour_builds > 1);
-    for (int a = 0; a < 3; ++a) lw[threads - 1][a] = r.curve.back().love_weber[a];
+  for (double mu : {0.0, 0.3}) {  // with friction, the torques and the springs too
+    INFO("friction " << mu);
+    double lw[2][3], friction_work[2], kinetic[2];
+    for (int threads : {1, 2}) {
+      CompactionOptions o = quick(PathKind::isostatic, 0.95);
+      o.threads = threads;
+      o.strain_per_step = 1e-4;
+      o.max_steps = 600;
+      o.friction = mu;
+      const auto r = run_compaction(p, lead, law_of(laws::kind_of<laws::Hertz>), o);
+      REQUIRE(r.curve.back().coordination > 2.0);
+      REQUIRE(r.neighbour_builds > 1);
+      for (int a = 0; a < 3; ++a) lw[threads - 1][a] = r.curve.back().love_weber[a];
+      friction_work[threads - 1] = r.curve.back().friction_work;
+      kinetic[threads - 1] = r.curve.back().kinetic_energy;
+    }
+    for (int a = 0; a < 3; ++a) CHECK(lw[1][a] == Approx(lw[0][a]).epsilon(1e-8));
+    CHECK(friction_work[1] == Approx(friction_work[0]).epsilon(1e-8));
+    CHECK(kinetic[1] == Approx(kinetic[0]).epsilon(1e-6));
+    if (mu > 0) CHECK(friction_work[0] > 0);
   }
-  for (int a = 0; a < 3; ++a) CHECK(lw[1][a] == Approx(lw[0][a]).epsilon(1e-8));
 }
 
 TEST_CASE("Skipping Voronoi refreshes below rho0 saves tessellations and keeps the curve", "[dem]") {
