@@ -136,13 +136,18 @@ TangentialPiece tangential_piece(const Particles& p, const Contact& c, laws::Vec
     t.lever_i = p.r[i] - 0.5 * g.delta;
     t.lever_j = D - t.lever_i;
     // w_i x (l_i n) + w_j x (l_j n), as one cross product.
-    du = (p.v[i] - p.v[c.j] + (t.lever_i * p.w[i] + t.lever_j * p.w[c.j]).cross(n)) * fr.dt;
+    const auto &si = p.vw[i], &sj = p.vw[c.j];  // (v, w) of each
+    const Eigen::Vector3d wl(t.lever_i * si[3] + t.lever_j * sj[3], t.lever_i * si[4] + t.lever_j * sj[4],
+                             t.lever_i * si[5] + t.lever_j * sj[5]);
+    du = (Eigen::Vector3d(si[0] - sj[0], si[1] - sj[1], si[2] - sj[2]) + wl.cross(n)) * fr.dt;
     for (int a = 0; a < 3; ++a) du[a] += fr.remap[a] * D * n[a];  // d_before - d_after
   } else {
     // A rigid wall (the mirror rule): the sphere alone is compliant, so the wall contact is
     // the mirror pair sliding by 2 du (G* twice the pair's), its work half the pair's.
     t.lever_i = D;
-    du = 2.0 * (p.v[i] + p.w[i].cross(t.lever_i * n)) * fr.dt;
+    const auto& si = p.vw[i];
+    const Eigen::Vector3d v(si[0], si[1], si[2]), w(si[3], si[4], si[5]);
+    du = 2.0 * (v + w.cross(t.lever_i * n)) * fr.dt;
   }
   laws::TangentialState<double> s{xi, 0.0};
   const double a = Law::contact_radius(g, params, state);
@@ -430,6 +435,7 @@ class Compaction {
           throw InputError("compaction: initial angular velocities do not match the particles");
         for (int i = 0; i < n; ++i) p_.w[i] = hooks_.initial_angular_velocity[p_.original[i]];
       }
+      sync_vw();
     } else if (!hooks_.initial_angular_velocity.empty()) {
       throw InputError("compaction: initial angular velocities need friction (a frictionless "
                        "scene does not rotate its particles)");
@@ -740,7 +746,10 @@ class Compaction {
           work += damp * 0.5 * (v_old + p_.v[i][a]) * dt;
         }
         p_.x[i] += p_.v[i] * dt;
-        if constexpr (Friction) work += rotate(i, dt);
+        if constexpr (Friction) {
+          work += rotate(i, dt);
+          p_.vw[i] = {p_.v[i][0], p_.v[i][1], p_.v[i][2], p_.w[i][0], p_.w[i][1], p_.w[i][2]};
+        }
         if (bad[t] < 0 && !p_.x[i].allFinite()) bad[t] = static_cast<int>(i);
       }
       damping[t] = work;
@@ -753,6 +762,12 @@ class Compaction {
       t_.damping_work += damping[t];
     }
     fr_.dt = dt;  // what the tangential springs read next step
+  }
+
+  void sync_vw() {
+    p_.vw.resize(p_.v.size());
+    for (std::size_t i = 0; i < p_.v.size(); ++i)
+      p_.vw[i] = {p_.v[i][0], p_.v[i][1], p_.v[i][2], p_.w[i][0], p_.w[i][1], p_.w[i][2]};
   }
 
   // One particle's angular velocity from its torque; returns the damping's work.
@@ -969,6 +984,7 @@ class Compaction {
     io::CheckpointReader r(opt_.checkpoint, kCheckpointMagic, key_);
     state_fields(r);
     res_.resumed_from_step = clock_.step;
+    if constexpr (Friction) sync_vw();
     if (opt_.progress_seconds > 0)
       std::fprintf(stderr, "densa compact: resumed from %s at step %ld\n", opt_.checkpoint.c_str(), clock_.step);
   }

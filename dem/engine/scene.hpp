@@ -21,6 +21,9 @@ struct Particles {
   // every step's rotation).
   std::vector<Eigen::Vector3d> w, torque;
   std::vector<double> inertia, inv_inertia;
+  // v and w of each particle side by side, copied after every integration: what the
+  // tangential pass reads, one cache line a particle instead of two.
+  std::vector<std::array<double, 6>> vw;
   std::vector<double> r0;         // solid radius: the volume 4/3 pi r0^3 (r grows from it when
                                   // particles conserve their volume, r = r0 otherwise)
   std::vector<double> stiffness;  // sum of the contacts' critical stiffnesses [N/m]
