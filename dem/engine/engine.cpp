@@ -30,9 +30,11 @@ constexpr const char* kCheckpointMagic = "DENSACK6";  // 6: the tangential sprin
 
 // What the force pass accumulates; one per thread when the pass is split (cache-line aligned:
 // two threads' sums must not share a line).
+using ForceTorque = std::array<double, 6>;  // a particle's force and torque, side by side
+
 struct alignas(64) ForceSums {
-  std::vector<Eigen::Vector3d> f;
-  std::vector<Eigen::Vector3d> torque;  // frictional scenes only
+  std::vector<Eigen::Vector3d> f;   // frictionless scenes
+  std::vector<ForceTorque> ft;      // frictional scenes: one row a particle, one line to write
   std::vector<double> stiffness;
   std::array<double, 6> wall_force{};
   std::array<std::array<double, 3>, 6> wall_shear{};  // tangential force on each wall [N]
@@ -41,8 +43,11 @@ struct alignas(64) ForceSums {
   int pair_contacts = 0;
   long capped = 0;  // contacts that read rho at the law's cap
   void reset(std::size_t n, bool friction) {
-    f.assign(n, Eigen::Vector3d::Zero());
-    if (friction) torque.assign(n, Eigen::Vector3d::Zero());
+    if (friction) {
+      ft.assign(n, ForceTorque{});
+    } else {
+      f.assign(n, Eigen::Vector3d::Zero());
+    }
     stiffness.assign(n, 0.0);
     wall_force.fill(0.0);
     wall_shear = {};
@@ -92,6 +97,13 @@ inline WallSide wall_side(const Particles& p, const Box& box, const Contact& c) 
              Eigen::Vector3d::Zero()};
   s.n[axis] = (w % 2 == 0) ? -1.0 : 1.0;
   return s;
+}
+
+// Adds v to the components [at, at + 3) of a force-and-torque row.
+inline void add3(ForceTorque& row, int at, const Eigen::Vector3d& v) {
+  row[at] += v[0];
+  row[at + 1] += v[1];
+  row[at + 2] += v[2];
 }
 
 // What the tangential springs need from the run (frictional scenes).
@@ -174,8 +186,8 @@ void force_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
   const Eigen::Vector3d L_box = box.size();
   // Scalar sums in locals, not through `acc` (whose stores the compiler cannot keep in
   // registers next to the force array's).
-  Eigen::Vector3d* const fo = acc.f.data();
-  Eigen::Vector3d* const to = Friction ? acc.torque.data() : nullptr;
+  Eigen::Vector3d* const fo = Friction ? nullptr : acc.f.data();
+  ForceTorque* const ft = Friction ? acc.ft.data() : nullptr;
   double* const ko = acc.stiffness.data();
   std::array<double, 6> wall_force{};
   std::array<double, 3> love_weber{};
@@ -248,10 +260,18 @@ void force_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
       const double vn = (p.v[c.j] - p.v[i]).dot(n);
       force = std::max(0.0, force - 2.0 * viscous * std::sqrt(m_eff * k) * vn);
     }
-    fo[i] -= force * n;
+    if constexpr (Friction) {
+      add3(ft[i], 0, -force * n);
+    } else {
+      fo[i] -= force * n;
+    }
     ko[i] += k;
     if (c.j >= 0) {
-      fo[c.j] += force * n;
+      if constexpr (Friction) {
+        add3(ft[c.j], 0, force * n);
+      } else {
+        fo[c.j] += force * n;
+      }
       ko[c.j] += k;
       for (int a = 0; a < 3; ++a) love_weber[a] += force * n[a] * n[a] * branch_len;
       if (force > 0) ++pair_contacts;
@@ -263,15 +283,15 @@ void force_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
       const TangentialPiece t =
           tangential_piece<Law>(p, c, (*springs)[ci], n, branch_len, g, state, force, params, fr, axis);
       if (t.stiffness == 0.0) continue;
-      fo[i] += t.f;
+      add3(ft[i], 0, t.f);
       const Eigen::Vector3d nxf = n.cross(t.f);  // each torque is its lever times n x F_t
-      to[i] += t.lever_i * nxf;
+      add3(ft[i], 3, t.lever_i * nxf);
       ko[i] += t.stiffness;
       contact_work += t.work;
       friction_work += t.dissipated;
       if (c.j >= 0) {
-        fo[c.j] -= t.f;
-        to[c.j] += t.lever_j * nxf;
+        add3(ft[c.j], 0, -t.f);
+        add3(ft[c.j], 3, t.lever_j * nxf);
         ko[c.j] += t.stiffness;
         // -F_t is the force on j, d = D n the branch vector: trace-free, the pressure keeps.
         for (int a = 0; a < 3; ++a) love_weber[a] -= t.f[a] * n[a] * branch_len;
@@ -674,9 +694,12 @@ class Compaction {
       for_chunks(opt_.threads, n, [&](int, std::size_t b, std::size_t e) {
         for (int t = 1; t < t_count; ++t)
           for (std::size_t i = b; i < e; ++i) {
-            total.f[i] += sums_[t].f[i];
+            if constexpr (Friction) {
+              for (int q = 0; q < 6; ++q) total.ft[i][q] += sums_[t].ft[i][q];
+            } else {
+              total.f[i] += sums_[t].f[i];
+            }
             total.stiffness[i] += sums_[t].stiffness[i];
-            if constexpr (Friction) total.torque[i] += sums_[t].torque[i];
           }
       });
     for (int t = 1; t < t_count; ++t) {
@@ -691,10 +714,17 @@ class Compaction {
       total.pair_contacts += sums_[t].pair_contacts;
       total.capped += sums_[t].capped;
     }
-    p_.f.swap(total.f);
+    if constexpr (Friction) {
+      for (std::size_t i = 0; i < n; ++i) {
+        const ForceTorque& r = total.ft[i];
+        p_.f[i] = {r[0], r[1], r[2]};
+        p_.torque[i] = {r[3], r[4], r[5]};
+      }
+    } else {
+      p_.f.swap(total.f);
+    }
     p_.stiffness.swap(total.stiffness);
     if constexpr (Friction) {
-      p_.torque.swap(total.torque);
       t_.wall_shear = total.wall_shear;
       t_.friction_work += total.friction_work;
     }
