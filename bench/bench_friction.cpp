@@ -89,11 +89,11 @@ int main(int argc, char** argv) {
     }
     return run;
   };
-  // Frictionless and frictional in turn, three times: the fastest of each band is kept (the
+  // Frictionless and frictional in turn, five times: the fastest of each band is kept (the
   // machine's noise only slows), and drift in its speed touches both alike.
   const std::array<double, 2> mus{0.0, 0.3};
   std::array<Run, 2> best;
-  for (int rep = 0; rep < 3; ++rep)
+  for (int rep = 0; rep < 5; ++rep)
     for (int k = 0; k < 2; ++k) {
       const Run r = run_once(mus[k]);
       if (rep == 0) {
@@ -114,6 +114,6 @@ int main(int argc, char** argv) {
                       B.ns_per_particle_step / base.ns_per_particle_step, best[k].steps, best[k].seconds));
     }
   out("# ratio: against the frictionless run's same band; Z: pair contacts per particle (mean over the "
-      "band); the fastest of three alternated runs per band; run_s: the fastest whole run\n");
+      "band); the fastest of five alternated runs per band; run_s: the fastest whole run\n");
   log.write(dir, "friction");
 }
