@@ -557,10 +557,12 @@ class Compaction {
     c.done = true;
     clock_.phase = Phase::done;
   }
-  double wall_stress(int w) const {
+  // Wall w's area (the box's volume over its edge along the wall's axis) and normal stress.
+  double wall_area(int w) const {
     const Eigen::Vector3d L = box_.size();
-    return t_.wall_force[w] / (L.prod() / L[w / 2]);
+    return L.prod() / L[w / 2];
   }
+  double wall_stress(int w) const { return t_.wall_force[w] / wall_area(w); }
   double die_stress() const { return 0.25 * (wall_stress(0) + wall_stress(1) + wall_stress(2) + wall_stress(3)); }
 
   // 1. Neighbours: rebuilt on displacement (neighbours.hpp).
@@ -778,7 +780,7 @@ class Compaction {
         p_.x[i] += p_.v[i] * dt;
         if constexpr (Friction) {
           work += rotate(i, dt);
-          p_.vw[i] = {p_.v[i][0], p_.v[i][1], p_.v[i][2], p_.w[i][0], p_.w[i][1], p_.w[i][2]};
+          store_vw(i);
         }
         if (bad[t] < 0 && !p_.x[i].allFinite()) bad[t] = static_cast<int>(i);
       }
@@ -794,10 +796,13 @@ class Compaction {
     fr_.dt = dt;  // what the tangential springs read next step
   }
 
+  // Particle i's (v, w) row of the tangential pass, from v and w; all of them (start, resume).
+  void store_vw(std::size_t i) {
+    p_.vw[i] = {p_.v[i][0], p_.v[i][1], p_.v[i][2], p_.w[i][0], p_.w[i][1], p_.w[i][2]};
+  }
   void sync_vw() {
     p_.vw.resize(p_.v.size());
-    for (std::size_t i = 0; i < p_.v.size(); ++i)
-      p_.vw[i] = {p_.v[i][0], p_.v[i][1], p_.v[i][2], p_.w[i][0], p_.w[i][1], p_.w[i][2]};
+    for (std::size_t i = 0; i < p_.v.size(); ++i) store_vw(i);
   }
 
   // One particle's angular velocity from its torque; returns the damping's work.
@@ -932,7 +937,7 @@ class Compaction {
     const Eigen::Vector3d L = box_.size();
     const double V = L.prod();
     for (int a = 0; a < 3; ++a) m.love_weber[a] = t_.love_weber[a] / V;
-    for (int w = 0; w < 6; ++w) m.wall_stress[w] = box_.is_periodic ? 0.0 : t_.wall_force[w] / (V / L[w / 2]);
+    for (int w = 0; w < 6; ++w) m.wall_stress[w] = box_.is_periodic ? 0.0 : wall_stress(w);
     m.coordination = 2.0 * t_.pair_contacts / p_.size();
     double ke = 0.0;
     for (int i = 0; i < p_.size(); ++i) ke += 0.5 * p_.m[i] * p_.v[i].squaredNorm();
@@ -941,7 +946,7 @@ class Compaction {
       m.friction_work = t_.friction_work;
       if (!box_.is_periodic)
         for (int w = 0; w < 6; ++w)
-          for (int a = 0; a < 3; ++a) m.wall_shear[w][a] = t_.wall_shear[w][a] / (V / L[w / 2]);
+          for (int a = 0; a < 3; ++a) m.wall_shear[w][a] = t_.wall_shear[w][a] / wall_area(w);
     }
     m.kinetic_energy = ke;
     m.wall_work = t_.wall_work;
