@@ -161,8 +161,8 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
     for (const auto& [name, value] : o.describe()) options += (options.empty() ? "" : " ") + name + "=" + value;
     f.meta.emplace_back("options", options);
   }
-  f.meta.emplace_back("result", r.reached_target ? (a.cycle ? "press cycle done" : "reached rho_max")
-                                                 : "stopped: " + r.stop_reason);
+  const std::string done = a.cycle ? "press cycle done" : "reached rho_max";
+  f.meta.emplace_back("result", r.reached_target ? done : "stopped: " + r.stop_reason);
   if (r.cycle.done) {
     const auto& c = r.cycle;
     f.meta.emplace_back("phases", "0 compress, 1 hold, 2 unload (punch drawn back), 3 release (die walls "
@@ -174,7 +174,7 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
     f.meta.emplace_back("cycle_unloaded", fmt::format("density {:.6f} in the die, residual die-wall stress {:.6g} MPa",
                                                       c.unloaded_density, c.residual_die_stress * 1e-6));
     f.meta.emplace_back("cycle_released",
-                        fmt::format("density {:.6f} (particle extents), spring-back axial {:.4e} radial {:.4e}, "
+                        fmt::format("density {:.6f} (box where the walls let go), spring-back axial {:.4e} radial {:.4e}, "
                                     "residual Love-Weber sxx {:.4g} syy {:.4g} szz {:.4g} MPa",
                                     c.final_density, c.springback_axial, c.springback_radial,
                                     c.residual_stress[0] * 1e-6, c.residual_stress[1] * 1e-6,
@@ -243,7 +243,7 @@ void run_compact(const CompactArgs& a, const Context& ctx) {
                          "(from step %ld, at most %ld at once); see the curve's metadata\n",
                  law.rho_cap, r.rho_cap_steps, r.rho_cap_first_step, r.rho_cap_contacts_max);
   std::fprintf(stderr, "densa compact: %s in %ld steps, %.1f s (%ld tessellations, %.2f s) -> %s\n",
-               r.reached_target ? (a.cycle ? "press cycle done" : "reached rho_max") : r.stop_reason.c_str(),
+               r.reached_target ? done.c_str() : r.stop_reason.c_str(),
                r.steps, r.wall_seconds, r.tessellations, r.voronoi_seconds, a.out.c_str());
   if (r.cycle.done)
     std::fprintf(stderr, "densa compact: peak density %.4f, top punch %.4g MPa (bottom/top %.3f); residual die "
