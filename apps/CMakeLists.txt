@@ -1,10 +1,11 @@
-# Option groups and helpers (interpolate) shared by the subcommands and the validate pipeline.
+# Option groups and helpers (mesh sizes) shared by the subcommands and the validate pipeline.
 add_library(densa_app_common STATIC common_options.cpp)
 target_link_libraries(densa_app_common PUBLIC densa_io CLI11::CLI11 fmt::fmt PRIVATE densa_warnings)
 add_subdirectory(validate)
+add_subdirectory(calibrate)
 
-add_executable(densa densa.cpp cmd_unitcell.cpp cmd_fit.cpp cmd_fe.cpp cmd_dem.cpp cmd_validate.cpp)
-target_link_libraries(densa PRIVATE densa_validate densa_app_common densa_engine densa_fe densa_fit
+add_executable(densa densa.cpp cmd_unitcell.cpp cmd_fit.cpp cmd_fe.cpp cmd_dem.cpp cmd_validate.cpp cmd_calibrate.cpp)
+target_link_libraries(densa PRIVATE densa_calibrate densa_validate densa_app_common densa_engine densa_fe densa_fit
                       densa_unitcell densa_io CLI11::CLI11 fmt::fmt densa_warnings)
 
 # The Gmsh mesher of densa fe-reference, a program of its own (unitcell/fe/densa_mesh.cpp) so

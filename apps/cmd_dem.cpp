@@ -89,7 +89,7 @@ struct CompactArgs {
 void run_compact(const CompactArgs& a, const Context& ctx) {
   const Packing packing = io::read_packing_file(a.packing);
   const Material mat = resolve_material(a.material);
-  const LawOptions law = resolve_law(a.law);
+  const LawOptions law = resolve_law(a.law, &a.material);
   engine::CompactionOptions o;
   o.loading = parse_name(kAxialPathNames, a.path, "--path");
   const bool periodic = packing.periodic[0];

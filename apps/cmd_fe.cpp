@@ -29,42 +29,12 @@ struct FeArgs {
   std::string out, plot;
 };
 
-double parse_mesh_size(const std::string& s, const char* option = "--mesh-size") {
-  try {
-    if (s.rfind("R/", 0) == 0) return 1.0 / std::stod(s.substr(2));
-    std::size_t used = 0;
-    const double v = std::stod(s, &used);
-    if (used == s.size()) return v;
-  } catch (const std::exception&) {
-  }
-  throw InputError(fmt::format("{} '{}' must be 'R/N' or a fraction of R such as 0.125", option, s));
-}
-
-// Max relative difference of szz between two curves on their common density range above 0.6.
-std::pair<double, double> mesh_difference(const unitcell::fe::FeResult& a, const unitcell::fe::FeResult& b) {
-  std::vector<double> rho, szz;
-  for (const auto& q : b.increments) {
-    rho.push_back(q.rho);
-    szz.push_back(q.szz);
-  }
-  double worst = 0.0, at = 0.0;
-  for (const auto& p : a.increments) {
-    if (p.rho < 0.6) continue;
-    const double s = interpolate(rho, szz, p.rho);  // NaN beyond b's range: skipped
-    if (std::isfinite(s) && std::abs(p.szz / s - 1.0) > worst) {
-      worst = std::abs(p.szz / s - 1.0);
-      at = p.rho;
-    }
-  }
-  return {worst, at};
-}
-
 void run(const FeArgs& a, const Context& ctx) {
   unitcell::fe::FeOptions o;
   o.material = resolve_material(a.material);
   o.path = parse_name(kAxialPathNames, a.path, "--path");
   o.rho_max = a.rho_max;
-  o.mesh_fraction = parse_mesh_size(a.mesh_size);
+  o.mesh_fraction = parse_mesh_size(a.mesh_size, "--mesh-size");
   if (!a.contact_mesh_size.empty()) {
     o.contact_mesh_fraction = parse_mesh_size(a.contact_mesh_size, "--contact-mesh-size");
     if (a.contact_grading != 0) o.contact_grading = a.contact_grading;
@@ -75,27 +45,16 @@ void run(const FeArgs& a, const Context& ctx) {
   }
   o.work_dir = a.work_dir;
   o.threads = a.threads;
-  o.max_increment = a.max_increment > 0 ? a.max_increment
-                    : o.path == PathKind::isostatic ? 0.02 : 0.005;
+  o.max_increment = a.max_increment > 0 ? a.max_increment : unitcell::fe::default_max_increment(o.path);
   o.validate();
-  auto r = unitcell::fe::run_fe_reference(o);
-  // A run that stops well before the last pores close is retried with increments four times
-  // smaller (the contact at the cell's edges is the usual cause); both are recorded.
-  std::string retry_note;
-  for (int k = 0; k < a.retries && r.increments.back().rho < std::min(0.95, o.rho_max - 1e-6); ++k) {
-    std::fprintf(stderr, "densa fe-reference: stopped at rho %.4f; retrying with smaller increments\n",
-                 r.increments.back().rho);
-    retry_note += fmt::format("{}first try with max increment {} stopped at rho {:.4f} ({}); ",
-                              retry_note.empty() ? "" : "; ", o.max_increment, r.increments.back().rho,
-                              r.stop_reason);
-    o.max_increment /= 4;
-    o.initial_increment = std::min(o.initial_increment, o.max_increment);
-    o.validate();
-    r = unitcell::fe::run_fe_reference(o);
-  }
-  io::CurveFile f = unitcell::fe::fe_curve(r, o, io::provenance("densa fe-reference", ctx.command_line));
-  if (!retry_note.empty()) f.meta.emplace_back("retries", retry_note);
-  const auto checks = unitcell::fe::fe_checks(r, o);
+  unitcell::fe::FeStudyOptions so;
+  so.retries = a.retries;
+  if (!a.mesh_study.empty()) so.study_fraction = parse_mesh_size(a.mesh_study, "--mesh-study");
+  const auto study = unitcell::fe::run_fe_study(o, so);
+  const auto& r = study.result;
+  const io::CurveFile f =
+      unitcell::fe::fe_study_curve(study, io::provenance("densa fe-reference", ctx.command_line));
+  const auto checks = unitcell::fe::fe_checks(r, study.options);
   std::fprintf(stderr, "densa fe-reference: converged to rho %.4f%s in %.0f s\n",
                r.increments.back().rho, r.completed ? "" : (" (stopped: " + r.stop_reason + ")").c_str(),
                r.wall_seconds);
@@ -104,19 +63,9 @@ void run(const FeArgs& a, const Context& ctx) {
   if (o.path == PathKind::isostatic)
     std::fprintf(stderr, "densa fe-reference: check: the three face forces agree within %.2f %%\n",
                  100 * checks.face_spread);
-  if (!a.mesh_study.empty()) {
-    unitcell::fe::FeOptions coarse = o;
-    coarse.mesh_fraction = parse_mesh_size(a.mesh_study);
-    coarse.validate();
-    std::fprintf(stderr, "densa fe-reference: mesh study, second size %.4g R\n", coarse.mesh_fraction);
-    const auto rc = unitcell::fe::run_fe_reference(coarse);
-    const auto [diff, at] = mesh_difference(r, rc);
-    f.meta.emplace_back("uncertainty_mesh",
-                        fmt::format("max |szz(size {:.4g} R) / szz(size {:.4g} R) - 1| = {:.4f} at "
-                                    "rho {:.4f} (rho > 0.6, common range)",
-                                    o.mesh_fraction, coarse.mesh_fraction, diff, at));
-    std::fprintf(stderr, "densa fe-reference: mesh uncertainty %.2f %% (at rho %.3f)\n", 100 * diff, at);
-  }
+  if (study.coarse)
+    std::fprintf(stderr, "densa fe-reference: mesh uncertainty %.2f %% (at rho %.3f)\n",
+                 100 * study.mesh_difference, study.mesh_difference_at);
   io::write_curve_file(a.out, f);
   std::fprintf(stderr, "densa fe-reference: %zu points -> %s\n", f.rows.size(), a.out.c_str());
   if (!a.plot.empty()) {

@@ -39,7 +39,7 @@ Eigen::Vector3d parse_direction(const std::string& s) {
 
 void run(const UnitcellArgs& a, const Context& ctx) {
   const Material mat = resolve_material(a.material);
-  const LawOptions law = resolve_law(a.law);
+  const LawOptions law = resolve_law(a.law, &a.material);
   const auto lattice = parse_name(unitcell::kLatticeNames, a.lattice, "--lattice");
   const auto kind = parse_name(kPathNames, a.path, "--path");
   unitcell::UnitCellOptions opt;

@@ -14,5 +14,6 @@ void register_fit(CLI::App& app, const Context& ctx);
 void register_fe_reference(CLI::App& app, const Context& ctx);
 void register_dem(CLI::App& app, const Context& ctx);
 void register_validate(CLI::App& app, const Context& ctx);
+void register_calibrate(CLI::App& app, const Context& ctx);
 
 }  // namespace densa::apps

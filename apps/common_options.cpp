@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fmt/format.h>
+#include <optional>
 
 #include "dem/io/coeffs_file.hpp"
 #include "dem/io/material_db.hpp"
@@ -77,7 +78,7 @@ Material resolve_material(const MaterialArgs& a) {
   return m;
 }
 
-LawOptions resolve_law(const LawArgs& a) {
+LawOptions resolve_law(const LawArgs& a, const MaterialArgs* material) {
   LawOptions o;
   const auto kind = laws::law_from_name(a.law);
   if (!kind)
@@ -115,28 +116,38 @@ LawOptions resolve_law(const LawArgs& a) {
       throw InputError(fmt::format("--law-param '{}' must be name=number", item));
     o.parameters.emplace_back(item.substr(0, eq), value);
   }
+  std::optional<io::CoeffsFile> file;
+  std::string where;  // the file (and table) the coefficients come from
   if (!a.coeffs_file.empty()) {
     if (o.kind != laws::kind_of<laws::Harthong>)
       throw InputError("--coeffs applies to --law harthong only");
-    const auto f = io::read_coeffs_file(a.coeffs_file);
+    file = io::read_coeffs_file(a.coeffs_file);
+    where = a.coeffs_file;
+  } else if (material && o.kind == laws::kind_of<laws::Harthong> && material->name != "custom") {
+    // A material calibrated by densa calibrate carries its own coefficients.
+    const std::string path = material->file.empty() ? io::default_materials_path() : material->file;
+    file = io::load_material_coeffs(material->name, path);
+    where = fmt::format("{} [{}.harthong]", path, material->name);
+  }
+  if (file) {
+    const auto& f = *file;
     o.coeffs = f.coeffs;
     o.m_formula = f.m_formula;
     if (a.rho0) o.coeffs->rho0 = *a.rho0;
     if (a.h_convention && o.h_convention != f.h_convention)
       throw InputError(fmt::format("--h-convention {} contradicts {}, fitted with h = {}",
-                                   *a.h_convention, a.coeffs_file,
-                                   h_convention_name(f.h_convention)));
+                                   *a.h_convention, where, h_convention_name(f.h_convention)));
     o.h_convention = f.h_convention;
-    o.coeffs_source = "file " + a.coeffs_file;
+    o.coeffs_source = (a.coeffs_file.empty() ? "materials file " : "file ") + where;
     // Coefficients fitted with volume-conserving particles hold only with them (and back).
     if (a.volume_conserving != f.volume_conserving)
-      throw InputError(fmt::format("{} was fitted with {} particles: {} --volume-conserving", a.coeffs_file,
+      throw InputError(fmt::format("{} was fitted with {} particles: {} --volume-conserving", where,
                                    f.volume_conserving ? "volume-conserving" : "rigid",
                                    f.volume_conserving ? "add" : "drop"));
     if (f.surface_fraction) {
       if (a.surface_fraction && *a.surface_fraction != *f.surface_fraction)
         throw InputError(fmt::format("--surface-fraction {} contradicts {}, fitted with {}",
-                                     *a.surface_fraction, a.coeffs_file, *f.surface_fraction));
+                                     *a.surface_fraction, where, *f.surface_fraction));
       o.surface_fraction = *f.surface_fraction;
     }
   }
@@ -157,11 +168,17 @@ io::Meta material_meta(const Material& m) {
 
 namespace densa::apps {
 
-double interpolate(const std::vector<double>& x, const std::vector<double>& y, double at) {
-  for (std::size_t k = 1; k < x.size(); ++k)
-    if (x[k - 1] <= at && at <= x[k]) return y[k - 1] + (at - x[k - 1]) / (x[k] - x[k - 1]) * (y[k] - y[k - 1]);
-  return NAN;
+double parse_mesh_size(const std::string& s, const char* option) {
+  try {
+    if (s.rfind("R/", 0) == 0) return 1.0 / std::stod(s.substr(2));
+    std::size_t used = 0;
+    const double v = std::stod(s, &used);
+    if (used == s.size()) return v;
+  } catch (const std::exception&) {
+  }
+  throw InputError(fmt::format("{} '{}' must be 'R/N' or a fraction of R such as 0.125", option, s));
 }
+
 
 
 }  // namespace densa::apps

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "dem/io/provenance.hpp"
+#include "dem/common/interpolate.hpp"
 #include "dem/common/law_model.hpp"
 #include "dem/common/material.hpp"
 
@@ -34,11 +35,14 @@ void add_law_options(CLI::App* cmd, LawArgs& a);
 
 // Resolve to validated module inputs; throw InputError naming the option and allowed range.
 Material resolve_material(const MaterialArgs& a);
-LawOptions resolve_law(const LawArgs& a);
+// With `material`: a Harthong law without --coeffs takes the coefficients the materials file
+// holds for that material ([NAME.harthong], written by densa calibrate), when it holds any.
+LawOptions resolve_law(const LawArgs& a, const MaterialArgs* material = nullptr);
 
 io::Meta material_meta(const Material& m);
 
-// Linear interpolation of y(x) at `at` for increasing x; NaN outside the range.
-double interpolate(const std::vector<double>& x, const std::vector<double>& y, double at);
+// An FE element size: "R/N" or a fraction of R ("0.125"); InputError naming `option`.
+double parse_mesh_size(const std::string& s, const char* option);
+
 
 }  // namespace densa::apps

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   densa::apps::register_fe_reference(app, ctx);
   densa::apps::register_dem(app, ctx);
   densa::apps::register_validate(app, ctx);
+  densa::apps::register_calibrate(app, ctx);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,7 +1,7 @@
 # One test file per law (a new law adds its file, nothing here).
 file(GLOB DENSA_LAW_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/laws/test_*.cpp)
 add_executable(densa_tests ${DENSA_LAW_TESTS}
-  unitcell/test_unit_cell.cpp unitcell/test_unit_cell_autodiff.cpp io/test_curve_file.cpp apps/test_cli.cpp
+  unitcell/test_unit_cell.cpp unitcell/test_unit_cell_autodiff.cpp io/test_curve_file.cpp io/test_material_db.cpp apps/test_cli.cpp
   common/test_truncated_sphere.cpp)
 target_link_libraries(densa_tests PRIVATE densa_unitcell densa_engine densa_io Catch2::Catch2WithMain Ceres::ceres
                       densa_warnings)
@@ -33,3 +33,10 @@ catch_discover_tests(densa_dem_tests)
 add_executable(densa_validate_tests validate/test_validate.cpp validate/test_lattice_block.cpp)
 target_link_libraries(densa_validate_tests PRIVATE densa_validate Catch2::Catch2WithMain densa_warnings)
 catch_discover_tests(densa_validate_tests)
+
+add_executable(densa_calibrate_tests calibrate/test_calibrate.cpp)
+target_link_libraries(densa_calibrate_tests PRIVATE densa_calibrate Catch2::Catch2WithMain densa_warnings)
+target_include_directories(densa_calibrate_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # support/dependency.hpp
+target_compile_definitions(densa_calibrate_tests PRIVATE DENSA_MESH_BIN="$<TARGET_FILE:densa-mesh>")
+add_dependencies(densa_calibrate_tests densa-mesh)
+catch_discover_tests(densa_calibrate_tests)

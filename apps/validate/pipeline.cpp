@@ -17,8 +17,6 @@
 
 namespace densa::apps::validate {
 namespace fs = std::filesystem;
-namespace {
-
 DemCurve dem_curve(const engine::CompactionResult& r) {
   DemCurve c;
   for (const auto& m : r.curve) {
@@ -33,18 +31,54 @@ DemCurve dem_curve(const engine::CompactionResult& r) {
   return c;
 }
 
-// Seed `seed`'s random packing, written once to the report folder for reruns.
-std::pair<Packing, std::string> seed_packing(const ValidationOptions& opt, int seed,
-                                                  const io::Meta& prov) {
+std::pair<Packing, std::string> seed_packing(int count, double radius_mm, double box_mm, int seed,
+                                             const std::string& folder, const io::Meta& prov) {
   engine::PackOptions po;
-  po.count = opt.count;
-  po.radius = opt.radius_mm * 1e-3;
-  po.box = Eigen::Vector3d::Constant(opt.box_mm * 1e-3);
+  po.count = count;
+  po.radius = radius_mm * 1e-3;
+  po.box = Eigen::Vector3d::Constant(box_mm * 1e-3);
   po.seed = static_cast<unsigned>(seed);
   auto packing = engine::random_packing(po);
-  const std::string pf = (fs::path(opt.out) / fmt::format("packing_{}_seed{}.txt", opt.count, seed)).string();
+  const std::string pf = (fs::path(folder) / fmt::format("packing_{}_seed{}.txt", count, seed)).string();
   if (!fs::exists(pf)) io::write_packing_file(pf, packing, prov);
   return {std::move(packing), pf};
+}
+
+LatticeCheck check_lattice(unitcell::Lattice lat, const LawOptions& law, const Material& material,
+                           double radius_mm, double rho_max) {
+  const auto& info = unitcell::lattice_info(lat);
+  const int cells = lat == unitcell::Lattice::sc ? 3 : 2;
+  const auto block = unitcell::lattice_block(lat, cells, radius_mm * 1e-3);
+  Packing p;
+  p.centres = block.centres;
+  p.radii.assign(block.centres.size(), block.radius);
+  p.hi = Eigen::Vector3d::Constant(block.edge);
+  p.periodic = {true, true, true};
+  engine::CompactionOptions o;
+  o.rho_max = rho_max;
+  o.strain_per_step = 2e-5;
+  o.progress_seconds = 0;
+  const auto res = engine::run_compaction(p, material, law, o);
+  std::vector<double> densities;
+  for (std::size_t i = 1; i < res.curve.size(); ++i) densities.push_back(res.curve[i].density);
+  const auto path = unitcell::path_through_densities("isostatic", {-1, -1, -1},
+                                                     info.touching_density(), densities);
+  unitcell::UnitCellOptions uo;
+  uo.radius = block.radius;
+  uo.lattice = lat;
+  uo.volume_conserving = law.volume_conserving;
+  uo.surface_fraction = law.surface_fraction;
+  const auto uc = unitcell::compact<double>(uo, path, make_law_model(law, material));
+  double worst = 0;
+  for (std::size_t i = 2; i < res.curve.size(); ++i)
+    worst = std::max(worst, std::abs(res.curve[i].love_weber[2] / uc.points[i].stress[2] - 1));
+  return {std::string(info.name), p.centres.size(), res.steps, worst, res.curve.back().density};
+}
+
+namespace {
+
+std::pair<Packing, std::string> seed_packing(const ValidationOptions& opt, int seed, const io::Meta& prov) {
+  return validate::seed_packing(opt.count, opt.radius_mm, opt.box_mm, seed, opt.out, prov);
 }
 
 PathComparison compare_path(PathKind kind, std::size_t reference, const ValidationReport& rep) {
@@ -97,38 +131,6 @@ PathComparison compare_path(PathKind kind, std::size_t reference, const Validati
     pc.laws.push_back(std::move(lp));
   }
   return pc;
-}
-
-// A periodic block of the lattice compacted isostatically; a lattice held by symmetry alone
-// must follow the exact unit cell at the DEM's own densities.
-LatticeCheck check_lattice(unitcell::Lattice lat, const LawOptions& law, const ValidationReport& rep) {
-  const auto& info = unitcell::lattice_info(lat);
-  const int cells = lat == unitcell::Lattice::sc ? 3 : 2;
-  const auto block = unitcell::lattice_block(lat, cells, rep.options.radius_mm * 1e-3);
-  Packing p;
-  p.centres = block.centres;
-  p.radii.assign(block.centres.size(), block.radius);
-  p.hi = Eigen::Vector3d::Constant(block.edge);
-  p.periodic = {true, true, true};
-  engine::CompactionOptions o;
-  o.rho_max = rep.options.rho_max;
-  o.strain_per_step = 2e-5;
-  o.progress_seconds = 0;
-  const auto res = engine::run_compaction(p, rep.material, law, o);
-  std::vector<double> densities;
-  for (std::size_t i = 1; i < res.curve.size(); ++i) densities.push_back(res.curve[i].density);
-  const auto path = unitcell::path_through_densities("isostatic", {-1, -1, -1},
-                                                     info.touching_density(), densities);
-  unitcell::UnitCellOptions uo;
-  uo.radius = block.radius;
-  uo.lattice = lat;
-  uo.volume_conserving = law.volume_conserving;
-  uo.surface_fraction = law.surface_fraction;
-  const auto uc = unitcell::compact<double>(uo, path, make_law_model(law, rep.material));
-  double worst = 0;
-  for (std::size_t i = 2; i < res.curve.size(); ++i)
-    worst = std::max(worst, std::abs(res.curve[i].love_weber[2] / uc.points[i].stress[2] - 1));
-  return {std::string(info.name), p.centres.size(), res.steps, worst, res.curve.back().density};
 }
 
 LargeRun run_large(const ValidationReport& rep) {
@@ -254,7 +256,7 @@ ValidationReport run_validation(const ValidationOptions& opt) {
   rep.paths.push_back(compare_path(PathKind::isostatic, roles.isostatic, rep));
   rep.paths.push_back(compare_path(PathKind::die, roles.die, rep));
   for (auto lat : {unitcell::Lattice::sc, unitcell::Lattice::bcc, unitcell::Lattice::fcc})
-    rep.lattices.push_back(check_lattice(lat, rep.laws[2].law, rep));
+    rep.lattices.push_back(check_lattice(lat, rep.laws[2].law, rep.material, opt.radius_mm, opt.rho_max));
   if (opt.large > 0) rep.large = run_large(rep);
   rep.press = run_press(rep);
   rep.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();

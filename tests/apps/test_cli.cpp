@@ -210,6 +210,23 @@ TEST_CASE("densa fe-reference rejects bad input before running the solver", "[cl
   expect_error("fe-reference --rho-max 0.999", "outside the allowed range");
   expect_error("fe-reference --rho-max 0.5", "outside the allowed range");
   expect_error("fe-reference --mesh-size R/x", "--mesh-size 'R/x' must be 'R/N'");
+  expect_error("fe-reference --m 1", "m = 1 must be > 1");
+}
+
+TEST_CASE("densa calibrate refuses bad or meaningless material data before any solver run", "[cli]") {
+  const std::string alu = "calibrate --material custom --name alu --sigma0-MPa 180 --E-GPa 70 --density 2700";
+  expect_error(alu + " --m 4.5 --nu 0.5", "nu = 0.5");
+  expect_error(alu + " --m 4.5 --nu 0.55", "nu = 0.55");
+  expect_error(alu + " --m 1 --nu 0.33", "m = 1 must be > 1");
+  expect_error(alu + " --m 0.9 --nu 0.33", "m = 0.9");
+  expect_error("calibrate --material custom --name soft --sigma0-MPa 180 --E-GPa 2 --m 4.5 --nu 0.33",
+               "E / sigma0 = 11.11 is below the elastic-plastic range");
+  expect_error("calibrate --material custom --sigma0-MPa 180 --E-GPa 70 --m 4.5 --nu 0.33",
+               "--name NAME is needed for a custom material");
+  expect_error("calibrate --material lead --sigma0-MPa 30", "--name NAME is needed for 'lead' modified");
+  expect_error(alu + " --m 4.5 --nu 0.33 --mesh-study R/8", "--mesh-study = 0.125 is outside the allowed range");
+  expect_error("calibrate --material custom --name 'a b' --sigma0-MPa 180 --E-GPa 70 --m 4.5 --nu 0.33",
+               "must be letters, digits");
 }
 
 TEST_CASE("densa validate chooses its references by metadata and rejects bad input", "[cli]") {

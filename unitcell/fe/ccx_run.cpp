@@ -78,7 +78,8 @@ std::optional<CcxRun> find_finished_run(const CcxJob& job) {
 }
 
 CcxRun run_ccx(const CcxJob& job, const std::string& deck, std::size_t nodes, std::size_t elements,
-               std::chrono::steady_clock::time_point started, bool verbose) {
+               std::chrono::steady_clock::time_point started, bool verbose,
+               const std::function<void(double step_time, double seconds)>& on_step) {
   const fs::path dir(job.dir);
   fs::create_directories(dir);
   fs::remove(dir / kMarker);  // first: from here on the folder holds no finished run
@@ -91,12 +92,13 @@ CcxRun run_ccx(const CcxJob& job, const std::string& deck, std::size_t nodes, st
   static const std::regex total(R"(actual total time=\s*(\S+))");
   double last_print = -1.0;
   const auto progress = [&](std::string_view line) {
-    if (!verbose) return;
+    if (!verbose && !on_step) return;
     std::match_results<std::string_view::const_iterator> m;
     if (!std::regex_search(line.begin(), line.end(), m, total)) return;
     const double t = std::atof(std::string(m[1].first, m[1].second).c_str());
     const auto el = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    if (t - last_print >= 0.05) {
+    if (on_step) on_step(t, el);
+    if (verbose && t - last_print >= 0.05) {
       std::fprintf(stderr, "densa fe-reference: step time %.3f, %.0f s\n", t, el);
       last_print = t;
     }

@@ -5,6 +5,7 @@
 // killed or failed to start is never taken for a finished one.
 #include <chrono>
 #include <cstddef>
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -34,10 +35,12 @@ std::string ccx_version(const std::string& ccx);
 std::optional<CcxRun> find_finished_run(const CcxJob& job);
 
 // Writes the deck, runs ccx -i cell in job.dir (no shell), writes the log and then the marker.
-// Progress (step time) goes to stderr when verbose. Throws SimulationError, with no marker
+// Progress (step time) goes to stderr when verbose, and to `on_step` (step time in (0, 1], seconds
+// since `started`) at every converged increment. Throws SimulationError, with no marker
 // written, when ccx cannot be started or is ended by a signal; an exit code of its own (it
 // stops with one when it gives up on an increment) is recorded and the run counts as finished.
 CcxRun run_ccx(const CcxJob& job, const std::string& deck, std::size_t nodes, std::size_t elements,
-               std::chrono::steady_clock::time_point started, bool verbose);
+               std::chrono::steady_clock::time_point started, bool verbose,
+               const std::function<void(double step_time, double seconds)>& on_step = {});
 
 }  // namespace densa::unitcell::fe

@@ -11,6 +11,10 @@ namespace densa::unitcell::fe {
 
 void FeOptions::validate() const {
   material.validate();
+  if (!(material.m > 1.0))
+    throw InputError(fmt::format("fe-reference: material '{}': m = {} must be > 1: the hardening "
+                                 "sigma0 eps^(1/m) meets the elastic line only for m > 1",
+                                 material.name, material.m));
   if (path != PathKind::isostatic && path != PathKind::die)
     throw InputError("fe-reference: path must be isostatic or die");
   const double rho_start = std::numbers::pi / 6;

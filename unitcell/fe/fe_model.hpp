@@ -50,6 +50,10 @@ struct FeIncrement {
   double fx, fy, fz;           // full-sphere face forces [N]
 };
 
+// The largest increment, as a fraction of the step, when none is given: the closed die needs
+// smaller steps than the isostatic path to converge.
+inline double default_max_increment(PathKind path) { return path == PathKind::isostatic ? 0.02 : 0.005; }
+
 double sphere_volume(double r);
 // Face displacements [mm] at the end of the step (t = 1), per axis.
 std::array<double, 3> final_displacements(const FeOptions& o);

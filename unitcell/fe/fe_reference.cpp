@@ -1,21 +1,24 @@
 #include "unitcell/fe/fe_reference.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
 #include <sstream>
+#include <tuple>
 
 #include "dem/common/error.hpp"
+#include "dem/common/interpolate.hpp"
 #include "dem/laws/storakers.hpp"
 #include "unitcell/fe/ccx_run.hpp"
 
 namespace densa::unitcell::fe {
 namespace fs = std::filesystem;
 
-FeResult run_fe_reference(const FeOptions& o, bool verbose) {
+FeResult run_fe_reference(const FeOptions& o, bool verbose, const FeProgress& on_step) {
   o.validate();
   const auto t0 = std::chrono::steady_clock::now();
   CcxJob job;
@@ -46,7 +49,7 @@ FeResult run_fe_reference(const FeOptions& o, bool verbose) {
     if (verbose)
       std::fprintf(stderr, "densa fe-reference: %zu nodes, %zu tetrahedra; running CalculiX in %s\n",
                    mesh.nodes.size(), mesh.tets.size(), job.dir.c_str());
-    run = run_ccx(job, calculix_deck(mesh, o), mesh.nodes.size(), mesh.tets.size(), t0, verbose);
+    run = run_ccx(job, calculix_deck(mesh, o), mesh.nodes.size(), mesh.tets.size(), t0, verbose, on_step);
   }
   FeResult r;
   r.work_dir = run->dir;
@@ -72,6 +75,73 @@ FeResult run_fe_reference(const FeOptions& o, bool verbose) {
   r.completed = r.increments.back().time >= 1.0 - 1e-9;
   if (r.solver_version.empty()) r.solver_version = "CalculiX (version not printed)";
   return r;
+}
+
+namespace {
+
+// Max relative difference of szz between two runs on their common density range above 0.6.
+std::pair<double, double> mesh_difference(const FeResult& a, const FeResult& b) {
+  std::vector<double> rho, szz;
+  for (const auto& q : b.increments) {
+    rho.push_back(q.rho);
+    szz.push_back(q.szz);
+  }
+  double worst = 0.0, at = 0.0;
+  for (const auto& p : a.increments) {
+    if (p.rho < 0.6) continue;
+    const double s = interpolate(rho, szz, p.rho);  // NaN beyond b's range: skipped
+    if (std::isfinite(s) && std::abs(p.szz / s - 1.0) > worst) {
+      worst = std::abs(p.szz / s - 1.0);
+      at = p.rho;
+    }
+  }
+  return {worst, at};
+}
+
+}  // namespace
+
+FeStudy run_fe_study(const FeOptions& opt, const FeStudyOptions& study, bool verbose,
+                     const FeProgress& on_step) {
+  FeStudy s;
+  s.options = opt;
+  auto& o = s.options;
+  o.validate();
+  s.result = run_fe_reference(o, verbose, on_step);
+  for (int k = 0; k < study.retries && s.result.increments.back().rho < std::min(0.95, o.rho_max - 1e-6); ++k) {
+    if (verbose)
+      std::fprintf(stderr, "densa fe-reference: stopped at rho %.4f; retrying with smaller increments\n",
+                   s.result.increments.back().rho);
+    s.retry_note += fmt::format("{}first try with max increment {} stopped at rho {:.4f} ({}); ",
+                                s.retry_note.empty() ? "" : "; ", o.max_increment,
+                                s.result.increments.back().rho, s.result.stop_reason);
+    o.max_increment /= 4;
+    o.initial_increment = std::min(o.initial_increment, o.max_increment);
+    o.validate();
+    s.result = run_fe_reference(o, verbose, on_step);
+  }
+  if (study.study_fraction > 0) {
+    FeOptions coarse = o;
+    coarse.mesh_fraction = study.study_fraction;
+    coarse.validate();
+    if (verbose)
+      std::fprintf(stderr, "densa fe-reference: mesh study, second size %.4g R\n", coarse.mesh_fraction);
+    s.coarse = run_fe_reference(coarse, verbose, on_step);
+    s.study_fraction = coarse.mesh_fraction;
+    std::tie(s.mesh_difference, s.mesh_difference_at) = mesh_difference(s.result, *s.coarse);
+  }
+  return s;
+}
+
+io::CurveFile fe_study_curve(const FeStudy& s, const io::Meta& provenance) {
+  io::CurveFile f = fe_curve(s.result, s.options, provenance);
+  if (!s.retry_note.empty()) f.meta.emplace_back("retries", s.retry_note);
+  if (s.coarse)
+    f.meta.emplace_back("uncertainty_mesh",
+                        fmt::format("max |szz(size {:.4g} R) / szz(size {:.4g} R) - 1| = {:.4f} at "
+                                    "rho {:.4f} (rho > 0.6, common range)",
+                                    s.options.mesh_fraction, s.study_fraction, s.mesh_difference,
+                                    s.mesh_difference_at));
+  return f;
 }
 
 FeChecks fe_checks(const FeResult& r, const FeOptions& o) {

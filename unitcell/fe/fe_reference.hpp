@@ -14,6 +14,8 @@
 // the densa-mesh program that makes it with Gmsh), calculix_deck (the input text), ccx_run (the
 // solver run and its cache), ccx_dat (the .dat parser and the increments). This file joins
 // them and makes the curve.
+#include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,9 +39,36 @@ struct FeResult {
   bool from_cache = false;
 };
 
+// Step time in (0, 1] of the run under way and the seconds since it started (meshing included).
+using FeProgress = std::function<void(double step_time, double seconds)>;
+
 // Meshes (densa-mesh), writes the deck, runs ccx (or reuses a finished run with the same
 // inputs, solver version included), parses.
-FeResult run_fe_reference(const FeOptions& opt, bool verbose = true);
+FeResult run_fe_reference(const FeOptions& opt, bool verbose = true, const FeProgress& on_step = {});
+
+// A reference curve as densa fe-reference and densa calibrate make it: a run that stops well
+// before the last pores close (below min(0.95, rho_max)) is retried with increments four times
+// smaller (the contact at the cell's edges is the usual cause), `retries` times; with
+// `study_fraction` > 0, a second mesh of that size (coarser) is run with the same options, and
+// the largest relative difference of szz between the two above rho 0.6 is the curve's mesh
+// uncertainty.
+struct FeStudyOptions {
+  int retries = 1;
+  double study_fraction = 0.0;  // element size / R of the second mesh; 0: no mesh study
+};
+struct FeStudy {
+  FeOptions options;  // as last run (a retry divides max_increment by 4)
+  FeResult result;
+  std::string retry_note;  // what the retries were for, empty without one
+  std::optional<FeResult> coarse;  // the mesh study's run
+  double study_fraction = 0.0;
+  double mesh_difference = 0.0, mesh_difference_at = 0.0;  // max |szz / szz_coarse - 1|, at rho
+};
+// `on_step` sees every run of the study in turn (main, retries, coarse).
+FeStudy run_fe_study(const FeOptions& opt, const FeStudyOptions& study, bool verbose = true,
+                     const FeProgress& on_step = {});
+// The main run's curve with the retries and the mesh uncertainty in its metadata.
+io::CurveFile fe_study_curve(const FeStudy& s, const io::Meta& provenance);
 
 // The checks printed with every run: the small-indentation force against Storåkers, and for
 // isostatic runs the agreement of the three face forces.
