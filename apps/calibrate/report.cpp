@@ -45,12 +45,6 @@ std::string verdict(const CalibrationReport& r) {
     md += "The fitted law is outside the tolerance in: " + outside + ". Use it there with that error "
           "in mind, or refit with weights (--axial-weight, --lateral-weight) or a narrower range.";
   md += lateral;
-  std::string bounds;
-  for (std::size_t i = 0; i < r.fit.names.size(); ++i)
-    if (!r.fit.fixed[i] && !r.fit.identifiable[i]) bounds += (bounds.empty() ? "" : ", ") + r.fit.names[i];
-  if (!bounds.empty())
-    md += fmt::format(" Not determined by these curves (no interval): {}; their values are the "
-                      "solver's, any nearby value fits as well.", bounds);
   for (const auto& n : r.fit.notes) md += " " + n + ".";
   int capped = 0;
   for (const auto& d : r.dem) capped += d.rho_capped_steps > 0;
