@@ -388,11 +388,12 @@ class Compaction {
     }
     auto last_checkpoint = std::chrono::steady_clock::now();
     while (true) {
+      if (stopped_at_point()) break;
       if (!opt_.checkpoint.empty() && seconds_since(last_checkpoint) > opt_.checkpoint_seconds) {
         save_checkpoint();
         last_checkpoint = std::chrono::steady_clock::now();
       }
-      if (stop_reached()) break;
+      if (stop_reached() || stopped_at_point()) break;
       neighbours();
       free_radii();
       local_density();
@@ -915,6 +916,15 @@ class Compaction {
     return false;
   }
 
+  // The on_point hook asked to stop at the last curve point (checked where a point can have
+  // been taken: before a step, and after a press cycle's phase change).
+  bool stopped_at_point() {
+    if (!point_stop_) return false;
+    if (!res_.reached_target && res_.stop_reason.empty())
+      res_.stop_reason = fmt::format("stopped by the point callback at density {:.4f}", res_.curve.back().density);
+    return true;
+  }
+
   // 7. Measurement at density intervals.
   void measure_if_due() {
     if (clock_.phase != Phase::compress) {
@@ -964,6 +974,7 @@ class Compaction {
     res_.curve.push_back(m);
     if (hooks_.on_measure)
       hooks_.on_measure(m, p_.in_input_order(p_.x), p_.in_input_order(p_.r), p_.in_input_order(rho));
+    if (hooks_.on_point && !point_stop_ && !hooks_.on_point(m)) point_stop_ = true;
   }
 
   void progress(std::chrono::steady_clock::time_point t0) {
@@ -1064,6 +1075,7 @@ class Compaction {
   double dt_ceiling_ = 0.0, solid_ = 0.0;
   std::chrono::steady_clock::time_point last_progress_;
   io::CheckpointKey key_;  // every input that changes the result (empty without a checkpoint)
+  bool point_stop_ = false;  // the on_point hook returned false
   CompactionResult res_;
 };
 

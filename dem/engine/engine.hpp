@@ -167,6 +167,9 @@ struct RunHooks {
   std::function<void(const Measurement& m, const std::vector<Eigen::Vector3d>& x,
                      const std::vector<double>& radius, const std::vector<double>& rho_local)>
       on_measure;
+  // Called at every curve point, after on_measure; returning false stops the run there (the
+  // curve ends with that point, stop_reason says so). A scripting front end's callback.
+  std::function<bool(const Measurement& m)> on_point;
 };
 
 // Runs the compaction of `packing` with `law` for `material`. Throws InputError for bad
