@@ -115,28 +115,30 @@ LawOptions resolve_law(const LawArgs& a) {
       throw InputError(fmt::format("--law-param '{}' must be name=number", item));
     o.parameters.emplace_back(item.substr(0, eq), value);
   }
-  if (!a.coeffs_file.empty()) {
+  if (!a.coeffs_file.empty() || !a.coeffs_text.empty()) {
     if (o.kind != laws::kind_of<laws::Harthong>)
       throw InputError("--coeffs applies to --law harthong only");
-    const auto f = io::read_coeffs_file(a.coeffs_file);
+    const std::string source = a.coeffs_file.empty() ? "the coefficients given" : a.coeffs_file;
+    const auto f = a.coeffs_file.empty() ? io::parse_coeffs_text(a.coeffs_text, source)
+                                         : io::read_coeffs_file(a.coeffs_file);
     o.coeffs = f.coeffs;
     o.m_formula = f.m_formula;
     if (a.rho0) o.coeffs->rho0 = *a.rho0;
     if (a.h_convention && o.h_convention != f.h_convention)
       throw InputError(fmt::format("--h-convention {} contradicts {}, fitted with h = {}",
-                                   *a.h_convention, a.coeffs_file,
+                                   *a.h_convention, source,
                                    h_convention_name(f.h_convention)));
     o.h_convention = f.h_convention;
-    o.coeffs_source = "file " + a.coeffs_file;
+    o.coeffs_source = a.coeffs_file.empty() ? source : "file " + a.coeffs_file;
     // Coefficients fitted with volume-conserving particles hold only with them (and back).
     if (a.volume_conserving != f.volume_conserving)
-      throw InputError(fmt::format("{} was fitted with {} particles: {} --volume-conserving", a.coeffs_file,
+      throw InputError(fmt::format("{} was fitted with {} particles: {} --volume-conserving", source,
                                    f.volume_conserving ? "volume-conserving" : "rigid",
                                    f.volume_conserving ? "add" : "drop"));
     if (f.surface_fraction) {
       if (a.surface_fraction && *a.surface_fraction != *f.surface_fraction)
         throw InputError(fmt::format("--surface-fraction {} contradicts {}, fitted with {}",
-                                     *a.surface_fraction, a.coeffs_file, *f.surface_fraction));
+                                     *a.surface_fraction, source, *f.surface_fraction));
       o.surface_fraction = *f.surface_fraction;
     }
   }

@@ -21,6 +21,7 @@ struct MaterialArgs {
 struct LawArgs {
   std::string law = "harthong";
   std::string coeffs_file;
+  std::string coeffs_text;  // or the JSON text of a coefficients file (the Python module's dict)
   std::optional<std::string> h_convention;  // default delta/2, or the coeffs file's
   std::optional<double> rho0;
   double rho_cap = laws::kDefaultRhoCap;
