@@ -39,6 +39,34 @@ find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(fmt REQUIRED)
 
+# The Python module (apps/python, `import densa`): on by default when Python 3 (interpreter and
+# headers) and pybind11 are found. The Debian interpreter is preferred: a pyenv or venv
+# `python3` first on PATH may lack numpy (-DPython3_EXECUTABLE=... chooses another).
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter of the densa module")
+endif()
+find_package(Python3 3.8 COMPONENTS Interpreter Development.Module QUIET)
+if(Python3_FOUND)
+  find_package(pybind11 2.6 CONFIG QUIET)
+endif()
+set(DENSA_PYTHON_FOUND OFF)
+if(Python3_FOUND AND pybind11_FOUND)
+  set(DENSA_PYTHON_FOUND ON)
+endif()
+if(NOT DENSA_PYTHON_FOUND AND (DENSA_BUILD_PYTHON OR (DEFINED ENV{CI} AND NOT DEFINED DENSA_BUILD_PYTHON)))
+  # Asked for, or CI (where a missing test dependency fails instead of leaving its tests out).
+  message(FATAL_ERROR "The Python module needs Python 3 with its headers and pybind11 (Debian: "
+          "python3-dev pybind11-dev python3-numpy python3-pytest; scripts/install-deps installs "
+          "them); found: Python3 ${Python3_FOUND} (${Python3_EXECUTABLE}), pybind11 "
+          "${pybind11_FOUND}. -DDENSA_BUILD_PYTHON=OFF builds without it.")
+endif()
+option(DENSA_BUILD_PYTHON "Build the Python module (pybind11)" ${DENSA_PYTHON_FOUND})
+if(DENSA_BUILD_PYTHON)
+  # The static libraries are linked into the module, a shared object.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  message(STATUS "Densa Python module: ${Python3_EXECUTABLE} (${Python3_VERSION}), pybind11 ${pybind11_VERSION}")
+endif()
+
 
 add_subdirectory(dem)
 add_subdirectory(unitcell)

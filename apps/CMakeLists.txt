@@ -20,3 +20,7 @@ add_executable(densa-mesh ${PROJECT_SOURCE_DIR}/unitcell/fe/densa_mesh.cpp)
 target_link_libraries(densa-mesh PRIVATE densa_fe_gmsh densa_fe densa_io densa_warnings)
 add_dependencies(densa densa-mesh)  # building densa gives a working fe-reference
 install(TARGETS densa densa-mesh RUNTIME DESTINATION bin)
+
+if(DENSA_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
