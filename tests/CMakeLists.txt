@@ -33,3 +33,30 @@ catch_discover_tests(densa_dem_tests)
 add_executable(densa_validate_tests validate/test_validate.cpp validate/test_lattice_block.cpp)
 target_link_libraries(densa_validate_tests PRIVATE densa_validate Catch2::Catch2WithMain densa_warnings)
 catch_discover_tests(densa_validate_tests)
+
+# The Python module's tests (tests/python, pytest), run by the interpreter the module was built
+# for, with the module and the densa CLI of this build. One ctest entry; scripts/test prints
+# pytest's closing line ("N passed in T s") from the ctest log.
+if(DENSA_BUILD_PYTHON)
+  execute_process(COMMAND ${Python3_EXECUTABLE} -c "import numpy, pytest"
+                  RESULT_VARIABLE DENSA_PYTEST_MISSING OUTPUT_QUIET ERROR_QUIET)
+  if(DENSA_PYTEST_MISSING AND DEFINED ENV{CI})
+    message(FATAL_ERROR "CI is set and ${Python3_EXECUTABLE} lacks numpy or pytest, which the "
+            "Python tests need (Debian: python3-numpy python3-pytest; scripts/install-deps)")
+  endif()
+  if(DENSA_PYTEST_MISSING)
+    message(WARNING "${Python3_EXECUTABLE} lacks numpy or pytest: the Python tests will say NOT RUN")
+    add_test(NAME python COMMAND ${Python3_EXECUTABLE} -c
+             "print('NOT RUN: the Python tests need numpy and pytest (python3-numpy python3-pytest)'); raise SystemExit(77)")
+    set_tests_properties(python PROPERTIES SKIP_RETURN_CODE 77)
+  else()
+    add_test(NAME python
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python
+             WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+    # The exit code decides; a skipped or expected-to-fail test is a failure too (none is).
+    set_tests_properties(python PROPERTIES
+      ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:densa_python>;DENSA_BIN=$<TARGET_FILE:densa>;PYTHONDONTWRITEBYTECODE=1"
+      FAIL_REGULAR_EXPRESSION "[0-9]+ (failed|errors?|skipped|xfailed|xpassed)"
+      TIMEOUT 300)
+  endif()
+endif()
