@@ -53,18 +53,24 @@ set(DENSA_PYTHON_FOUND OFF)
 if(Python3_FOUND AND pybind11_FOUND)
   set(DENSA_PYTHON_FOUND ON)
 endif()
+set(DENSA_PYBIND11_FOUND NO)
+if(pybind11_FOUND)
+  set(DENSA_PYBIND11_FOUND "${pybind11_VERSION}")
+endif()
 if(NOT DENSA_PYTHON_FOUND AND (DENSA_BUILD_PYTHON OR (DEFINED ENV{CI} AND NOT DEFINED DENSA_BUILD_PYTHON)))
   # Asked for, or CI (where a missing test dependency fails instead of leaving its tests out).
   message(FATAL_ERROR "The Python module needs Python 3 with its headers and pybind11 (Debian: "
           "python3-dev pybind11-dev python3-numpy python3-pytest; scripts/install-deps installs "
           "them); found: Python3 ${Python3_FOUND} (${Python3_EXECUTABLE}), pybind11 "
-          "${pybind11_FOUND}. -DDENSA_BUILD_PYTHON=OFF builds without it.")
+          "${DENSA_PYBIND11_FOUND}. -DDENSA_BUILD_PYTHON=OFF builds without it.")
 endif()
 option(DENSA_BUILD_PYTHON "Build the Python module (pybind11)" ${DENSA_PYTHON_FOUND})
 if(DENSA_BUILD_PYTHON)
   # The static libraries are linked into the module, a shared object.
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)
   message(STATUS "Densa Python module: ${Python3_EXECUTABLE} (${Python3_VERSION}), pybind11 ${pybind11_VERSION}")
+else()
+  message(STATUS "Densa Python module: off (Python3 ${Python3_FOUND}, pybind11 ${DENSA_PYBIND11_FOUND})")
 endif()
 
 
