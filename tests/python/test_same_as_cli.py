@@ -115,3 +115,18 @@ def test_keywords_are_the_cli_options_with_their_defaults(densa_bin):
             else:
                 assert value.strip("'") == default, (command, option, value, default)
         assert set(kw) <= {"callback"}, f"densa.{command} keywords that are no CLI option: {kw}"
+
+
+def test_fit_same_as_cli(densa_bin, tmp_path):
+    import json
+    import pathlib
+    fe = pathlib.Path(__file__).resolve().parents[2] / "datasets" / "fe"
+    data = [str(fe / "lead_sc_isostatic.csv"), str(fe / "lead_sc_die.csv")]
+    out = tmp_path / "lead.json"
+    run(densa_bin, "fit", "--data", *data, "--fix", "b2", "--out", str(out))
+    cli = json.load(open(out))
+    r = densa.fit(data, fix=["b2"])
+    # JSON numbers round-trip doubles: the same coefficients, errors and intervals exactly.
+    for key in ("coefficients", "parameters", "error_fitted", "error_published", "notes", "residual_sigma"):
+        assert r[key] == cli[key], key
+    assert r["parameters"]["b2"]["fixed"]
