@@ -118,11 +118,11 @@ LawOptions resolve_law(const LawArgs& a, const MaterialArgs* material) {
   }
   std::optional<io::CoeffsFile> file;
   std::string where;  // the file (and table) the coefficients come from
-  if (!a.coeffs_file.empty()) {
+  if (!a.coeffs_file.empty() || !a.coeffs_text.empty()) {
     if (o.kind != laws::kind_of<laws::Harthong>)
       throw InputError("--coeffs applies to --law harthong only");
-    file = io::read_coeffs_file(a.coeffs_file);
-    where = a.coeffs_file;
+    where = a.coeffs_file.empty() ? "the coefficients given" : a.coeffs_file;
+    file = a.coeffs_file.empty() ? io::parse_coeffs_text(a.coeffs_text, where) : io::read_coeffs_file(a.coeffs_file);
   } else if (material && o.kind == laws::kind_of<laws::Harthong> && material->name != "custom") {
     // A material calibrated by densa calibrate carries its own coefficients.
     const std::string path = material->file.empty() ? io::default_materials_path() : material->file;
@@ -138,7 +138,8 @@ LawOptions resolve_law(const LawArgs& a, const MaterialArgs* material) {
       throw InputError(fmt::format("--h-convention {} contradicts {}, fitted with h = {}",
                                    *a.h_convention, where, h_convention_name(f.h_convention)));
     o.h_convention = f.h_convention;
-    o.coeffs_source = (a.coeffs_file.empty() ? "materials file " : "file ") + where;
+    o.coeffs_source = !a.coeffs_file.empty() ? "file " + where
+                      : !a.coeffs_text.empty() ? where : "materials file " + where;
     // Coefficients fitted with volume-conserving particles hold only with them (and back).
     if (a.volume_conserving != f.volume_conserving)
       throw InputError(fmt::format("{} was fitted with {} particles: {} --volume-conserving", where,
