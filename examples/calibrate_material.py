@@ -1,12 +1,16 @@
 #!/usr/bin/env python3
 """Calibrate the Harthong law of a material on its FE unit-cell curves, with Densa from Python.
 
-Fits the five coefficients and rho0 (densa.fit, Ceres) on the shipped FE references
-datasets/fe/<material>_sc_isostatic.csv and _sc_die.csv, prints the fit summary, and plots the
-references against the unit cell with the fitted and with the published coefficients
-(densa.unitcell), with the relative error of each. A few seconds.
+Fits the five coefficients and rho0 (densa.fit, Ceres) on the FE references of a material,
+prints the fit summary, and plots the references against the unit cell with the fitted and with
+the published coefficients (densa.unitcell), with the relative error of each. A few seconds.
+The references: the shipped datasets/fe/<material>_sc_isostatic.csv and _sc_die.csv, or, for a
+new material, the FE curves `densa calibrate` computed (give its report folder):
 
     PYTHONPATH=build/python /usr/bin/python3 examples/calibrate_material.py [lead|copper|m2|...] [out.png]
+    build/apps/densa calibrate --material custom --name alu --sigma0-MPa 180 --m 4.5 --E-GPa 70 \
+        --nu 0.33 --density 2700 --out out/calibrate-alu            # FE included, about 5 minutes
+    PYTHONPATH=build/python /usr/bin/python3 examples/calibrate_material.py out/calibrate-alu
 """
 import pathlib
 import sys
@@ -20,12 +24,17 @@ import numpy as np  # noqa: E402
 
 import densa  # noqa: E402
 
-MATERIAL = sys.argv[1] if len(sys.argv) > 1 else "lead"
+ARG = sys.argv[1] if len(sys.argv) > 1 else "lead"
+if (pathlib.Path(ARG) / "fe").is_dir():  # a densa calibrate report folder: its FE curves
+    files = [next((pathlib.Path(ARG) / "fe").glob(f"*_sc_{path}.csv")) for path in ("isostatic", "die")]
+    MATERIAL = files[0].name.split("_sc_")[0]
+else:
+    MATERIAL = ARG
+    FE = pathlib.Path(__file__).resolve().parent.parent / "datasets" / "fe"
+    files = [FE / f"{MATERIAL}_sc_{path}.csv" for path in ("isostatic", "die")]
 OUT = sys.argv[2] if len(sys.argv) > 2 else f"calibrate_{MATERIAL}.png"
-FE = pathlib.Path(__file__).resolve().parent.parent / "datasets" / "fe"
 
 t0 = time.perf_counter()
-files = [FE / f"{MATERIAL}_sc_{path}.csv" for path in ("isostatic", "die")]
 result = densa.fit(files, mode="per-material", solver="ceres")
 print(result["summary"])
 for name, p in result["parameters"].items():
