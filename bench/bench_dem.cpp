@@ -28,27 +28,6 @@ long peak_kib() {
   return u.ru_maxrss;
 }
 
-// k x k x k copies of a periodic packing side by side: again a periodic packing without
-// overlaps (each copy's images are its neighbours' particles), k^3 times larger. Beyond 1e5
-// spheres the serial packer scales worse than linearly (bench/README.md), so 1e6 is 2x2x2
-// tiles of 125000: the engine's work per particle is that of a random packing, only its
-// largest scale repeats.
-Packing tiled(const Packing& p, int k) {
-  Packing t = p;
-  const Eigen::Vector3d L = p.hi - p.lo;
-  t.centres.clear();
-  t.radii.clear();
-  for (int i = 0; i < k; ++i)
-    for (int j = 0; j < k; ++j)
-      for (int l = 0; l < k; ++l)
-        for (std::size_t q = 0; q < p.centres.size(); ++q) {
-          t.centres.push_back(p.centres[q] + Eigen::Vector3d(i * L[0], j * L[1], l * L[2]));
-          t.radii.push_back(p.radii[q]);
-        }
-  t.hi = p.lo + k * L;
-  t.source = fmt::format("{} x{} tiled", p.source, k * k * k);
-  return t;
-}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -73,13 +52,13 @@ int main(int argc, char** argv) {
   for (int n : sizes) {
     const double tp = now();
     engine::PackOptions po;
-    const int tiles = n >= 1000000 ? 2 : 1;
-    po.count = n / (tiles * tiles * tiles);
+    po.count = n;
     po.radius = 0.1e-3;
     po.density = 0.45;
     po.periodic = {true, true, true};
-    const auto packing = tiled(engine::random_packing(po), tiles);
-    std::fprintf(stderr, "bench_dem: %zu spheres packed in %.1f s\n", packing.centres.size(), now() - tp);
+    const auto packing = engine::random_packing(po);
+    out(fmt::format("# {} spheres packed (densa pack's packer, density 0.45, periodic) in {:.1f} s\n",
+                    packing.centres.size(), now() - tp));
     // (threads, sorted): the unsorted run shows what the spatial sort of the particles saves.
     std::vector<std::pair<int, bool>> runs{{1, true}, {2, true}};
     if (n >= 16000 && only == 0) runs.emplace_back(1, false);
@@ -148,8 +127,5 @@ int main(int argc, char** argv) {
   out("# thr: OpenMP threads of every per-particle and per-contact pass and of the tessellation's "
       "cells (its triangulation is built on one)\n");
   if (only > 0) out("# first 400 steps only (third argument): the bands are loose\n");
-  if (only >= 1000000 || n_max >= 1000000)
-    out("# 1e6: 2x2x2 tiles of a random periodic packing of 125000 (the serial packer is too "
-        "slow beyond 1e5)\n");
   log.write(dir, only > 0 ? "dem-large" : "dem");
 }

@@ -1,5 +1,5 @@
 #pragma once
-// Sphere pairs closer than their radii sum, periodic images included: the O(N) grid sweep that
+// Sphere pairs closer than their radii sum, periodic images included: the O(N) grid search that
 // Packing::validate and the packer share.
 #include <Eigen/Core>
 #include <algorithm>
@@ -11,8 +11,10 @@ namespace densa::inline common {
 
 // Pairs closer than their radii sum (with periodic images), by a uniform grid of cells at least
 // 2 r_max wide stored as one sorted array (counting sort), so a sweep over 1e5-1e6 spheres
-// costs O(N) with no allocation per particle. A particle's neighbour cells are listed once
-// (a periodic grid of fewer than three cells wraps onto itself).
+// costs O(N) with no allocation per particle. The cells are visited in order and each cell's
+// neighbour cells listed once (a periodic grid of fewer than three cells wraps onto itself):
+// neighbours in memory are neighbours in space. f(i, j, d = x_j - x_i, |d|) sees each pair
+// once, with i < j; it must not move the particles.
 template <class F>
 void for_close_pairs(const std::vector<Eigen::Vector3d>& x, const std::vector<double>& r,
                      const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
@@ -37,13 +39,10 @@ void for_close_pairs(const std::vector<Eigen::Vector3d>& x, const std::vector<do
     std::vector<int> fill(start.begin(), start.end() - 1);
     for (int p = 0; p < np; ++p) order[fill[cell[p]]++] = p;
   }
-  // Particles in index order and cells in ascending order: the same sequence of pairs as a
-  // per-particle search, so a seed gives the same packing whatever the grid storage.
   std::vector<int> near;
   near.reserve(27);
-  for (int p = 0; p < np; ++p) {
-    const int c = cell_of(x[p]);  // where p is now (the sweep moves it); the grid holds where
-                                  // the others were when it was built
+  for (int c = 0; c < cells; ++c) {
+    if (start[c] == start[c + 1]) continue;
     const int ci[3] = {c / (n[1] * n[2]), (c / n[2]) % n[1], c % n[2]};
     near.clear();
     for (int di = -1; di <= 1; ++di)
@@ -61,16 +60,19 @@ void for_close_pairs(const std::vector<Eigen::Vector3d>& x, const std::vector<do
         }
     std::sort(near.begin(), near.end());
     near.erase(std::unique(near.begin(), near.end()), near.end());
-    for (int q : near)
-      for (int l = start[q]; l < start[q + 1]; ++l) {
-        const int o = order[l];
-        if (o <= p) continue;
-        Eigen::Vector3d d = x[o] - x[p];
-        for (int a = 0; a < 3; ++a)
-          if (periodic[a]) d[a] -= size[a] * std::nearbyint(d[a] / size[a]);
-        const double dist = d.norm();
-        if (dist < r[p] + r[o]) f(p, o, d, dist);
-      }
+    for (int k = start[c]; k < start[c + 1]; ++k) {
+      const int p = order[k];
+      for (int q : near)
+        for (int l = start[q]; l < start[q + 1]; ++l) {
+          const int o = order[l];
+          if (o <= p) continue;
+          Eigen::Vector3d d = x[o] - x[p];
+          for (int a = 0; a < 3; ++a)
+            if (periodic[a]) d[a] -= size[a] * std::nearbyint(d[a] / size[a]);
+          const double dist = d.norm();
+          if (dist < r[p] + r[o]) f(p, o, d, dist);
+        }
+    }
   }
 }
 
