@@ -61,7 +61,8 @@ void register_calibrate(CLI::App& app, const Context& ctx) {
   cmd->add_option("--max-increment", o.max_increment, "FE largest increment (0: 0.02 isostatic, 0.005 die)")
       ->capture_default_str();
   cmd->add_option("--retries", o.retries, "FE retries with 4x smaller increments")->capture_default_str();
-  cmd->add_option("--jobs", o.jobs, "FE runs at once")->capture_default_str();
+  cmd->add_option("--jobs", o.jobs, "FE runs at once: 1, or from 2 the two paths side by side (each "
+                                  "path's runs in turn)")->capture_default_str();
   cmd->add_option("--threads", o.threads, "CalculiX threads per FE run")->capture_default_str();
   cmd->add_option("--work-dir", o.work_dir, "FE cache folder (shared with densa fe-reference)")
       ->capture_default_str();

@@ -36,7 +36,7 @@ struct CalibrateOptions {
   double study_fraction = 0.25;     // the mesh study's (coarser) size
   double max_increment = 0.0;       // 0: the FE default per path
   int retries = 1;
-  int jobs = 2;                     // solver runs at once
+  int jobs = 2;                     // solver runs at once (from 2: the two paths side by side)
   int threads = 1;                  // CalculiX threads per run
   std::string work_dir = "fe-work"; // the FE cache (shared with densa fe-reference)
   std::string mesher;               // densa-mesh; empty: next to the executable

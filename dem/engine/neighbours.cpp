@@ -135,10 +135,19 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
             }
       }
     });
-    std::size_t total = 0;
-    for (const auto& pc : part) total += pc.size();
-    fresh.reserve(total + 6 * static_cast<std::size_t>(n));
-    for (auto& pc : part) fresh.insert(fresh.end(), pc.begin(), pc.end());
+    // One chunk's list becomes the list (no second copy of every contact at the rebuild's
+    // peak); more are joined in chunk order, each freed once copied.
+    if (part.size() == 1) {
+      fresh = std::move(part[0]);
+    } else {
+      std::size_t total = 0;
+      for (const auto& pc : part) total += pc.size();
+      fresh.reserve(total + 6 * static_cast<std::size_t>(n));
+      for (auto& pc : part) {
+        fresh.insert(fresh.end(), pc.begin(), pc.end());
+        std::vector<Contact>().swap(pc);
+      }
+    }
   }
   for (int i = 0; i < n; ++i)
     for (int a = 0; a < 3; ++a) {
