@@ -82,6 +82,14 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
     const Eigen::Vector3d d = p.x[j] + Eigen::Vector3d(sh[0] * L[0], sh[1] * L[1], sh[2] * L[2]) - p.x[i];
     if (d.norm() < p.r[i] + p.r[j] + skin) out.push_back({i, j, sh, {}});
   };
+  // The walls within reach of particle i, in the contacts' order (j = -6 .. -1).
+  auto try_walls = [&](int i, std::vector<Contact>& out) {
+    for (int a = 2; a >= 0; --a) {
+      if (box.periodic[a]) continue;
+      if (box.hi[a] - p.x[i][a] < p.r[i] + skin) out.push_back({i, -(2 * a + 2), {0, 0, 0}, {}});
+      if (p.x[i][a] - box.lo[a] < p.r[i] + skin) out.push_back({i, -(2 * a + 1), {0, 0, 0}, {}});
+    }
+  };
   if (!grid) {
     for (int i = 0; i < n; ++i)
       for (int j = i; j < n; ++j)
@@ -109,6 +117,11 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
     for_chunks(threads, n, [&](int t, std::size_t b, std::size_t e) {
       auto& out = part[t];
       for (int i = static_cast<int>(b); i < static_cast<int>(e); ++i) {
+        // The list comes out sorted (by i, then j and shift) without a global sort: the
+        // chunks run over i in order, each particle's walls come first (j < 0), and its few
+        // pairs are sorted here, on the chunk's thread.
+        try_walls(i, out);
+        const std::size_t first_pair = out.size();
         const int c = cell[i];
         const int ci[3] = {c / (nc[1] * nc[2]), (c / nc[2]) % nc[1], c % nc[2]};
         for (int da = -1; da <= 1; ++da)
@@ -133,6 +146,7 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
               for (int k = start[qc]; k < start[qc + 1]; ++k)
                 if (order[k] >= i) try_pair(i, order[k], sh, out);
             }
+        std::sort(out.begin() + static_cast<std::ptrdiff_t>(first_pair), out.end());
       }
     });
     // One chunk's list becomes the list (no second copy of every contact at the rebuild's
@@ -142,20 +156,17 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
     } else {
       std::size_t total = 0;
       for (const auto& pc : part) total += pc.size();
-      fresh.reserve(total + 6 * static_cast<std::size_t>(n));
+      fresh.reserve(total);
       for (auto& pc : part) {
         fresh.insert(fresh.end(), pc.begin(), pc.end());
         std::vector<Contact>().swap(pc);
       }
     }
   }
-  for (int i = 0; i < n; ++i)
-    for (int a = 0; a < 3; ++a) {
-      if (box.periodic[a]) continue;
-      if (p.x[i][a] - box.lo[a] < p.r[i] + skin) fresh.push_back({i, -(2 * a + 1), {0, 0, 0}, {}});
-      if (box.hi[a] - p.x[i][a] < p.r[i] + skin) fresh.push_back({i, -(2 * a + 2), {0, 0, 0}, {}});
-    }
-  std::sort(fresh.begin(), fresh.end());
+  if (!grid) {
+    for (int i = 0; i < n; ++i) try_walls(i, fresh);
+    std::sort(fresh.begin(), fresh.end());
+  }
   // Carry the history (and the springs) of pairs that stay (both lists are sorted).
   std::vector<Spring> fresh_springs(track_springs ? fresh.size() : 0, Spring{});
   std::size_t k = 0;
