@@ -6,6 +6,7 @@ add_executable(densa_tests ${DENSA_LAW_TESTS}
 target_link_libraries(densa_tests PRIVATE densa_unitcell densa_engine densa_io Catch2::Catch2WithMain Ceres::ceres
                       densa_warnings)
 target_compile_definitions(densa_tests PRIVATE DENSA_BIN="$<TARGET_FILE:densa>")
+target_include_directories(densa_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # support/
 add_dependencies(densa_tests densa)
 catch_discover_tests(densa_tests)
 

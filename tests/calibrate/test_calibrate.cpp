@@ -8,7 +8,6 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "apps/calibrate/calibrate.hpp"
 #include "apps/common_options.hpp"
@@ -18,6 +17,7 @@
 #include "dem/io/material_db.hpp"
 #include "dem/io/packing_file.hpp"
 #include "support/dependency.hpp"
+#include "support/files.hpp"
 
 using namespace densa;
 namespace fs = std::filesystem;
@@ -43,12 +43,6 @@ double smallest_ratio(double m, double nu, double f) {
   return hi;
 }
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 }  // namespace
 
@@ -106,7 +100,7 @@ TEST_CASE("A tiny calibration writes its report and materials file and resumes a
   cal::write_report(r1);
 
   // The report and its parts.
-  const std::string md = read(fs::path(opt.out) / "report.md");
+  const std::string md = test::read_text(fs::path(opt.out) / "report.md");
   for (const char* s : {"## Verdict", "## 1. FE references", "## 2. Fit", "How far to trust it",
                         "## 3. Unit-cell check", "## 4. DEM check", "densa fe-reference", "densa fit",
                         "densa compact"})
@@ -161,7 +155,7 @@ TEST_CASE("A tiny calibration writes its report and materials file and resumes a
   // check of the die never recorded. The next run redoes exactly those and gets the same numbers.
   fs::remove(fs::path(r1.fe[1].study.coarse->work_dir) / "finished");
   const fs::path state = fs::path(opt.out) / "state.json";
-  auto j = nlohmann::json::parse(read(state));
+  auto j = nlohmann::json::parse(test::read_text(state));
   std::string die_key;
   for (const auto& [k, v] : j.items())
     if (k.rfind("dem ", 0) == 0 && k.find("loading=die") != std::string::npos) die_key = k;

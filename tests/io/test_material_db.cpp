@@ -3,22 +3,13 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
 #include "dem/common/error.hpp"
 #include "dem/io/material_db.hpp"
+#include "support/files.hpp"
 
 using namespace densa;
 namespace fs = std::filesystem;
-
-namespace {
-std::string read(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-}  // namespace
 
 TEST_CASE("save_material adds or replaces one material and keeps the file's other text", "[io]") {
   const fs::path dir = fs::temp_directory_path() / "densa_test_material_db";
@@ -32,7 +23,7 @@ TEST_CASE("save_material adds or replaces one material and keeps the file's othe
   c.coeffs = {0.1 / 3, 3.7, 5.2, 7.6, 6.25, 0.3125};
   c.provenance["tool"] = "test";
   io::save_material(file, "alu", alu, &c);
-  const std::string text = read(file);
+  const std::string text = test::read_text(file);
   CHECK_THAT(text, Catch::Contains("# my powders\n[iron]  # sponge iron\n"));
   CHECK(io::load_material("iron", file).sigma0 == 250e6);
   const auto back = io::load_material("alu", file);
@@ -48,7 +39,7 @@ TEST_CASE("save_material adds or replaces one material and keeps the file's othe
   // Again with other coefficients: one alu, the new numbers, iron untouched.
   c.coeffs.a2 = 4.0;
   io::save_material(file, "alu", alu, &c);
-  const std::string twice = read(file);
+  const std::string twice = test::read_text(file);
   CHECK(twice.find("[alu]") == twice.rfind("[alu]"));
   CHECK(io::load_material_coeffs("alu", file)->coeffs.a2 == 4.0);
   CHECK(io::load_material("iron", file).m == 4.0);
@@ -61,7 +52,7 @@ TEST_CASE("save_material adds or replaces one material and keeps the file's othe
   const std::string broken = (dir / "broken.toml").string();
   std::ofstream(broken) << "[iron\nsigma0 = \n";
   CHECK_THROWS_AS(io::save_material(broken, "alu", alu, &c), InputError);
-  CHECK(read(broken) == "[iron\nsigma0 = \n");
+  CHECK(test::read_text(broken) == "[iron\nsigma0 = \n");
   CHECK_THROWS_WITH(io::save_material(file, "a.b", alu, &c), Catch::Contains("must be letters"));
   // A bad coefficient in the table is named with the file and the table.
   std::ofstream(dir / "badk.toml") << "[x]\nsigma0 = 1e8\nm = 4\nE = 1e11\nnu = 0.3\ndensity = 1\n"
