@@ -20,10 +20,9 @@ struct CalibrateArgs {
 void run(const CalibrateArgs& a, const Context& ctx) {
   auto opt = a.opt;
   opt.material = resolve_material(a.material);
-  const bool modified = a.material.sigma0_mpa || a.material.m || a.material.e_gpa || a.material.nu ||
-                        a.material.density;
   if (opt.name.empty()) {
-    if (modified && a.material.name != "custom")
+    // resolve_material renames a named material that an option changed.
+    if (opt.material.name != a.material.name)
       throw InputError(fmt::format("calibrate: --name NAME is needed for '{}' modified on the command "
                                    "line (the name it gets in the materials file)", a.material.name));
     opt.name = a.material.name;

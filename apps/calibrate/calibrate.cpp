@@ -112,6 +112,9 @@ void fe_stage(CalibrationReport& r) {
   const PathKind paths[2] = {PathKind::isostatic, PathKind::die};
   r.fe.resize(2);
   std::exception_ptr failure[2];
+  auto max_increment = [&](PathKind path) {
+    return opt.max_increment > 0 ? opt.max_increment : unitcell::fe::default_max_increment(path);
+  };
   auto chain = [&](int i) {
     try {
       unitcell::fe::FeOptions o;
@@ -120,7 +123,7 @@ void fe_stage(CalibrationReport& r) {
       o.path = paths[i];
       o.rho_max = opt.fe_rho_max;
       o.mesh_fraction = opt.mesh_fraction;
-      o.max_increment = opt.max_increment > 0 ? opt.max_increment : unitcell::fe::default_max_increment(o.path);
+      o.max_increment = max_increment(o.path);
       o.work_dir = opt.work_dir;
       o.threads = opt.threads;
       o.mesher = opt.mesher;
@@ -149,23 +152,16 @@ void fe_stage(CalibrationReport& r) {
     c.command = fmt::format("densa fe-reference {} --path {} --rho-max {} --mesh-size {} --mesh-study {} "
                             "--max-increment {} --retries {} --work-dir {} --out {}",
                             material_flags(r), p, opt.fe_rho_max, mesh_text(opt.mesh_fraction),
-                            mesh_text(opt.study_fraction),
-                            opt.max_increment > 0 ? opt.max_increment : unitcell::fe::default_max_increment(c.path),
-                            opt.retries, opt.work_dir, c.file);
+                            mesh_text(opt.study_fraction), max_increment(c.path), opt.retries, opt.work_dir, c.file);
     auto f = unitcell::fe::fe_study_curve(s, r.provenance);
     f.meta.emplace_back("same_as", c.command);
     io::write_curve_file(c.file, f);
     if (s.coarse) {
-      auto fc = unitcell::fe::fe_curve(*s.coarse, [&] {
-        auto co = s.options;
-        co.mesh_fraction = s.study_fraction;
-        return co;
-      }(), r.provenance);
+      const auto fc = unitcell::fe::fe_curve(*s.coarse, s.coarse_options(), r.provenance);
       io::write_curve_file((fs::path(opt.out) / "fe" / fmt::format("{}_sc_{}_mesh_study.csv", opt.name, p)).string(), fc);
     }
-    const bool reused = s.result.from_cache && (!s.coarse || s.coarse->from_cache);
     std::fprintf(stderr, "densa calibrate: FE %s: to rho %.4f (%s), mesh uncertainty %.1f %% -> %s\n",
-                 p.c_str(), s.result.increments.back().rho, reused ? "reused from the FE cache" : "computed",
+                 p.c_str(), s.result.increments.back().rho, s.from_cache() ? "reused from the FE cache" : "computed",
                  100 * s.mesh_difference, c.file.c_str());
   }
 }
@@ -373,8 +369,7 @@ void CalibrateOptions::validate() const {
   };
   if (name.empty() || name == "custom")
     throw InputError("calibrate: --name NAME is needed for a custom material (its name in the materials file)");
-  if (name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") != std::string::npos)
-    throw InputError(fmt::format("calibrate: --name '{}' must be letters, digits, '_' or '-' (a key of the materials file)", name));
+  io::check_material_name(name, "calibrate: --name");
   range(fe_rho_max > 0.6 && fe_rho_max < 0.995, "--fe-rho-max", fe_rho_max, "(0.6, 0.995)");
   range(mesh_fraction >= 0.02 && mesh_fraction <= 0.5, "--mesh-size", mesh_fraction, "[R/50, R/2]");
   range(study_fraction > mesh_fraction && study_fraction <= 0.5, "--mesh-study", study_fraction,
@@ -414,9 +409,7 @@ CalibrationReport run_calibration(const CalibrateOptions& opt) {
   StageState state((fs::path(opt.out) / "state.json").string());
 
   timed(r, "FE references", [&] { fe_stage(r); });
-  r.stages.back().reused = true;
-  for (const auto& c : r.fe)
-    r.stages.back().reused &= c.study.result.from_cache && (!c.study.coarse || c.study.coarse->from_cache);
+  r.stages.back().reused = std::all_of(r.fe.begin(), r.fe.end(), [](const FeCurve& c) { return c.study.from_cache(); });
   timed(r, "fit", [&] { fit_stage(r); });
   trust_stage(r);
   // The DEM runs where both FE curves are, at the validation densities.

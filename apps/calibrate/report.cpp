@@ -143,36 +143,33 @@ std::string dem_section(const CalibrationReport& r) {
   return md + "\n";
 }
 
+// An FE run's axial stress [MPa] against density, where it is positive (the plots are log).
+io::PlotSeries fe_series(std::string title, const unitcell::fe::FeResult& run, std::string style) {
+  io::PlotSeries s{std::move(title), {}, {}, std::move(style)};
+  for (const auto& q : run.increments)
+    if (q.szz > 0) {
+      s.x.push_back(q.rho);
+      s.y.push_back(q.szz * 1e-6);
+    }
+  return s;
+}
+
 void write_plots(const CalibrationReport& r) {
   const auto& out = r.options.out;
   io::PlotSpec fe{fmt::format("FE unit cell, {}: szz, main mesh and mesh study", r.options.name),
                   "relative density", "stress [MPa]", true, {}};
   for (const auto& c : r.fe) {
-    for (const auto* run : {&c.study.result, c.study.coarse ? &*c.study.coarse : nullptr}) {
-      if (!run) continue;
-      io::PlotSeries s{fmt::format("{} {:.3g} R", path_name(c.path),
-                                   run == &c.study.result ? c.study.options.mesh_fraction : c.study.study_fraction),
-                       {}, {}, run == &c.study.result ? "lines lw 2" : "lines lw 1 dt 2"};
-      for (const auto& q : run->increments)
-        if (q.szz > 0) {
-          s.x.push_back(q.rho);
-          s.y.push_back(q.szz * 1e-6);
-        }
-      fe.series.push_back(std::move(s));
-    }
+    fe.series.push_back(fe_series(fmt::format("{} {:.3g} R", path_name(c.path), c.study.options.mesh_fraction),
+                                  c.study.result, "lines lw 2"));
+    if (c.study.coarse)
+      fe.series.push_back(fe_series(fmt::format("{} {:.3g} R", path_name(c.path), c.study.study_fraction),
+                                    *c.study.coarse, "lines lw 1 dt 2"));
   }
   io::plot((fs::path(out) / "fe.png").string(), fe);
   io::PlotSpec dem{fmt::format("DEM check, {}: axial wall stress with the fitted law", r.options.name),
                    "relative density", "stress [MPa]", true, {}};
-  for (const auto& c : r.fe) {
-    io::PlotSeries s{fmt::format("FE {}", path_name(c.path)), {}, {}, "lines lw 3"};
-    for (const auto& q : c.study.result.increments)
-      if (q.szz > 0) {
-        s.x.push_back(q.rho);
-        s.y.push_back(q.szz * 1e-6);
-      }
-    dem.series.push_back(std::move(s));
-  }
+  for (const auto& c : r.fe)
+    dem.series.push_back(fe_series(fmt::format("FE {}", path_name(c.path)), c.study.result, "lines lw 3"));
   for (const auto& d : r.dem) {
     io::PlotSeries s{fmt::format("DEM {} seed {}", d.path, d.seed), {}, {}, "lines lw 1"};
     for (std::size_t i = 0; i < d.curve.rho.size(); ++i)

@@ -210,9 +210,9 @@ std::optional<Packing> try_packing(const PackOptions& o, unsigned attempt) {
     const double tol = scale < 1.0 ? 1e-2 : 1e-7, floor = scale < 1.0 ? 0.25 * tol : 0.0;
     const double gap = scale < 1.0 ? 1e-2 : 1e-4;
     for (int sweep = 0; sweep < 400; ++sweep) {
+      // The flags swapped in as is_moved were cleared at the end of the last sweep.
       active.swap(moved);
       is_active.swap(is_moved);
-      for (int i : moved) is_moved[i] = 0;
       moved.clear();
       double worst = 0.0;
       for (int i : active) {

@@ -107,10 +107,14 @@ std::string quoted(const std::string& s) {
 
 }  // namespace
 
+void check_material_name(const std::string& name, const std::string& what) {
+  if (name.empty() || name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") != std::string::npos)
+    throw InputError(fmt::format("{} '{}' must be letters, digits, '_' or '-' (a key of the materials file)", what, name));
+}
+
 void save_material(const std::string& path, const std::string& name, const Material& m,
                    const CoeffsFile* coeffs) {
-  if (name.empty() || name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") != std::string::npos)
-    throw InputError(fmt::format("material name '{}' must be letters, digits, '_' or '-' (a TOML bare key)", name));
+  check_material_name(name, "material name");
   m.validate();
   std::string text;
   if (std::filesystem::exists(path)) {

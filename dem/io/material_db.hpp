@@ -23,6 +23,10 @@ std::vector<std::string> material_names(const std::string& path);
 // naming the file and the table. nullopt when the material has none.
 std::optional<CoeffsFile> load_material_coeffs(const std::string& name, const std::string& path);
 
+// Throws InputError unless `name` can name a material table: letters, digits, '_' or '-' (a
+// TOML bare key); `what` names it in the message (an option, or "material name").
+void check_material_name(const std::string& name, const std::string& what);
+
 // Adds material `name` (and its coefficients, when given) to the materials file `path`, or
 // replaces the tables of that name there; the file's other text is kept as it is. Created when
 // missing; written atomically, and read back before it replaces the old file.

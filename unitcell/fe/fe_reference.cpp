@@ -120,13 +120,12 @@ FeStudy run_fe_study(const FeOptions& opt, const FeStudyOptions& study, bool ver
     s.result = run_fe_reference(o, verbose, on_step);
   }
   if (study.study_fraction > 0) {
-    FeOptions coarse = o;
-    coarse.mesh_fraction = study.study_fraction;
+    s.study_fraction = study.study_fraction;
+    const FeOptions coarse = s.coarse_options();
     coarse.validate();
     if (verbose)
       std::fprintf(stderr, "densa fe-reference: mesh study, second size %.4g R\n", coarse.mesh_fraction);
     s.coarse = run_fe_reference(coarse, verbose, on_step);
-    s.study_fraction = coarse.mesh_fraction;
     std::tie(s.mesh_difference, s.mesh_difference_at) = mesh_difference(s.result, *s.coarse);
   }
   return s;

@@ -63,6 +63,15 @@ struct FeStudy {
   std::optional<FeResult> coarse;  // the mesh study's run
   double study_fraction = 0.0;
   double mesh_difference = 0.0, mesh_difference_at = 0.0;  // max |szz / szz_coarse - 1|, at rho
+
+  // The mesh study's inputs: the main run's, at the study's size.
+  FeOptions coarse_options() const {
+    FeOptions c = options;
+    c.mesh_fraction = study_fraction;
+    return c;
+  }
+  // Every run of the study came from the FE cache.
+  bool from_cache() const { return result.from_cache && (!coarse || coarse->from_cache); }
 };
 // `on_step` sees every run of the study in turn (main, retries, coarse).
 FeStudy run_fe_study(const FeOptions& opt, const FeStudyOptions& study, bool verbose = true,
