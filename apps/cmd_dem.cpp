@@ -100,12 +100,14 @@ void run_compact(const CompactCli& cli, const Context& ctx) {
 }
 
 struct VoronoiArgs {
-  std::string packing, out;
+  std::string packing, out, backend = "voro++";
+  int threads = 1;
 };
 
 void run_voronoi(const VoronoiArgs& a, const Context& ctx) {
   const auto p = io::read_packing_file(a.packing);
-  const VoronoiCells cells = voronoi_cells(p, a.packing, io::provenance("densa voronoi", ctx.command_line));
+  const VoronoiCells cells =
+      voronoi_cells(p, a.packing, io::provenance("densa voronoi", ctx.command_line), a.backend, a.threads);
   io::write_curve_file(a.out, cells.table);
   std::fprintf(stderr, "densa voronoi: %zu cells, sum / box = %.12f -> %s\n", p.centres.size(),
                cells.total / (p.hi - p.lo).prod(), a.out.c_str());
@@ -157,6 +159,8 @@ void register_dem(CLI::App& app, const Context& ctx) {
                   "Isostatic by stress: the axes share the strain so their stresses stay equal");
     cmd->add_flag("--no-voronoi-skip", a->no_voronoi_skip,
                   "Refresh even while every cell is certainly below rho0");
+    cmd->add_option("--voronoi-backend", a->voronoi_backend,
+                    "voro++ or cgal: the power cells' library (the same cells to rounding)")->capture_default_str();
     cmd->add_flag("--no-voronoi-predict", a->no_voronoi_predict,
                   "Between tessellations scale the cells with the box (default: first-order update from the motion)");
     cmd->add_flag("--single-action", a->single_action, "Die between walls: only the top punch moves");
@@ -193,6 +197,9 @@ void register_dem(CLI::App& app, const Context& ctx) {
     auto a = std::make_shared<VoronoiArgs>();
     cmd->add_option("--packing", a->packing, "Packing file")->required();
     cmd->add_option("--out", a->out, "Cells CSV")->required();
+    cmd->add_option("--backend", a->backend, "voro++ or cgal (the same cells to rounding; cgal: the independent cross-check)")
+        ->capture_default_str();
+    cmd->add_option("--threads", a->threads, "OpenMP threads for the cells")->capture_default_str();
     cmd->callback([a, &ctx] { run_voronoi(*a, ctx); });
   }
 }

@@ -111,6 +111,7 @@ engine::CompactionOptions compaction_options(const CompactArgs& a, const Packing
   o.voronoi_every = a.voronoi_every;
   o.voronoi_skip_below_rho0 = !a.no_voronoi_skip;
   o.voronoi_predict = !a.no_voronoi_predict;
+  o.voronoi_backend = parse_name(voronoi::kBackends, a.voronoi_backend, "--voronoi-backend");
   o.servo = a.servo;
   o.single_action = a.single_action;
   o.cycle = a.cycle;
@@ -242,14 +243,21 @@ io::CurveFile compaction_curve(const CompactArgs& a, const Packing& packing, con
   return f;
 }
 
-VoronoiCells voronoi_cells(const Packing& p, const std::string& packing_name, const io::Meta& provenance) {
-  const auto res = voronoi::power_cells(p.centres, p.radii, {p.lo, p.hi, p.periodic});
+VoronoiCells voronoi_cells(const Packing& p, const std::string& packing_name, const io::Meta& provenance,
+                           const std::string& backend_name, int threads) {
+  const auto backend = parse_name(voronoi::kBackends, backend_name, "--backend");
+  if (threads < 1) throw InputError(fmt::format("--threads = {} must be at least 1", threads));
+  const auto res = voronoi::power_cells(p.centres, p.radii, {p.lo, p.hi, p.periodic},
+                                        {.backend = backend, .threads = threads, .derivatives = false});
   VoronoiCells cells;
   cells.total = res.total;
   io::CurveFile& f = cells.table;
   f.meta = provenance;
   f.meta.emplace_back("packing", packing_name);
-  f.meta.emplace_back("tessellation", "power (radical) Voronoi, weights R^2, CGAL regular triangulation");
+  f.meta.emplace_back("tessellation", backend == voronoi::Backend::voro
+                                          ? "power (radical) Voronoi, weights R^2, voro++ (radical cells)"
+                                          : "power (radical) Voronoi, weights R^2, CGAL regular triangulation");
+  f.meta.emplace_back("threads", std::to_string(threads));
   f.meta.emplace_back("box_volume_m3", fmt::format("{:.10g}", (p.hi - p.lo).prod()));
   f.meta.emplace_back("cells_sum_m3", fmt::format("{:.10g}", res.total));
   f.columns = {"particle", "x_m", "y_m", "z_m", "r_m", "cell_volume_m3", "rho_local"};

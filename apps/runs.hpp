@@ -72,6 +72,7 @@ struct CompactArgs {
   int voronoi_every = 0;
   bool no_voronoi_skip = false;
   bool no_voronoi_predict = false;
+  std::string voronoi_backend = "voro++";
   bool servo = false;
   bool single_action = false;
   bool cycle = false;
@@ -111,8 +112,10 @@ struct VoronoiCells {
   io::CurveFile table;
   double total = 0.0;  // sum of the cell volumes [m^3]
 };
+// backend: a name of voronoi::kBackends.
 VoronoiCells voronoi_cells(const Packing& packing, const std::string& packing_name,
-                           const io::Meta& provenance);
+                           const io::Meta& provenance, const std::string& backend = "voro++",
+                           int threads = 1);
 
 // ---- densa fit
 struct FitArgs {

@@ -67,7 +67,8 @@ int main(int argc, char** argv) {
       const bool sorted = rs.second;
       // One tessellation of the loose packing, on the run's threads.
       const double t0 = now();
-      voronoi::power_cells(packing.centres, packing.radii, {packing.lo, packing.hi, packing.periodic}, 0.0, threads);
+      voronoi::power_cells(packing.centres, packing.radii, {packing.lo, packing.hi, packing.periodic},
+                           {.threads = threads});
       const double tess_ms = (now() - t0) * 1e3;
       double tess_dense_ms = 0.0;
       engine::CompactionOptions o;
@@ -95,7 +96,7 @@ int main(int argc, char** argv) {
             for (int a = 0; a < 3; ++a) p[a] -= L * std::floor(p[a] / L);
           const double t2 = now();
           voronoi::power_cells(w, r, {Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(L), packing.periodic},
-                           0.0, threads);
+                               {.threads = threads});
           tess_dense_ms = (now() - t2) * 1e3;  // after the last mark: not in any band
         }
       };

@@ -113,6 +113,7 @@ void compact_fields(B& b, A& a) {
   b.field("servo", a.servo);
   b.field("no_voronoi_skip", a.no_voronoi_skip);
   b.field("no_voronoi_predict", a.no_voronoi_predict);
+  b.field("voronoi_backend", a.voronoi_backend);
   b.field("single_action", a.single_action);
   b.field("cycle", a.cycle);
   b.field("punch_stress_MPa", a.punch_stress_max_mpa);
@@ -209,19 +210,20 @@ void bind_dem(py::module_& m) {
 
   m.def(
       "voronoi",
-      [](const py::object& packing) {
+      [](const py::object& packing, const std::string& backend, int threads) {
         std::string name;
         const Packing p = to_packing(packing, &name);
         const auto cells = [&] {
           py::gil_scoped_release nogil;
-          return apps::voronoi_cells(p, name, io::provenance("densa.voronoi (Python)", "densa.voronoi(" + name + ")"));
+          return apps::voronoi_cells(p, name, io::provenance("densa.voronoi (Python)", "densa.voronoi(" + name + ")"),
+                                     backend, threads);
         }();
         return to_python(cells.table);
       },
-      py::arg("packing"),
-      "voronoi(packing) -> Curve\n\n"
+      py::arg("packing"), py::kw_only(), py::arg("backend") = "voro++", py::arg("threads") = 1,
+      "voronoi(packing, *, backend='voro++', threads=1) -> Curve\n\n"
       "Power-Voronoi cells of a packing (densa voronoi): columns particle, x_m, y_m, z_m, r_m, "
-      "cell_volume_m3, rho_local (the local solid fraction).");
+      "cell_volume_m3, rho_local (the local solid fraction). backend: voro++ or cgal.");
 
   m.def("read_packing", [](const py::object& path) { return to_python(io::read_packing_file(fspath(path))); },
         py::arg("path"), "Reads a packing file (densa pack, YADE text) into a packing dict");

@@ -354,7 +354,8 @@ class Compaction {
     nb_.skin = opt.skin * p_.r_min;
     nb_.track_springs = Friction;
     DensityPolicy policy{opt.voronoi_displacement, opt.voronoi_volume, opt.voronoi_predict,
-                         opt.voronoi_every, opt.voronoi_skip_below_rho0, Law::rho_threshold(params)};
+                         opt.voronoi_every, opt.voronoi_skip_below_rho0, Law::rho_threshold(params),
+                         opt.voronoi_backend};
     density_ = LocalDensity(policy, p_, box_, packing.density(), opt.threads);
     // Ceiling of the step before contacts stiffen: the critical stiffness of a contact at 1 %
     // of the smallest radius.
@@ -1151,6 +1152,7 @@ laws::Description CompactionOptions::describe() const {
           {"voronoi_predict", voronoi_predict ? "on" : "off"},
           {"voronoi_every", std::to_string(voronoi_every)},
           {"voronoi_skip_below_rho0", voronoi_skip_below_rho0 ? "on" : "off"},
+          {"voronoi_backend", std::string(name_of(voronoi::kBackends, voronoi_backend))},
           {"output_drho", num(output_drho)},
           {"threads", std::to_string(threads)},
           {"sort_particles", sort_particles ? "on" : "off"}};

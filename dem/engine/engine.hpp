@@ -33,6 +33,7 @@
 #include "dem/common/law_model.hpp"
 #include "dem/common/loading_path.hpp"
 #include "dem/engine/packer.hpp"
+#include "dem/voronoi/voronoi.hpp"
 
 namespace densa::engine {
 
@@ -81,6 +82,7 @@ struct CompactionOptions {
                                     // order (false: they scale with the box)
   int voronoi_every = 0;            // > 0: re-tessellate every k steps instead
   bool voronoi_skip_below_rho0 = true;  // no refresh while every cell is certainly below rho0
+  voronoi::Backend voronoi_backend = voronoi::Backend::voro;  // the same cells to rounding
   double output_drho = 0.005;       // a measurement every this much density
   long max_steps = 50000000;
   int threads = 1;                  // OpenMP threads of every per-particle and per-contact pass

@@ -107,10 +107,12 @@ void LocalDensity::tessellate(long step, const Particles& p, const Box& box) {
   for (auto& x : c)  // wrap periodic axes into the box
     for (int a = 0; a < 3; ++a)
       if (box.periodic[a]) x[a] = cell.wrap(x[a], a);
-  // The last certified layer, widened a little, is usually enough again (cells change slowly).
+  // CGAL: the last certified layer, widened a little, is usually enough again (cells change
+  // slowly).
   voronoi::VoronoiResult res;
   try {
-    res = voronoi::power_cells(c, p.r, vbox, 1.1 * margin_, threads_);
+    res = voronoi::power_cells(c, p.r, vbox,
+                               {.backend = policy_.backend, .threads = threads_, .margin_hint = 1.1 * margin_});
   } catch (const voronoi::EmptyCellError& e) {  // name the particle as the user numbers it
     throw SimulationError(fmt::format("step {}: particle {} has an empty power cell (its sphere "
                                       "is hidden by its neighbours: overlaps beyond what the "

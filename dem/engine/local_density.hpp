@@ -26,6 +26,7 @@ struct DensityPolicy {
   int every = 0;              // > 0: every k steps instead
   bool skip_below = true;     // no refresh while every cell is certainly below the threshold
   double threshold = 0.0;     // the law's rho threshold (0: unknown, always refresh)
+  voronoi::Backend backend = voronoi::Backend::voro;
 };
 
 // The drift of rho at refreshes and the work done, for the result and the curve metadata.

@@ -305,9 +305,15 @@ VoronoiResult cells_of(const Rt& rt, std::size_t n, const VoronoiBox& box, doubl
 }  // namespace
 
 VoronoiResult power_cells(const std::vector<Eigen::Vector3d>& c, const std::vector<double>& r,
-                          const VoronoiBox& box, double margin_hint, int threads) {
+                          const VoronoiBox& box, const CellOptions& o) {
   if (c.empty()) throw InputError("voronoi: no particle");
   if (c.size() != r.size()) throw InputError("voronoi: centres and radii differ in number");
+  return o.backend == Backend::voro ? power_cells_voro(c, r, box, o.threads, o.derivatives)
+                                    : power_cells_cgal(c, r, box, o.margin_hint, o.threads);
+}
+
+VoronoiResult power_cells_cgal(const std::vector<Eigen::Vector3d>& c, const std::vector<double>& r,
+                               const VoronoiBox& box, double margin_hint, int threads) {
   const Eigen::Vector3d size = box.hi - box.lo;
   const double box_volume = size.prod();
   const double rmax = *std::max_element(r.begin(), r.end());

@@ -1,13 +1,16 @@
 #pragma once
 // Weighted (power, radical, Laguerre) Voronoi cells of spheres, weights R_i^2: the local solid
-// fraction rho_i = (4/3 pi R_i^3) / V_i read by the Harthong law. The only file that includes
-// CGAL is voronoi.cpp (regular triangulation, CGAL 5.5).
+// fraction rho_i = (4/3 pi R_i^3) / V_i read by the Harthong law. Two independent backends
+// compute the same cells: voro++ (voro.cpp, the only file that includes it; the default, being
+// three to four times faster) and a CGAL regular triangulation (voronoi.cpp, the only file that
+// includes CGAL 5.5), which the tests hold against each other.
 //
-// Boundaries are exact: a periodic axis adds shifted images, a wall axis adds mirror images
+// Boundaries are exact. CGAL: a periodic axis adds shifted images, a wall axis adds mirror images
 // across its planes (the radical plane of a sphere and its mirror is the wall), so the cells of
 // the particles tile the box and their volumes sum to it (checked to 1e-9). Images are added in
 // shells until a certificate proves that no image left out can cut a real cell. The plain Regular_triangulation_3 with explicit images is used
 // instead of CGAL's periodic class, whose weights must stay below L^2/64 (small cells fail).
+// voro++: walls are its container's faces, periodic axes its own images.
 #include <Eigen/Core>
 #include <array>
 #include <cmath>
@@ -16,6 +19,7 @@
 #include <vector>
 
 #include "dem/common/error.hpp"
+#include "dem/common/names.hpp"
 
 namespace densa::voronoi {
 
@@ -96,13 +100,33 @@ inline double rho_upper_bound(double rho_then, double volume, double surface, do
   return v_min > 0 ? std::min(1.0, rho_then * volume / v_min) : 1.0;
 }
 
+enum class Backend { voro, cgal };
+// --voronoi-backend and the provenance name them by this table.
+inline constexpr std::array<Named<Backend>, 2> kBackends{{{"voro++", Backend::voro}, {"cgal", Backend::cgal}}};
+
+struct CellOptions {
+  Backend backend = Backend::voro;
+  // OpenMP threads for the cells (CGAL builds its triangulation on one); the result is the
+  // same for any count.
+  int threads = 1;
+  // Off: volumes and their total only (voro++ then skips the faces; CGAL computes them anyway).
+  bool derivatives = true;
+  // CGAL: the first image layer to try (e.g. a slightly widened needed_margin of the previous
+  // tessellation of a slowly changing packing); results depend on it only to rounding.
+  double margin_hint = 0.0;
+};
+
 // Throws SimulationError when a cell is empty (a hidden sphere) or the cells cannot be closed.
-// margin_hint > 0: the first image layer to try (e.g. a slightly widened needed_margin of the
-// previous tessellation of a slowly changing packing); results depend on it only to rounding.
-// threads: OpenMP threads for the cells (the triangulation itself is built on one); the
-// result is the same for any count.
+// The backends agree to rounding (1e-12 of a volume, tests/dem/test_voronoi.cpp).
 VoronoiResult power_cells(const std::vector<Eigen::Vector3d>& centres,
                           const std::vector<double>& radii, const VoronoiBox& box,
-                          double margin_hint = 0.0, int threads = 1);
+                          const CellOptions& options = {});
+
+VoronoiResult power_cells_cgal(const std::vector<Eigen::Vector3d>& centres,
+                               const std::vector<double>& radii, const VoronoiBox& box,
+                               double margin_hint, int threads);
+VoronoiResult power_cells_voro(const std::vector<Eigen::Vector3d>& centres,
+                               const std::vector<double>& radii, const VoronoiBox& box, int threads,
+                               bool derivatives);
 
 }  // namespace densa::voronoi

@@ -135,6 +135,7 @@ TEST_CASE("A resume with any other input is refused, naming what differs", "[dem
       {[](Inputs& in) { in.opt.voronoi_predict = false; }, "option.voronoi_predict"},
       {[](Inputs& in) { in.opt.voronoi_every = 100; }, "option.voronoi_every"},
       {[](Inputs& in) { in.opt.voronoi_skip_below_rho0 = false; }, "option.voronoi_skip_below_rho0"},
+      {[](Inputs& in) { in.opt.voronoi_backend = voronoi::Backend::cgal; }, "option.voronoi_backend"},
       {[](Inputs& in) { in.opt.output_drho = 0.01; }, "option.output_drho"},
       {[](Inputs& in) { in.opt.threads = 2; }, "option.threads"},
       {[](Inputs& in) { in.opt.sort_particles = false; }, "option.sort_particles"},

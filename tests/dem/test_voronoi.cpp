@@ -1,6 +1,8 @@
 // Power-Voronoi cells: lattices give cubes, random packings tile the box, two unequal spheres
-// match the radical-plane closed form.
+// match the radical-plane closed form; each test runs on both backends (voro++ and CGAL), and
+// the two are held against each other face by face.
 #include <catch2/catch.hpp>
+#include <map>
 #include <numbers>
 #include <random>
 
@@ -37,6 +39,8 @@ void wrap_into(Eigen::Vector3d& c, const Eigen::Vector3d& lo, const Eigen::Vecto
 }  // namespace
 
 TEST_CASE("A 2x2x2 simple-cubic lattice has cubic cells of the lattice spacing", "[voronoi]") {
+  const Backend backend = GENERATE(Backend::voro, Backend::cgal);
+  INFO("backend " << name_of(kBackends, backend));
   const double a = 0.3e-3;
   std::vector<Eigen::Vector3d> c;
   for (int i = 0; i < 2; ++i)
@@ -44,16 +48,18 @@ TEST_CASE("A 2x2x2 simple-cubic lattice has cubic cells of the lattice spacing",
       for (int k = 0; k < 2; ++k) c.emplace_back(a * (i + 0.5), a * (j + 0.5), a * (k + 0.5));
   const std::vector<double> r(8, 0.15e-3);
   for (bool periodic : {true, false}) {
-    const auto res = power_cells(c, r, {{0, 0, 0}, {2 * a, 2 * a, 2 * a}, {periodic, periodic, periodic}});
+    const auto res = power_cells(c, r, {{0, 0, 0}, {2 * a, 2 * a, 2 * a}, {periodic, periodic, periodic}}, {.backend = backend});
     for (double v : res.volume) CHECK(v == Approx(a * a * a).epsilon(1e-10));
     for (double s : res.surface) CHECK(s == Approx(6 * a * a).epsilon(1e-10));
   }
 }
 
 TEST_CASE("Cells of random packings tile the box to 1e-9", "[voronoi]") {
+  const Backend backend = GENERATE(Backend::voro, Backend::cgal);
+  INFO("backend " << name_of(kBackends, backend));
   for (bool periodic : {true, false}) {
     const auto p = random_spheres(300, 0.4, 0.4, periodic, 7);
-    const auto res = power_cells(p.centres, p.radii, {p.lo, p.hi, p.periodic});
+    const auto res = power_cells(p.centres, p.radii, {p.lo, p.hi, p.periodic}, {.backend = backend});
     double sum = 0.0;
     for (double v : res.volume) {
       CHECK(v > 0.0);
@@ -64,13 +70,15 @@ TEST_CASE("Cells of random packings tile the box to 1e-9", "[voronoi]") {
 }
 
 TEST_CASE("Power cells of a loose polydisperse packing match a Monte-Carlo assignment", "[voronoi]") {
+  const Backend backend = GENERATE(Backend::voro, Backend::cgal);
+  INFO("backend " << name_of(kBackends, backend));
   // Independent of the triangulation: sample points uniformly and give each to the particle of
   // least power distance |x - c|^2 - R^2 (walls: the box clips; periodic: nearest image, valid
   // as every cell is much smaller than the box). Loose packings have the largest cells at the
   // boundary, which is where a too-thin layer of images would show.
   for (bool periodic : {true, false}) {
     const auto p = random_spheres(60, 0.5, 0.25, periodic, 3);
-    const auto res = power_cells(p.centres, p.radii, {p.lo, p.hi, p.periodic});
+    const auto res = power_cells(p.centres, p.radii, {p.lo, p.hi, p.periodic}, {.backend = backend});
     const Eigen::Vector3d L = p.hi - p.lo;
     const int samples = 600000;
     std::vector<int> hits(p.centres.size(), 0);
@@ -102,11 +110,13 @@ TEST_CASE("Power cells of a loose polydisperse packing match a Monte-Carlo assig
 }
 
 TEST_CASE("The rho upper bound holds after the packing moved and the box shrank", "[voronoi]") {
+  const Backend backend = GENERATE(Backend::voro, Backend::cgal);
+  INFO("backend " << name_of(kBackends, backend));
   // Tessellate, move every particle by at most u off an affine shrink of the box, tessellate
   // again: no particle's new solid fraction exceeds the bound from its old cell.
   const auto p = random_spheres(400, 0.3, 0.5, true, 5);
   const double r_max = *std::max_element(p.radii.begin(), p.radii.end());
-  const auto before = power_cells(p.centres, p.radii, {p.lo, p.hi, p.periodic});
+  const auto before = power_cells(p.centres, p.radii, {p.lo, p.hi, p.periodic}, {.backend = backend});
   std::mt19937_64 rng(2);
   std::uniform_real_distribution<double> u01(-1.0, 1.0);
   for (double J : {0.99, 0.96}) {
@@ -119,7 +129,7 @@ TEST_CASE("The rho upper bound holds after the packing moved and the box shrank"
         wrap_into(c, p.lo, p.lo + (p.hi - p.lo) * l);  // into the shrunk box
       }
       const Eigen::Vector3d hi = p.lo + (p.hi - p.lo) * l;
-      const auto after = power_cells(x, p.radii, {p.lo, hi, p.periodic});
+      const auto after = power_cells(x, p.radii, {p.lo, hi, p.periodic}, {.backend = backend});
       double mean_slack = 0.0;
       for (std::size_t i = 0; i < x.size(); ++i) {
         const double vs = 4.0 / 3.0 * std::numbers::pi * std::pow(p.radii[i], 3);
@@ -138,12 +148,14 @@ TEST_CASE("The rho upper bound holds after the packing moved and the box shrank"
 }
 
 TEST_CASE("First-order cell volumes follow a re-tessellation to second order", "[voronoi]") {
+  const Backend backend = GENERATE(Backend::voro, Backend::cgal);
+  INFO("backend " << name_of(kBackends, backend));
   // Stretch the box unequally, move every particle off that map by a random u, and tessellate
   // again: the error of first_order_volume falls as the square of the motion (halving the
   // motion quarters it), and is far below that of the cells scaled with the box.
   for (bool periodic : {true, false}) {
     const auto p = random_spheres(200, 0.3, 0.5, periodic, 11);
-    const auto t = power_cells(p.centres, p.radii, {p.lo, p.hi, p.periodic});
+    const auto t = power_cells(p.centres, p.radii, {p.lo, p.hi, p.periodic}, {.backend = backend});
     std::mt19937_64 rng(4);
     std::uniform_real_distribution<double> u01(-1.0, 1.0);
     std::vector<Eigen::Vector3d> dir(p.centres.size());
@@ -161,7 +173,7 @@ TEST_CASE("First-order cell volumes follow a re-tessellation to second order", "
         x[i] = p.lo + (p.centres[i] - p.lo).cwiseProduct(Eigen::Vector3d::Ones() + e) + u[i];
         if (periodic) wrap_into(x[i], p.lo, hi);
       }
-      const auto after = power_cells(x, p.radii, {p.lo, hi, p.periodic});
+      const auto after = power_cells(x, p.radii, {p.lo, hi, p.periodic}, {.backend = backend});
       const double J = (1 + e[0]) * (1 + e[1]) * (1 + e[2]);
       double first = 0.0, scaled = 0.0, sum = 0.0;
       for (std::size_t i = 0; i < x.size(); ++i) {
@@ -185,6 +197,8 @@ TEST_CASE("First-order cell volumes follow a re-tessellation to second order", "
 }
 
 TEST_CASE("First-order volumes of lattice cells under an unequal stretch are exact", "[voronoi]") {
+  const Backend backend = GENERATE(Backend::voro, Backend::cgal);
+  INFO("backend " << name_of(kBackends, backend));
   // Equal spheres on a simple-cubic lattice, carried by a box stretch e: every cell stays a
   // box of the stretched spacing, V = a^3 (1+e_x)(1+e_y)(1+e_z), which the first-order update
   // reproduces exactly (its affine part is J V plus a deviation that vanishes here). One
@@ -200,7 +214,7 @@ TEST_CASE("First-order volumes of lattice cells under an unequal stretch are exa
         for (int l = 0; l < k; ++l) c.emplace_back(a * (i + 0.5), a * (j + 0.5), a * (l + 0.5));
     const bool periodic = k == 1;
     const VoronoiBox box{{0, 0, 0}, {k * a, k * a, k * a}, {periodic, periodic, periodic}};
-    const auto t = power_cells(c, std::vector<double>(c.size(), r), box);
+    const auto t = power_cells(c, std::vector<double>(c.size(), r), box, {.backend = backend});
     const std::vector<Eigen::Vector3d> none(c.size(), Eigen::Vector3d::Zero());
     // Walls: a uniform shift would move spheres against a wall, so only the periodic cell
     // takes one.
@@ -214,13 +228,15 @@ TEST_CASE("First-order volumes of lattice cells under an unequal stretch are exa
 }
 
 TEST_CASE("Power cells on two threads are those on one", "[voronoi]") {
+  const Backend backend = GENERATE(Backend::voro, Backend::cgal);
+  INFO("backend " << name_of(kBackends, backend));
   // 1200 spheres: the cells split at 512 sites per thread. Each cell's faces are summed in
   // the neighbours' order whatever thread gathered them, so the results agree bit for bit.
   for (bool periodic : {true, false}) {
     const auto p = random_spheres(1200, 0.3, 0.55, periodic, 13);
     const VoronoiBox box{p.lo, p.hi, p.periodic};
-    const auto one = power_cells(p.centres, p.radii, box, 0.0, 1);
-    const auto two = power_cells(p.centres, p.radii, box, 0.0, 2);
+    const auto one = power_cells(p.centres, p.radii, box, {.backend = backend});
+    const auto two = power_cells(p.centres, p.radii, box, {.backend = backend, .threads = 2});
     INFO("periodic " << periodic);
     CHECK(one.volume == two.volume);
     CHECK(one.surface == two.surface);
@@ -233,16 +249,18 @@ TEST_CASE("Power cells on two threads are those on one", "[voronoi]") {
       same = same && one.faces[k].other == two.faces[k].other &&
              one.faces[k].flip == two.faces[k].flip && one.faces[k].grad_other == two.faces[k].grad_other;
     CHECK(same);
-    CHECK(one.needed_margin == two.needed_margin);
+    CHECK(one.needed_margin == two.needed_margin);  // CGAL's image layer; voro++ has none
   }
 }
 
 TEST_CASE("Two unequal spheres: cells bounded by the radical planes", "[voronoi]") {
+  const Backend backend = GENERATE(Backend::voro, Backend::cgal);
+  INFO("backend " << name_of(kBackends, backend));
   // Periodic along x with two spheres: the radical plane of centres d apart with radii r1, r2
   // lies t = (d^2 + r1^2 - r2^2) / (2 d) from the first centre.
   const double L = 1.0, ly = 0.3, lz = 0.25, r1 = 0.2, r2 = 0.1, x1 = 0.2, x2 = 0.65;
   const auto res = power_cells({{x1, 0.1, 0.1}, {x2, 0.1, 0.1}}, {r1, r2},
-                               {{0, 0, 0}, {L, ly, lz}, {true, true, true}});
+                               {{0, 0, 0}, {L, ly, lz}, {true, true, true}}, {.backend = backend});
   auto t = [&](double d) { return (d * d + r1 * r1 - r2 * r2) / (2 * d); };
   const double len1 = t(x2 - x1) + t(L - (x2 - x1));
   CHECK(res.volume[0] == Approx(len1 * ly * lz).epsilon(1e-10));
@@ -250,22 +268,83 @@ TEST_CASE("Two unequal spheres: cells bounded by the radical planes", "[voronoi]
 }
 
 TEST_CASE("A particle outside the box is refused", "[voronoi]") {
+  const Backend backend = GENERATE(Backend::voro, Backend::cgal);
+  INFO("backend " << name_of(kBackends, backend));
   CHECK_THROWS_AS(power_cells({{0.5, 0.5, 0.5}, {1.5, 0.5, 0.5}}, {0.1, 0.1},
-                              {{0, 0, 0}, {1, 1, 1}, {false, false, false}}),
+                              {{0, 0, 0}, {1, 1, 1}, {false, false, false}}, {.backend = backend}),
                   SimulationError);
-  CHECK_THROWS_AS(power_cells({}, {}, {}), InputError);
+  CHECK_THROWS_AS(power_cells({}, {}, {}, {.backend = backend}), InputError);
 }
 
 TEST_CASE("A hidden sphere is reported by its index", "[voronoi]") {
+  const Backend backend = GENERATE(Backend::voro, Backend::cgal);
+  INFO("backend " << name_of(kBackends, backend));
   // Sphere 1 (r = 0.05) sits inside sphere 0 (r = 0.3): its power distance is larger than its
   // big neighbour's everywhere, so its cell is empty. Sphere 2 keeps the box closable.
   const std::vector<Eigen::Vector3d> c{{0.5, 0.5, 0.5}, {0.55, 0.5, 0.5}, {0.2, 0.2, 0.2}};
   const std::vector<double> r{0.3, 0.05, 0.1};
   try {
-    power_cells(c, r, VoronoiBox{{0, 0, 0}, {1, 1, 1}, {true, true, true}});
+    power_cells(c, r, VoronoiBox{{0, 0, 0}, {1, 1, 1}, {true, true, true}}, {.backend = backend});
     FAIL("no error for a hidden sphere");
   } catch (const EmptyCellError& e) {
     CHECK(e.particle == 1);
     CHECK_THAT(std::string(e.what()), Catch::Contains("particle 1 has an empty power cell"));
+  }
+}
+
+TEST_CASE("voro++ and CGAL give the same cells, faces and derivatives", "[voronoi]") {
+  // Two independent constructions of the power diagram (cutting each cell by radical planes;
+  // dual of the regular triangulation with explicit images): every volume, surface and
+  // derivative agrees to rounding, and so does every face's derivative, matched by the site
+  // across it (particle and flip). Periodic, walls, and a mix; polydisperse, loose and dense.
+  struct Scene {
+    double polydispersity, density;
+    std::array<bool, 3> periodic;
+  };
+  for (const Scene& sc : {Scene{0.3, 0.55, {true, true, true}}, Scene{0.5, 0.3, {false, false, false}},
+                          Scene{0.2, 0.58, {true, true, false}}}) {
+    PackOptions o;
+    o.count = 500;
+    o.radius = kRadius;
+    o.polydispersity = sc.polydispersity;
+    o.density = sc.density;  // below the packer's 0.6
+    o.periodic = sc.periodic;
+    o.seed = 21;
+    const Packing p = random_packing(o);
+    const VoronoiBox box{p.lo, p.hi, p.periodic};
+    const auto v = power_cells(p.centres, p.radii, box, {.backend = Backend::voro});
+    const auto g = power_cells(p.centres, p.radii, box, {.backend = Backend::cgal});
+    const double vol = (p.hi - p.lo).prod() / 500, area = std::pow(vol, 2.0 / 3.0);
+    double worst_v = 0, worst_s = 0, worst_grad = 0, worst_face = 0;
+    for (std::size_t i = 0; i < p.centres.size(); ++i) {
+      worst_v = std::max(worst_v, std::abs(v.volume[i] - g.volume[i]) / vol);
+      worst_s = std::max(worst_s, std::abs(v.surface[i] - g.surface[i]) / area);
+      worst_grad = std::max({worst_grad, (v.grad_self[i] - g.grad_self[i]).norm() / area,
+                             (v.grad_box[i] - g.grad_box[i]).norm() / vol});
+      // Faces by the site across: the sum of grad_other over each (particle, flip).
+      std::map<std::pair<int, int>, Eigen::Vector3d> fv, fg;
+      for (int k = v.face_start[i]; k < v.face_start[i + 1]; ++k) {
+        auto& s = fv.try_emplace({v.faces[k].other, v.faces[k].flip}, Eigen::Vector3d::Zero()).first->second;
+        s += v.faces[k].grad_other;
+      }
+      for (int k = g.face_start[i]; k < g.face_start[i + 1]; ++k) {
+        auto& s = fg.try_emplace({g.faces[k].other, g.faces[k].flip}, Eigen::Vector3d::Zero()).first->second;
+        s += g.faces[k].grad_other;
+      }
+      for (const auto* m : {&fv, &fg})
+        for (const auto& [key, grad] : *m) {
+          const auto& other = m == &fv ? fg : fv;
+          const auto it = other.find(key);
+          const Eigen::Vector3d o2 = it == other.end() ? Eigen::Vector3d::Zero() : it->second;
+          worst_face = std::max(worst_face, (grad - o2).norm() / area);
+        }
+    }
+    INFO("periodic " << sc.periodic[0] << sc.periodic[1] << sc.periodic[2] << " volume " << worst_v
+                     << " surface " << worst_s << " gradients " << worst_grad << " faces " << worst_face);
+    CHECK(worst_v < 1e-10);
+    CHECK(worst_s < 1e-9);
+    CHECK(worst_grad < 1e-8);
+    CHECK(worst_face < 1e-8);
+    CHECK(v.total == Approx(g.total).epsilon(1e-12));
   }
 }
