@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
+#include <iterator>
 #include <set>
 #include <sstream>
 
@@ -127,11 +128,18 @@ CurveFile read_curve_file(const std::string& path) {
 
 std::string format_curve_text(const CurveFile& c) {
   std::string out;
-  for (const auto& [k, v] : c.meta) out += fmt::format("# {}: {}\n", k, v);
+  for (const auto& [k, v] : c.meta) fmt::format_to(std::back_inserter(out), "# {}: {}\n", k, v);
   for (std::size_t j = 0; j < c.columns.size(); ++j) out += (j ? "," : "") + c.columns[j];
   out += '\n';
+  // Each value as printf's %.10g (std::to_chars general, precision 10: the same text, formatted
+  // in place some three times faster than a string per value).
+  char buf[40];
   for (const auto& r : c.rows) {
-    for (std::size_t j = 0; j < r.size(); ++j) out += fmt::format("{}{:.10g}", j ? "," : "", r[j]);
+    for (std::size_t j = 0; j < r.size(); ++j) {
+      if (j) out += ',';
+      const auto res = std::to_chars(buf, buf + sizeof buf, r[j], std::chars_format::general, 10);
+      out.append(buf, res.ptr);
+    }
     out += '\n';
   }
   return out;

@@ -1,6 +1,9 @@
 #include "dem/io/packing_file.hpp"
 
+#include <charconv>
 #include <cmath>
+#include <string_view>
+#include <system_error>
 #include <fmt/format.h>
 #include <fstream>
 #include <sstream>
@@ -14,15 +17,19 @@ Packing parse_packing_text(const std::string& text, const std::string& name) {
   Packing p;
   p.source = name;
   bool have_box = false;
-  std::istringstream in(text);
-  std::string line;
   int no = 0;
-  while (std::getline(in, line)) {
+  // Lines as views of the text; the data lines (all but a few) parsed with from_chars, which
+  // is some ten times faster than a stream per line.
+  for (std::size_t at = 0; at < text.size();) {
+    std::size_t end = text.find('\n', at);
+    if (end == std::string::npos) end = text.size();
+    const std::string_view line(text.data() + at, end - at);
+    at = end + 1;
     ++no;
     const auto first = line.find_first_not_of(" \t\r");
-    if (first == std::string::npos) continue;
+    if (first == std::string_view::npos) continue;
     if (line[first] == '#') {
-      std::istringstream h(line.substr(first + 1));
+      std::istringstream h(std::string(line.substr(first + 1)));
       std::string key;
       h >> key;
       if (key == "box:") {
@@ -41,12 +48,21 @@ Packing parse_packing_text(const std::string& text, const std::string& name) {
       }
       continue;
     }
-    std::istringstream v(line);
-    Eigen::Vector3d x;
-    double r;
-    std::string extra;
-    if (!(v >> x.x() >> x.y() >> x.z() >> r))
+    double v[4];
+    const char* c = line.data() + first;
+    const char* const stop = line.data() + line.size();
+    bool ok = true;
+    for (int k = 0; k < 4 && ok; ++k) {
+      while (c < stop && (*c == ' ' || *c == '\t' || *c == '\r')) ++c;
+      if (c < stop && *c == '+') ++c;  // a stream reads "+1", from_chars does not
+      const auto [next, ec] = std::from_chars(c, stop, v[k]);
+      ok = ec == std::errc() && (next == stop || *next == ' ' || *next == '\t' || *next == '\r');
+      c = next;
+    }
+    if (!ok)
       throw InputError(fmt::format("{}:{}: expected four numbers 'x y z r', got '{}'", name, no, line));
+    const Eigen::Vector3d x(v[0], v[1], v[2]);
+    const double r = v[3];
     if (!std::isfinite(r) || !x.allFinite())
       throw InputError(fmt::format("{}:{}: non-finite value", name, no));
     if (!(r > 0))
