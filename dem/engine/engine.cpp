@@ -198,16 +198,15 @@ void force_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
   for (std::size_t ci = begin; ci < end; ++ci) {
     auto& c = contacts[ci];
     const int i = c.i;
-    Eigen::Vector3d n;
+    Eigen::Vector3d n;  // unit normal, from i towards j (or the wall)
     double branch_len, rho = 0.0;
     laws::ContactGeometry<double> g;
     int axis = -1;
+    Eigen::Vector3d d;
     if (c.j >= 0) {
-      const Eigen::Vector3d d = branch_vector(p, L_box, c);
+      d = branch_vector(p, L_box, c);
       branch_len = d.norm();
-      g = laws::pair_geometry(p.r[i], p.r[c.j], branch_len);
-      n = d / branch_len;
-      if constexpr (Law::reads_rho) rho = 0.5 * (rho_local[i] + rho_local[c.j]);
+      g.delta = p.r[i] + p.r[c.j] - branch_len;  // laws::pair_geometry's, as it computes it
     } else {  // wall: mirror rule
       const WallSide ws = wall_side(p, box, c);
       axis = ws.axis;
@@ -215,6 +214,26 @@ void force_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
       g = laws::wall_geometry(p.r[i], ws.gap);
       if constexpr (Law::reads_rho) rho = rho_local[i];
       branch_len = ws.gap;
+    }
+    // Most pairs of the list are apart: a law whose force vanishes there (free_when_open) is
+    // not called, nor is the normal or r* computed (two divisions); the bookkeeping is the
+    // general path's for a force of 0.
+    if constexpr (laws::free_when_open<Law>()) {
+      if (!(g.delta > 0.0)) {
+        if (c.history.seen)
+          contact_work += (c.j >= 0 ? 0.5 : 0.25) * (0.0 + c.history.last_force) *
+                          (g.delta - c.history.last_delta);
+        c.history.seen = true;
+        c.history.last_delta = g.delta;
+        c.history.last_force = 0.0;
+        if constexpr (Friction) (*springs)[ci] = {};  // an open contact loses its spring
+        continue;
+      }
+    }
+    if (c.j >= 0) {
+      g = laws::pair_geometry(p.r[i], p.r[c.j], branch_len);
+      n = d / branch_len;
+      if constexpr (Law::reads_rho) rho = 0.5 * (rho_local[i] + rho_local[c.j]);
     }
     // A contact hidden behind another of its particle's (volume-conserving radii only) touches
     // nothing: the geometry of the cut particle says so.
@@ -355,7 +374,7 @@ class Compaction {
     nb_.track_springs = Friction;
     DensityPolicy policy{opt.voronoi_displacement, opt.voronoi_volume, opt.voronoi_predict,
                          opt.voronoi_every, opt.voronoi_skip_below_rho0, Law::rho_threshold(params),
-                         opt.voronoi_backend};
+                         opt.voronoi_backend, Law::reads_rho};
     density_ = LocalDensity(policy, p_, box_, packing.density(), opt.threads);
     // Ceiling of the step before contacts stiffen: the critical stiffness of a contact at 1 %
     // of the smallest radius.
@@ -767,25 +786,37 @@ class Compaction {
     std::vector<double> damping(chunks, 0.0);
     std::vector<int> bad(chunks, -1);
     const double dt = clock_.dt;
+    const double c = opt_.local_damping;
+    static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double));  // x, v, f as flat arrays
     for_chunks(opt_.threads, n, [&](int t, std::size_t b, std::size_t e) {
+      // Plain pointers that cannot alias, and no branch on the data: the particles' updates
+      // are independent, so the divisions of one overlap the next's (the loop was bound by
+      // their latency). The arithmetic is the same, operation by operation.
+      double* __restrict x = p_.x[0].data();
+      double* __restrict v = p_.v[0].data();
+      const double* __restrict f = p_.f[0].data();
+      const double* __restrict m = p_.m.data();
       double work = 0.0;
+      bool finite = true;
       for (std::size_t i = b; i < e; ++i) {
         for (int a = 0; a < 3; ++a) {
-          const double f = p_.f[i][a];
-          double damp = 0.0;
-          if (opt_.local_damping > 0 && p_.v[i][a] != 0.0)
-            damp = opt_.local_damping * std::abs(f) * (p_.v[i][a] > 0 ? 1.0 : -1.0);
-          const double v_old = p_.v[i][a];
-          p_.v[i][a] += (f - damp) / p_.m[i] * dt;
-          work += damp * 0.5 * (v_old + p_.v[i][a]) * dt;
+          const double fa = f[3 * i + a], v_old = v[3 * i + a];
+          // Cundall's damping against the velocity: c |f| sign(v), none at rest (v = 0)
+          const double damp = c > 0 && v_old != 0.0 ? (v_old > 0 ? c * std::abs(fa) : -(c * std::abs(fa))) : 0.0;
+          const double v_new = v_old + (fa - damp) / m[i] * dt;
+          v[3 * i + a] = v_new;
+          work += damp * 0.5 * (v_old + v_new) * dt;
+          x[3 * i + a] += v_new * dt;
+          finite &= std::isfinite(x[3 * i + a]);
         }
-        p_.x[i] += p_.v[i] * dt;
         if constexpr (Friction) {
           work += rotate(i, dt);
           store_vw(i);
         }
-        if (bad[t] < 0 && !p_.x[i].allFinite()) bad[t] = static_cast<int>(i);
       }
+      if (!finite)  // the first particle that went, for the message
+        for (std::size_t i = b; i < e && bad[t] < 0; ++i)
+          if (!p_.x[i].allFinite()) bad[t] = static_cast<int>(i);
       damping[t] = work;
     });
     for (int t = 0; t < chunks; ++t) {
@@ -856,9 +887,11 @@ class Compaction {
   // position kept (particles, last build, last tessellation); the boundary's work.
   void move_boundary() {
     const std::array<double, 3> strain = axis_strain();
-    auto& x_tess = density_.tessellated_positions();
     fr_.remap = {};
     double largest = 0.0;
+    std::array<double, 3> lambda_of{1.0, 1.0, 1.0};
+    std::array<bool, 3> moved{false, false, false};
+    bool remap = false;
     for (int a = 0; a < 3; ++a) {
       largest = std::max(largest, std::abs(strain[a]));
       if (!loaded_[a] && strain[a] == 0.0) continue;
@@ -866,14 +899,8 @@ class Compaction {
       if (box_.is_periodic) fr_.remap[a] = 1.0 / lambda - 1.0;
       const double L = box_.hi[a] - box_.lo[a];
       if (box_.is_periodic) {
-        const double lo = box_.lo[a];
-        for_chunks(opt_.threads, p_.size(), [&](int, std::size_t b, std::size_t e) {
-          for (std::size_t i = b; i < e; ++i) {
-            p_.x[i][a] = lo + (p_.x[i][a] - lo) * lambda;
-            nb_.x_build[i][a] = lo + (nb_.x_build[i][a] - lo) * lambda;
-            x_tess[i][a] = lo + (x_tess[i][a] - lo) * lambda;
-          }
-        });
+        lambda_of[a] = lambda;
+        moved[a] = remap = true;
         box_.hi[a] = box_.lo[a] + L * lambda;
         t_.wall_work += t_.love_weber[a] * (1.0 - lambda);  // stress x volume change
       } else if (opt_.single_action && a == 2) {  // the bottom punch stays
@@ -887,7 +914,26 @@ class Compaction {
         t_.wall_work += (t_.wall_force[2 * a] + t_.wall_force[2 * a + 1]) * move;
       }
     }
+    if (remap) affine_remap(lambda_of, moved);
     clock_.strain += largest;  // bounds wall motion
+  }
+
+  // The periodic cell's affine remap x_a -> lo_a + (x_a - lo_a) lambda_a of every position kept
+  // (particles, the neighbour list's last build, the last tessellation when a law reads it), in
+  // one pass over the axes that moved.
+  void affine_remap(const std::array<double, 3>& lambda, const std::array<bool, 3>& moved) {
+    auto& x_tess = density_.tessellated_positions();
+    const bool tess = !x_tess.empty();
+    const Eigen::Vector3d lo = box_.lo;
+    for_chunks(opt_.threads, p_.size(), [&](int, std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i)
+        for (int a = 0; a < 3; ++a) {
+          if (!moved[a]) continue;
+          p_.x[i][a] = lo[a] + (p_.x[i][a] - lo[a]) * lambda[a];
+          nb_.x_build[i][a] = lo[a] + (nb_.x_build[i][a] - lo[a]) * lambda[a];
+          if (tess) x_tess[i][a] = lo[a] + (x_tess[i][a] - lo[a]) * lambda[a];
+        }
+    });
   }
 
   // 6. Time: the step taken, and the next step from the largest critical stiffness per

@@ -19,7 +19,7 @@ LocalDensity::LocalDensity(const DensityPolicy& policy, const Particles& p, cons
   volume_tess_ = box.volume();
   lo_tess_ = box.lo;
   hi_tess_ = box.hi;
-  x_tess_ = p.x;
+  if (policy.used) x_tess_ = p.x;  // else empty: the boundary stage has nothing to carry
 }
 
 void LocalDensity::update(long step, const Particles& p, const Box& box) {

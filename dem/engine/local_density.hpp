@@ -27,6 +27,7 @@ struct DensityPolicy {
   bool skip_below = true;     // no refresh while every cell is certainly below the threshold
   double threshold = 0.0;     // the law's rho threshold (0: unknown, always refresh)
   voronoi::Backend backend = voronoi::Backend::voro;
+  bool used = true;  // false: the law reads no rho, and nothing of the packing is kept
 };
 
 // The drift of rho at refreshes and the work done, for the result and the curve metadata.

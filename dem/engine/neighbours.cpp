@@ -56,7 +56,7 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
         if (k != 0) {
           w[i][a] = k;
           p.x[i][a] += k * L[a];
-          carried[i][a] += k * L[a];
+          if (!carried.empty()) carried[i][a] += k * L[a];
           any = true;
         }
       }

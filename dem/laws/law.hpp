@@ -69,6 +69,9 @@ template <class Row>
 struct ReversibleLaw {
   static constexpr bool reads_rho = false;
   static constexpr bool incremental = false;
+  // Force and stiffness are 0 at delta <= 0 (tests/laws check it for every such law): the
+  // engine skips the law for contacts that are apart.
+  static constexpr bool free_when_open = true;
   template <class T>
   using State = NoState<T>;
   template <class T, class P>
@@ -81,6 +84,16 @@ struct ReversibleLaw {
     return 0.0;
   }
 };
+
+// A law that says so (free_when_open) gives no force, no stiffness and no state change at
+// delta <= 0; others are always evaluated.
+template <class L>
+constexpr bool free_when_open() {
+  if constexpr (requires { L::free_when_open; })
+    return L::free_when_open;
+  else
+    return false;
+}
 
 // Name/value lines: provenance of every output file and the checkpoint key.
 using Description = std::vector<std::pair<std::string, std::string>>;
