@@ -458,7 +458,7 @@ class Compaction {
         throw InputError("compaction: initial velocities do not match the particles");
       for (int i = 0; i < n; ++i) p_.v[i] = hooks_.initial_velocity[p_.original[i]];
     }
-    p_.f.assign(n, Eigen::Vector3d::Zero());
+    if constexpr (!Friction) p_.f.assign(n, Eigen::Vector3d::Zero());
     p_.stiffness.assign(n, 0.0);
     p_.r_min = *std::min_element(p_.r.begin(), p_.r.end());
     p_.r_max = *std::max_element(p_.r.begin(), p_.r.end());
@@ -466,7 +466,7 @@ class Compaction {
       p_.m.push_back(opt_.mass_scale * mat_.density * 4.0 / 3.0 * std::numbers::pi * r * r * r);
     if constexpr (Friction) {
       p_.w.assign(n, Eigen::Vector3d::Zero());
-      p_.torque.assign(n, Eigen::Vector3d::Zero());
+      p_.ft.assign(n, {});
       for (int i = 0; i < n; ++i) {
         p_.inertia.push_back(0.4 * p_.m[i] * p_.r[i] * p_.r[i]);
         p_.inv_inertia.push_back(1.0 / p_.inertia.back());
@@ -738,11 +738,7 @@ class Compaction {
       total.capped += sums_[t].capped;
     }
     if constexpr (Friction) {
-      for (std::size_t i = 0; i < n; ++i) {
-        const ForceTorque& r = total.ft[i];
-        p_.f[i] = {r[0], r[1], r[2]};
-        p_.torque[i] = {r[3], r[4], r[5]};
-      }
+      p_.ft.swap(total.ft);  // integrate reads the rows as summed: no copy into f and torque
     } else {
       p_.f.swap(total.f);
     }
@@ -794,13 +790,15 @@ class Compaction {
       // their latency). The arithmetic is the same, operation by operation.
       double* __restrict x = p_.x[0].data();
       double* __restrict v = p_.v[0].data();
-      const double* __restrict f = p_.f[0].data();
+      // Force a of particle i at f[stride i + a]: rows of (force, torque) with friction.
+      constexpr std::size_t stride = Friction ? 6 : 3;
+      const double* __restrict f = Friction ? p_.ft[0].data() : p_.f[0].data();
       const double* __restrict m = p_.m.data();
       double work = 0.0;
       bool finite = true;
       for (std::size_t i = b; i < e; ++i) {
         for (int a = 0; a < 3; ++a) {
-          const double fa = f[3 * i + a], v_old = v[3 * i + a];
+          const double fa = f[stride * i + a], v_old = v[3 * i + a];
           // Cundall's damping against the velocity: c |f| sign(v), none at rest (v = 0)
           const double damp = c > 0 && v_old != 0.0 ? (v_old > 0 ? c * std::abs(fa) : -(c * std::abs(fa))) : 0.0;
           const double v_new = v_old + (fa - damp) / m[i] * dt;
@@ -842,7 +840,7 @@ class Compaction {
   double rotate(std::size_t i, double dt) {
     double work = 0.0;
     for (int a = 0; a < 3; ++a) {
-      const double tq = p_.torque[i][a];
+      const double tq = p_.ft[i][3 + a];
       double damp = 0.0;
       if (opt_.local_damping > 0 && p_.w[i][a] != 0.0)
         damp = opt_.local_damping * std::abs(tq) * (p_.w[i][a] > 0 ? 1.0 : -1.0);

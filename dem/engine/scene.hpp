@@ -14,12 +14,14 @@
 namespace densa::engine {
 
 struct Particles {
-  std::vector<Eigen::Vector3d> x, v, f;
+  std::vector<Eigen::Vector3d> x, v;
+  std::vector<Eigen::Vector3d> f;  // contact force [N] (frictionless scenes; empty otherwise)
   std::vector<double> r, m;
-  // Rotation, only in frictional scenes (empty otherwise): angular velocity [rad/s], torque
-  // [N m], moment of inertia 2/5 m r^2 [kg m^2] and its inverse (a product, not a division, in
-  // every step's rotation).
-  std::vector<Eigen::Vector3d> w, torque;
+  // Rotation, only in frictional scenes (empty otherwise): angular velocity [rad/s], force
+  // and torque [N, N m] side by side as the force pass sums them, moment of inertia 2/5 m r^2
+  // [kg m^2] and its inverse (a product, not a division, in every step's rotation).
+  std::vector<Eigen::Vector3d> w;
+  std::vector<std::array<double, 6>> ft;
   std::vector<double> inertia, inv_inertia;
   // v and w of each particle side by side, copied after every integration: what the
   // tangential pass reads, one cache line a particle instead of two.
