@@ -39,8 +39,7 @@ void run(const CalibrateArgs& a, const Context& ctx) {
 }  // namespace
 
 void register_calibrate(CLI::App& app, const Context& ctx) {
-  auto* cmd = app.add_subcommand("calibrate", "A material to validated Harthong coefficients: FE "
-                                              "references, fit, unit-cell and DEM checks, one report");
+  auto* cmd = app.add_subcommand("calibrate", fit_command_summary("calibrate"));
   auto a = std::make_shared<CalibrateArgs>();
   auto& o = a->opt;
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));

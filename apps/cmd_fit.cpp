@@ -51,8 +51,7 @@ void run(const FitCli& cli, const Context& ctx) {
 }  // namespace
 
 void register_fit(CLI::App& app, const Context& ctx) {
-  auto* cmd = app.add_subcommand("fit", "Refit the Harthong coefficients against reference curves "
-                                        "(Ceres autodiff through the unit cell, NLopt global)");
+  auto* cmd = app.add_subcommand("fit", fit_command_summary("fit"));
   auto cli = std::make_shared<FitCli>();
   FitArgs* a = &cli->args;
   cmd->add_option("--data", cli->data, "Reference curve files (curve format with material, "

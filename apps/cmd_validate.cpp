@@ -32,7 +32,7 @@ void run(const ValidateArgs& a, const Context& ctx) {
 }  // namespace
 
 void register_validate(CLI::App& app, const Context& ctx) {
-  auto* cmd = app.add_subcommand("validate", "Fit on FE references, then DEM with three laws: one report");
+  auto* cmd = app.add_subcommand("validate", fit_command_summary("validate"));
   auto a = std::make_shared<ValidateArgs>();
   auto& o = a->opt;
   add_material_options(cmd, a->material);

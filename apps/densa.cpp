@@ -1,38 +1,50 @@
 // densa: the command-line front end. Parses arguments into option structs and calls the modules;
-// errors the user can act on are printed as one line and give exit code 2.
+// errors the user can act on are printed as one line and give exit code 2. The commands that
+// fit (commands.hpp kFitCommands) are handed to densa-fit, next to this program.
 #include <CLI/CLI.hpp>
+#include <cerrno>
 #include <cstdio>
-#include <exception>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <unistd.h>
 
 #include "apps/commands.hpp"
-#include "dem/common/error.hpp"
 #include "dem/io/provenance.hpp"
 
+namespace {
+
+// execv densa-fit with these arguments; returns only when it cannot.
+int hand_over(int argc, char** argv) {
+  std::error_code ec;
+  const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  const std::string fit = (ec ? std::filesystem::path(argv[0]) : self).parent_path() / "densa-fit";
+  std::vector<char*> args(argv, argv + argc);
+  args.push_back(nullptr);
+  execv(fit.c_str(), args.data());
+  std::fprintf(stderr, "densa: error: `densa %s` runs in %s, which cannot be started (%s): build or "
+               "install densa-fit next to densa\n",
+               argv[1], fit.c_str(), std::strerror(errno));
+  return 4;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  if (argc > 1)
+    for (const auto& c : densa::apps::kFitCommands)
+      if (std::strcmp(argv[1], c.name) == 0) return hand_over(argc, argv);
   CLI::App app{"Densa: DEM compaction of metal powders to full density, and calibration of the "
                "high-density contact law.\nVersion " + densa::io::version_string()};
   app.set_version_flag("--version", densa::io::version_string());
   app.require_subcommand(1);
   const densa::apps::Context ctx{densa::io::command_line(argc, argv)};
   densa::apps::register_unitcell(app, ctx);
-  densa::apps::register_fit(app, ctx);
+  for (const auto& c : densa::apps::kFitCommands)  // listed in --help; never parsed here
+    if (std::strcmp(c.name, "fit") == 0) app.add_subcommand(c.name, c.summary);
   densa::apps::register_fe_reference(app, ctx);
   densa::apps::register_dem(app, ctx);
-  densa::apps::register_validate(app, ctx);
-  densa::apps::register_calibrate(app, ctx);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  } catch (const densa::InputError& e) {
-    std::fprintf(stderr, "densa: error: %s\n", e.what());
-    return 2;
-  } catch (const densa::SimulationError& e) {
-    std::fprintf(stderr, "densa: simulation stopped: %s\n", e.what());
-    return 3;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "densa: internal error: %s\n", e.what());
-    return 4;
-  }
-  return 0;
+  for (const auto& c : densa::apps::kFitCommands)
+    if (std::strcmp(c.name, "fit") != 0) app.add_subcommand(c.name, c.summary);
+  return densa::apps::run_app(app, argc, argv);
 }

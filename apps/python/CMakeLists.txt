@@ -3,7 +3,7 @@
 pybind11_add_module(densa_python MODULE NO_EXTRAS module.cpp curve.cpp unitcell.cpp fit.cpp dem.cpp)
 set_target_properties(densa_python PROPERTIES OUTPUT_NAME densa
                       LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
-target_link_libraries(densa_python PRIVATE densa_app_runs densa_warnings)
+target_link_libraries(densa_python PRIVATE densa_app_runs_fit densa_warnings)
 
 # `cmake --install <build> --component python --prefix "$(python3 -m site --user-base)"`
 # installs it into the user's site-packages (Debian 12's Python is externally managed: no pip

@@ -128,6 +128,31 @@ TEST_CASE("densa without a subcommand or with --help", "[cli]") {
   CHECK_THAT(h.output, Catch::Contains("--rho-max"));
 }
 
+TEST_CASE("densa hands the fitting commands to densa-fit, and says so when it is missing", "[cli]") {
+  // Listed by densa, answered by densa-fit (its options are densa fit's own).
+  const auto h = run_densa("--help");
+  for (const char* c : {"fit", "validate", "calibrate", "unitcell", "compact", "voronoi"})
+    CHECK_THAT(h.output, Catch::Contains(c));
+  const auto f = run_densa("fit --help");
+  CHECK(f.status == 0);
+  CHECK_THAT(f.output, Catch::Contains("--data") && Catch::Contains("--solver"));
+  // A densa alone in a folder cannot fit: exit 4 and a message naming the missing program.
+  const auto alone = scratch() / "alone";
+  fs::create_directories(alone);
+  fs::copy_file(DENSA_BIN, alone / "densa", fs::copy_options::overwrite_existing);
+  const std::string cmd = (alone / "densa").string() + " fit --help 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  REQUIRE(p != nullptr);
+  std::string out;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, p)) out += buf;
+  const int rc = pclose(p);
+  CHECK(WIFEXITED(rc));
+  CHECK(WEXITSTATUS(rc) == 4);
+  CHECK_THAT(out, Catch::Contains("densa-fit") && Catch::Contains("cannot be started"));
+  fs::remove_all(alone);
+}
+
 TEST_CASE("densa pack, compact and voronoi run and reject bad input", "[cli][dem]") {
   const auto dir = scratch();
   const auto pack = (dir / "p8.txt").string();
