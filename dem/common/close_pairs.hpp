@@ -67,10 +67,16 @@ void for_close_pairs(const std::vector<Eigen::Vector3d>& x, const std::vector<do
           const int o = order[l];
           if (o <= p) continue;
           Eigen::Vector3d d = x[o] - x[p];
+          // The nearest image, as d - L nearbyint(d / L); within half a box that is d itself
+          // (nearbyint rounds 0.5 to 0), so the division is only for the rare pair across.
           for (int a = 0; a < 3; ++a)
-            if (periodic[a]) d[a] -= size[a] * std::nearbyint(d[a] / size[a]);
+            if (periodic[a] && std::abs(d[a]) > 0.5 * size[a]) d[a] -= size[a] * std::nearbyint(d[a] / size[a]);
+          // Most candidates are far apart: a squared test with a margin far above rounding
+          // rejects them without the root; the rest take the exact test as before.
+          const double reach = r[p] + r[o];
+          if (d.squaredNorm() > reach * reach * (1 + 1e-9)) continue;
           const double dist = d.norm();
-          if (dist < r[p] + r[o]) f(p, o, d, dist);
+          if (dist < reach) f(p, o, d, dist);
         }
     }
   }

@@ -28,6 +28,18 @@ void PackOptions::validate() const {
                     "give the box)",
                     density));
   if (!(box.minCoeff() > 0)) throw InputError("pack: box edges must be > 0");
+  if (density == 0) {
+    // The spheres' volume against the box's (E[r^3] = R^3 (1 + p^2) for r uniform in
+    // R (1 +- p)): a box they cannot fill loosely is refused before the packer tries.
+    const double solid = count * 4.0 / 3.0 * std::numbers::pi * radius * radius * radius *
+                         (1 + polydispersity * polydispersity);
+    const double fill = solid / box.prod();
+    if (!(fill < 0.6))
+      throw InputError(fmt::format(
+          "pack: {} spheres of radius {:.4g} mm fill {:.3g} of the {:.4g} x {:.4g} x {:.4g} mm box "
+          "(allowed: below 0.6, loose packings): fewer spheres, a smaller radius or a larger --box-mm",
+          count, radius * 1e3, fill, box[0] * 1e3, box[1] * 1e3, box[2] * 1e3));
+  }
 }
 
 namespace {

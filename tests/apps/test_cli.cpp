@@ -189,6 +189,9 @@ TEST_CASE("densa pack, compact and voronoi run and reject bad input", "[cli][dem
   expect_error("compact --packing " + pack + " --rho-max 0.2", "must exceed the packing's density");
   expect_error("compact --packing /nonexistent.txt", "cannot open the packing file");
   expect_error("pack --count 10 --density 0.7", "density = 0.7 must be in (0, 0.6)");
+  // 2000 spheres of 0.15 mm in the default 1 mm box: 28 times its volume (once, a packer that
+  // never gave up).
+  expect_error("pack --count 2000 --seed 3", "fill 28.3 of the 1 x 1 x 1 mm box");
   expect_error("compact --packing " + pack + " --friction 3",
                "friction = 3 is outside the allowed range [0, 2]");
   expect_error("compact --packing " + pack + " --path die --cycle",
