@@ -221,8 +221,13 @@ io::CurveFile compaction_curve(const CompactArgs& a, const Packing& packing, con
                                            r.resumed_from_step >= 0
                                                ? fmt::format(" (resumed at step {})", r.resumed_from_step)
                                                : std::string()));
-  f.meta.emplace_back("tessellations", fmt::format("{} ({:.2f} s; refresh skipped on {} steps, every cell below rho0)",
-                                                   r.tessellations, r.voronoi_seconds, r.refreshes_skipped));
+  f.meta.emplace_back("tessellations",
+                      fmt::format("{} ({:.2f} s; refresh skipped on {} steps, every cell below rho0{})",
+                                  r.tessellations, r.voronoi_seconds, r.refreshes_skipped,
+                                  r.voronoi_exact_fallbacks == 0
+                                      ? std::string()
+                                      : fmt::format("; {} by CGAL, voro++'s cells not tiling the box",
+                                                    r.voronoi_exact_fallbacks)));
   f.meta.emplace_back("rho_drift_at_refresh", fmt::format("max {:.2e} rms {:.2e} mean {:+.2e} (rho of the new cells minus the "
                                                           "rho the law read; {} first-order updates in between)",
                                                           r.rho_jump_max, r.rho_jump_rms, r.rho_jump_mean,
@@ -254,9 +259,13 @@ VoronoiCells voronoi_cells(const Packing& p, const std::string& packing_name, co
   io::CurveFile& f = cells.table;
   f.meta = provenance;
   f.meta.emplace_back("packing", packing_name);
-  f.meta.emplace_back("tessellation", backend == voronoi::Backend::voro
-                                          ? "power (radical) Voronoi, weights R^2, voro++ (radical cells)"
-                                          : "power (radical) Voronoi, weights R^2, CGAL regular triangulation");
+  f.meta.emplace_back("tessellation",
+                      res.backend == voronoi::Backend::voro
+                          ? "power (radical) Voronoi, weights R^2, voro++ (radical cells)"
+                          : backend == voronoi::Backend::voro
+                                ? "power (radical) Voronoi, weights R^2, CGAL regular triangulation "
+                                  "(voro++'s cells did not tile the box)"
+                                : "power (radical) Voronoi, weights R^2, CGAL regular triangulation");
   f.meta.emplace_back("threads", std::to_string(threads));
   f.meta.emplace_back("box_volume_m3", fmt::format("{:.10g}", (p.hi - p.lo).prod()));
   f.meta.emplace_back("cells_sum_m3", fmt::format("{:.10g}", res.total));

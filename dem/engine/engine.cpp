@@ -1087,6 +1087,7 @@ class Compaction {
     res_.neighbour_builds = nb_.builds;
     res_.voronoi_seconds = st.seconds;
     res_.refreshes_skipped = st.refreshes_skipped;
+    res_.voronoi_exact_fallbacks = st.exact_fallbacks;
     res_.rho_jump_max = st.jump_max;
     res_.rho_jump_rms = st.jump_rms;
     res_.rho_jump_mean = st.jump_mean;

@@ -122,6 +122,7 @@ void LocalDensity::tessellate(long step, const Particles& p, const Box& box) {
     throw SimulationError(fmt::format("step {}: {}", step, e.what()));
   }
   margin_ = res.needed_margin;
+  if (policy_.backend == voronoi::Backend::voro && res.backend == voronoi::Backend::cgal) ++exact_fallbacks_;
   const std::size_t n = p.x.size();
   for (std::size_t i = 0; i < n; ++i)
     rho_tess_[i] = 4.0 / 3.0 * std::numbers::pi * p.r0[i] * p.r0[i] * p.r0[i] / res.volume[i];
@@ -151,6 +152,7 @@ DensityStats LocalDensity::stats() const {
   s.tessellations = tessellations_;
   s.predictions = predictions_;
   s.refreshes_skipped = refreshes_skipped_;
+  s.exact_fallbacks = exact_fallbacks_;
   s.seconds = seconds_;
   s.jump_max = jump_max_;
   s.jump_rms = jump_count_ > 0 ? std::sqrt(jump_sum2_ / double(jump_count_)) : 0.0;

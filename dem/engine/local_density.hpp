@@ -33,6 +33,7 @@ struct DensityPolicy {
 // The drift of rho at refreshes and the work done, for the result and the curve metadata.
 struct DensityStats {
   long tessellations = 0, predictions = 0, refreshes_skipped = 0;
+  long exact_fallbacks = 0;  // tessellations CGAL made because voro++'s cells did not tile
   double seconds = 0.0;
   double jump_max = 0.0, jump_rms = 0.0, jump_mean = 0.0;
 };
@@ -79,6 +80,7 @@ class LocalDensity {
     ar.field(rho_pred_);
     ar.field(refreshes_skipped_);
     ar.field(margin_);
+    ar.field(exact_fallbacks_);
   }
 
  private:
@@ -103,7 +105,7 @@ class LocalDensity {
   std::vector<Eigen::Vector3d> u_pred_;
   std::vector<double> rho_pred_;
   double volume_pred_ = 0.0;
-  long predictions_ = 0, tessellations_ = 0, refreshes_skipped_ = 0;
+  long predictions_ = 0, tessellations_ = 0, refreshes_skipped_ = 0, exact_fallbacks_ = 0;
   double jump_max_ = 0.0, jump_sum2_ = 0.0, jump_sum_ = 0.0;  // rho drift at refreshes
   long jump_count_ = 0;
   double margin_ = 0.0;  // image layer the last tessellation needed

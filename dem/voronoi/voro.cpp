@@ -255,7 +255,7 @@ VoronoiResult power_cells_voro(const std::vector<Eigen::Vector3d>& c, const std:
                            i);
   for (std::size_t i = 0; i < n; ++i) res.total += res.volume[i];
   if (!(std::abs(res.total / box_volume - 1.0) < 1e-9))
-    throw SimulationError(fmt::format("voronoi: the power cells sum to {} of the box, not 1 (too "
+    throw NotTiledError(fmt::format("voronoi: the power cells sum to {} of the box, not 1 (too "
                                       "few particles to close the cells?)",
                                       res.total / box_volume));
   if (!derivatives) return res;

@@ -308,8 +308,16 @@ VoronoiResult power_cells(const std::vector<Eigen::Vector3d>& c, const std::vect
                           const VoronoiBox& box, const CellOptions& o) {
   if (c.empty()) throw InputError("voronoi: no particle");
   if (c.size() != r.size()) throw InputError("voronoi: centres and radii differ in number");
-  return o.backend == Backend::voro ? power_cells_voro(c, r, box, o.threads, o.derivatives)
-                                    : power_cells_cgal(c, r, box, o.margin_hint, o.threads);
+  if (o.backend == Backend::voro) {
+    try {
+      return power_cells_voro(c, r, box, o.threads, o.derivatives);
+    } catch (const NotTiledError&) {
+      // voro++ lost a cut to its tolerance (voronoi.hpp): the exact construction instead.
+    }
+  }
+  VoronoiResult res = power_cells_cgal(c, r, box, o.margin_hint, o.threads);
+  res.backend = Backend::cgal;
+  return res;
 }
 
 VoronoiResult power_cells_cgal(const std::vector<Eigen::Vector3d>& c, const std::vector<double>& r,

@@ -23,6 +23,10 @@
 
 namespace densa::voronoi {
 
+enum class Backend { voro, cgal };
+// --voronoi-backend and the provenance name them by this table.
+inline constexpr std::array<Named<Backend>, 2> kBackends{{{"voro++", Backend::voro}, {"cgal", Backend::cgal}}};
+
 struct VoronoiBox {
   Eigen::Vector3d lo{0, 0, 0}, hi{1, 1, 1};
   std::array<bool, 3> periodic{true, true, true};  // false: rigid walls at lo and hi
@@ -52,10 +56,17 @@ struct EmptyCellError : SimulationError {
   std::size_t particle;
 };
 
+// voro++'s cells did not sum to the box (power_cells falls back to CGAL).
+struct NotTiledError : SimulationError {
+  using SimulationError::SimulationError;
+};
+
 struct VoronoiResult {
   std::vector<double> volume;   // power-cell volume per particle [m^3]
   std::vector<double> surface;  // its surface area [m^2] (bounds how fast it can shrink)
   double total = 0.0;          // their sum (equals the box volume)
+  // The backend whose cells these are: CGAL when voro++'s did not tile the box (power_cells).
+  Backend backend = Backend::voro;
   int images = 0;              // image points inserted
   double needed_margin = 0.0;  // the image layer the certificate asked for [m]
   // First derivatives of the volumes, for first_order_volume. With weights fixed, moving the
@@ -100,9 +111,6 @@ inline double rho_upper_bound(double rho_then, double volume, double surface, do
   return v_min > 0 ? std::min(1.0, rho_then * volume / v_min) : 1.0;
 }
 
-enum class Backend { voro, cgal };
-// --voronoi-backend and the provenance name them by this table.
-inline constexpr std::array<Named<Backend>, 2> kBackends{{{"voro++", Backend::voro}, {"cgal", Backend::cgal}}};
 
 struct CellOptions {
   Backend backend = Backend::voro;
@@ -117,7 +125,11 @@ struct CellOptions {
 };
 
 // Throws SimulationError when a cell is empty (a hidden sphere) or the cells cannot be closed.
-// The backends agree to rounding (1e-12 of a volume, tests/dem/test_voronoi.cpp).
+// The backends agree to rounding (1e-12 of a volume, tests/dem/test_voronoi.cpp). voro++
+// decides a vertex's side of a plane within a tolerance, which a nearly degenerate packing (a
+// lattice perturbed by 1e-11 of its spacing) can defeat: a cell then misses a cut and the cells
+// overlap. Its cells must tile the box to 1e-9; when they do not, CGAL (exact predicates)
+// computes them instead, and the result says so (`backend`).
 VoronoiResult power_cells(const std::vector<Eigen::Vector3d>& centres,
                           const std::vector<double>& radii, const VoronoiBox& box,
                           const CellOptions& options = {});
