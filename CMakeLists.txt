@@ -74,6 +74,26 @@ else()
 endif()
 
 
+# densa-lammps (apps/lammps): LAMMPS with pair_style densa. On by default when the LAMMPS
+# library (Debian liblammps-dev, CMake package LAMMPS) and MPI are found; without it the lammps
+# test says NOT RUN (and fails when CI is set: tests/lammps).
+find_package(MPI QUIET COMPONENTS CXX)
+if(MPI_FOUND)
+  find_package(LAMMPS CONFIG QUIET)
+endif()
+set(DENSA_LAMMPS_FOUND OFF)
+if(MPI_FOUND AND LAMMPS_FOUND)
+  set(DENSA_LAMMPS_FOUND ON)
+endif()
+if(DENSA_BUILD_LAMMPS AND NOT DENSA_LAMMPS_FOUND)
+  message(FATAL_ERROR "densa-lammps needs the LAMMPS library and MPI (Debian: liblammps-dev "
+          "libopenmpi-dev; scripts/install-deps installs them); found: MPI ${MPI_FOUND}, LAMMPS "
+          "${LAMMPS_FOUND}. -DDENSA_BUILD_LAMMPS=OFF builds without it.")
+endif()
+option(DENSA_BUILD_LAMMPS "Build densa-lammps (LAMMPS with Densa's laws)" ${DENSA_LAMMPS_FOUND})
+message(STATUS "densa-lammps: ${DENSA_BUILD_LAMMPS} (MPI ${MPI_FOUND}, LAMMPS ${LAMMPS_FOUND} ${LAMMPS_VERSION})")
+
+
 add_subdirectory(dem)
 add_subdirectory(unitcell)
 add_subdirectory(fit)

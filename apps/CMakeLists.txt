@@ -25,3 +25,7 @@ install(TARGETS densa densa-mesh RUNTIME DESTINATION bin)
 if(DENSA_BUILD_PYTHON)
   add_subdirectory(python)
 endif()
+
+if(DENSA_BUILD_LAMMPS)
+  add_subdirectory(lammps)
+endif()

@@ -1,0 +1,51 @@
+#pragma once
+// Per-atom data of pair style densa that must travel with an atom between MPI ranks: its local
+// solid fraction at the last tessellation and the history of each of its contacts (partner tag
+// and the law's State, e.g. Harthong's h_max, F_max, k_floor). Created by the pair style (id
+// DENSA_HISTORY), never by a user.
+//
+// Each atom keeps its own contacts, written by its owner only: with `newton off` a contact
+// between two ranks is evaluated on both (each for its own atom), from the same positions and
+// rho, so the two copies of its state stay equal; a contact within a rank updates both atoms'
+// rows. The row migrates with the atom (pack_exchange), so no rank ever needs a ghost's history.
+#include <vector>
+
+#include "apps/lammps/lammps_headers.hpp"
+
+namespace densa::apps::lammps {
+
+class FixDensaHistory : public LAMMPS_NS::Fix {
+ public:
+  // Row layout: [0] rho at the last tessellation, [1] number of contacts, then `slots` entries
+  // of `entry` doubles each: partner tag, then the law's state.
+  static constexpr int kHeader = 2;
+
+  FixDensaHistory(LAMMPS_NS::LAMMPS* l, int narg, char** arg);
+  ~FixDensaHistory() override;
+  int setmask() override { return 0; }
+
+  // Sets the row shape (state doubles per contact, contacts per atom); keeps the rows when the
+  // shape is unchanged (a second `run`), clears them otherwise.
+  void shape(int state_doubles, int slots);
+  int width() const { return width_; }
+  int entry() const { return entry_; }
+  int slots() const { return slots_; }
+  double* row(int i) { return data_.data() + static_cast<std::size_t>(i) * width_; }
+
+  void grow_arrays(int nmax) override;
+  void copy_arrays(int i, int j, int delflag) override;
+  void set_arrays(int i) override;
+  int pack_exchange(int i, double* buf) override;
+  int unpack_exchange(int nlocal, double* buf) override;
+  // rho of the atoms to their ghosts (the contact's rho is the mean of its two atoms').
+  int pack_forward_comm(int n, int* list, double* buf, int pbc_flag, int* pbc) override;
+  void unpack_forward_comm(int n, int first, double* buf) override;
+  double memory_usage() override;
+
+ private:
+  int entry_ = 1, slots_ = 0, width_ = kHeader;
+  int rows_ = 0;
+  std::vector<double> data_;
+};
+
+}  // namespace densa::apps::lammps

@@ -1,0 +1,378 @@
+#include "apps/lammps/pair_densa.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <exception>
+#include <type_traits>
+#include <vector>
+
+#include <mpi.h>
+
+
+#include "apps/common_options.hpp"
+#include "apps/lammps/fix_densa_history.hpp"
+#include "dem/laws/registry.hpp"
+#include "dem/voronoi/voronoi.hpp"
+
+namespace densa::apps::lammps {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+template <class L>
+constexpr int state_doubles() {
+  using State = typename L::template State<double>;
+  if constexpr (std::is_empty_v<State>)
+    return 0;
+  else
+    return static_cast<int>(sizeof(State) / sizeof(double));
+}
+
+double number(LAMMPS_NS::Error* error, const char* where, const std::string& key, const char* text) {
+  char* end = nullptr;
+  const double v = std::strtod(text, &end);
+  if (end == text || *end != '\0' || !std::isfinite(v))
+    error->all(FLERR, fmt::format("{}: {} = '{}' is not a number", where, key, text));
+  return v;
+}
+}  // namespace
+
+LAMMPS_NS::Pair* create_pair_densa(LAMMPS_NS::LAMMPS* lmp) { return new PairDensa(lmp); }
+
+PairDensa::PairDensa(LAMMPS_NS::LAMMPS* l) : Pair(l) {
+  single_enable = 0;
+  restartinfo = 0;
+  one_coeff = 1;              // one material for every type pair
+  no_virial_fdotr_compute = 1;  // newton off: the virial is tallied per pair
+  finitecutflag = 1;
+}
+
+PairDensa::~PairDensa() {
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(cutsq);
+  }
+}
+
+void PairDensa::allocate() {
+  allocated = 1;
+  const int n = atom->ntypes;
+  memory->create(setflag, n + 1, n + 1, "pair:setflag");
+  memory->create(cutsq, n + 1, n + 1, "pair:cutsq");
+  for (int i = 1; i <= n; ++i)
+    for (int j = i; j <= n; ++j) setflag[i][j] = 0;
+}
+
+// pair_style densa LAW [every K] [ghost_diameters G] [max_contacts N]
+void PairDensa::settings(int narg, char** arg) {
+  if (narg < 1)
+    error->all(FLERR, fmt::format("pair_style densa: give the law (one of {})", laws::law_names()));
+  law_name_ = arg[0];
+  const auto kind = laws::law_from_name(law_name_);
+  if (!kind)
+    error->all(FLERR, fmt::format("pair_style densa: unknown law '{}' (laws: {})", law_name_, laws::law_names()));
+  kind_ = *kind;
+  reads_rho_ = laws::law_info(kind_).reads_rho;
+  every_ = 0;
+  for (int k = 1; k < narg; k += 2) {
+    const std::string key = arg[k];
+    if (k + 1 >= narg) error->all(FLERR, fmt::format("pair_style densa: keyword '{}' needs a value", key));
+    const char* value = arg[k + 1];
+    if (key == "every") {
+      every_ = LAMMPS_NS::utils::inumeric(FLERR, value, false, lmp);
+      if (every_ < 1) error->all(FLERR, fmt::format("pair_style densa: every = {} must be >= 1", every_));
+    } else if (key == "ghost_diameters") {
+      ghost_diameters_ = LAMMPS_NS::utils::numeric(FLERR, value, false, lmp);
+      if (!(ghost_diameters_ >= 1.0 && ghost_diameters_ <= 10.0))
+        error->all(FLERR, fmt::format("pair_style densa: ghost_diameters = {} must be in [1, 10]", ghost_diameters_));
+    } else if (key == "max_contacts") {
+      max_contacts_ = LAMMPS_NS::utils::inumeric(FLERR, value, false, lmp);
+      if (max_contacts_ < 1 || max_contacts_ > 1000)
+        error->all(FLERR, fmt::format("pair_style densa: max_contacts = {} must be in [1, 1000]", max_contacts_));
+    } else {
+      error->all(FLERR, fmt::format("pair_style densa: unknown keyword '{}' (every, ghost_diameters, max_contacts)", key));
+    }
+  }
+  if (reads_rho_ && every_ == 0)
+    error->all(FLERR, fmt::format("pair_style densa {}: the law reads the local solid fraction: give "
+                                  "`every K`, the steps between two tessellations of the power "
+                                  "(radical) Voronoi cells",
+                                  law_name_));
+  if (!reads_rho_ && every_ > 0)
+    error->warning(FLERR, fmt::format("pair_style densa {}: the law does not read rho; every {} is not used",
+                                      law_name_, every_));
+  coeff_set_ = false;
+}
+
+// pair_coeff * * [material NAME] [materials FILE] [sigma0_MPa X] ...: the keywords are densa
+// compact's options without their dashes, resolved by the same code (apps/common_options.hpp).
+void PairDensa::coeff(int narg, char** arg) {
+  if (!allocated) allocate();
+  if (narg < 2 || (narg - 2) % 2 != 0)
+    error->all(FLERR, std::string("pair_coeff densa: give `* *` then keyword value pairs (material, materials, "
+                      "sigma0_MPa, m, E_GPa, nu, density, coeffs, h_convention, rho0, rho_cap, law_param)"));
+  int ilo, ihi, jlo, jhi;
+  LAMMPS_NS::utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
+  LAMMPS_NS::utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
+  MaterialArgs ma;
+  LawArgs la;
+  la.law = law_name_;
+  const char* where = "pair_coeff densa";
+  for (int k = 2; k < narg; k += 2) {
+    const std::string key = arg[k];
+    const char* v = arg[k + 1];
+    if (key == "material") ma.name = v;
+    else if (key == "materials") ma.file = v;
+    else if (key == "sigma0_MPa") ma.sigma0_mpa = number(error, where, key, v);
+    else if (key == "m") ma.m = number(error, where, key, v);
+    else if (key == "E_GPa") ma.e_gpa = number(error, where, key, v);
+    else if (key == "nu") ma.nu = number(error, where, key, v);
+    else if (key == "density") ma.density = number(error, where, key, v);
+    else if (key == "coeffs") la.coeffs_file = v;
+    else if (key == "h_convention") la.h_convention = std::string(v);
+    else if (key == "rho0") la.rho0 = number(error, where, key, v);
+    else if (key == "rho_cap") la.rho_cap = number(error, where, key, v);
+    else if (key == "law_param") la.law_params.emplace_back(v);
+    else
+      error->all(FLERR, fmt::format("{}: unknown keyword '{}' (material, materials, sigma0_MPa, m, E_GPa, nu, "
+                        "density, coeffs, h_convention, rho0, rho_cap, law_param)", where, key));
+  }
+  try {
+    material_ = resolve_material(ma);
+    law_ = resolve_law(la, &ma);
+    if (law_.volume_conserving)
+      throw InputError("volume-conserving particles are not supported on LAMMPS");
+    model_ = std::make_unique<LawModel<double>>(make_law_model(law_, material_));
+  } catch (const std::exception& e) {
+    // Densa's message names the CLI option (--material ...): the keyword without its dashes.
+    error->all(FLERR, fmt::format("{}: {} (the keywords are densa compact's options without '--')", where, e.what()));
+  }
+  for (int i = ilo; i <= ihi; ++i)
+    for (int j = std::max(jlo, i); j <= jhi; ++j) setflag[i][j] = 1;
+  coeff_set_ = true;
+}
+
+void PairDensa::init_style() {
+  if (!atom->radius_flag) error->all(FLERR, std::string("pair densa needs atom_style sphere (a radius per atom)"));
+  if (force->newton_pair)
+    error->all(FLERR, std::string("pair densa needs `newton off`: each rank keeps the contact history of its "
+                      "own atoms (a contact across ranks is evaluated on both)"));
+  if (std::strcmp(update->unit_style, "si") != 0)
+    error->all(FLERR, std::string("pair densa: Densa's laws and materials are in SI: use `units si`"));
+  if (domain->triclinic) error->all(FLERR, std::string("pair densa: a triclinic box is not supported"));
+  if (!coeff_set_ || !model_) error->all(FLERR, std::string("pair densa: no pair_coeff given"));
+  neighbor->request(this, instance_me);
+
+  // The per-atom history (created once: a second run continues the contacts).
+  int ifix = modify->find_fix("DENSA_HISTORY");
+  if (ifix < 0) {
+    modify->add_fix("DENSA_HISTORY all DENSA/HISTORY");
+    ifix = modify->find_fix("DENSA_HISTORY");
+  }
+  history_ = static_cast<FixDensaHistory*>(modify->fix[ifix]);
+  const int sd = laws::with_law(kind_, [](auto law) { return state_doubles<decltype(law)>(); });
+  history_->shape(sd, sd > 0 ? max_contacts_ : 0);
+
+  // Cut-off 2 R_max; the packing's density (what rho is before the first tessellation).
+  double rmax = 0.0, vs = 0.0;
+  for (int i = 0; i < atom->nlocal; ++i) {
+    rmax = std::max(rmax, atom->radius[i]);
+    vs += 4.0 / 3.0 * kPi * std::pow(atom->radius[i], 3);
+  }
+  double all[2];
+  MPI_Allreduce(&rmax, &all[0], 1, MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(&vs, &all[1], 1, MPI_DOUBLE, MPI_SUM, world);
+  cut_ = 2.0 * all[0];
+  // The tessellation of a rank's atoms needs every atom that can share a face with their cells
+  // as a ghost: two diameters is ample from rho 0.5 on; each tessellation checks it (the owned
+  // cells of all ranks must tile the box).
+  if (reads_rho_ && comm->cutghostuser < ghost_diameters_ * cut_) {
+    comm->cutghostuser = ghost_diameters_ * cut_;
+    if (comm->me == 0)
+      error->message(FLERR, fmt::format("pair densa: ghost cut-off raised to {:.6g} ({} diameters) for "
+                                        "the Voronoi cells", comm->cutghostuser, ghost_diameters_));
+  }
+  if (!tessellated_) rho_start_ = all[1] / (domain->xprd * domain->yprd * domain->zprd);
+}
+
+double PairDensa::init_one(int i, int j) {
+  if (setflag[i][j] == 0) error->all(FLERR, fmt::format("pair densa: pair_coeff {} {} not set", i, j));
+  return cut_;
+}
+
+// rho_i of the owned atoms from the radical cells: at the first step with a contact, then
+// every K steps; forward to the ghosts when it changed or the ghosts were rebuilt. Each rank
+// tessellates its owned and ghost atoms (Densa's power_cells, walls at the ghost layer's
+// outer bounds): the owned cells are exact when the ghost layer holds all their neighbours,
+// which the sum over all ranks checks (it must be the box volume).
+void PairDensa::refresh_density() {
+  if (!have_contact_) return;
+  const bool due = !tessellated_ || update->ntimestep % every_ == 0;
+  if (due) {
+    const int nlocal = atom->nlocal;
+    // One rank with a periodic box: the owned atoms in the periodic cell, exactly as Densa's
+    // engine tessellates them (its own images, no ghosts needed).
+    const bool alone = comm->nprocs == 1 && domain->xperiodic && domain->yperiodic && domain->zperiodic;
+    const int nall = alone ? nlocal : nlocal + atom->nghost;
+    centres_.resize(nall);
+    radii_.resize(nall);
+    voronoi::VoronoiBox box;
+    for (int a = 0; a < 3; ++a) {
+      box.periodic[a] = alone;
+      box.lo[a] = alone ? domain->boxlo[a] : domain->sublo[a] - comm->cutghost[a];
+      box.hi[a] = alone ? domain->boxhi[a] : domain->subhi[a] + comm->cutghost[a];
+    }
+    for (int i = 0; i < nall; ++i) {
+      centres_[i] = {atom->x[i][0], atom->x[i][1], atom->x[i][2]};
+      radii_[i] = atom->radius[i];
+      for (int a = 0; a < 3; ++a) {
+        if (alone) {  // owned atoms may be a skin outside the box between reneighbourings
+          const double L = box.hi[a] - box.lo[a];
+          centres_[i][a] -= L * std::floor((centres_[i][a] - box.lo[a]) / L);
+        } else {  // a ghost just outside the layer (skin): widen the walls
+          box.lo[a] = std::min(box.lo[a], centres_[i][a] - radii_[i]);
+          box.hi[a] = std::max(box.hi[a], centres_[i][a] + radii_[i]);
+        }
+      }
+    }
+    voronoi::VoronoiResult cells;
+    try {
+      cells = voronoi::power_cells(centres_, radii_, box);
+    } catch (const voronoi::EmptyCellError& e) {
+      const int i = static_cast<int>(e.particle);
+      error->one(FLERR, fmt::format("pair densa: step {}: atom {}{} has an empty Voronoi cell: {}",
+                                    update->ntimestep, atom->tag[i], i < nlocal ? "" : " (ghost)", e.what()));
+    } catch (const std::exception& e) {
+      error->one(FLERR, fmt::format("pair densa: step {}: tessellation failed: {}", update->ntimestep, e.what()));
+    }
+    double mine = 0.0;
+    for (int i = 0; i < nlocal; ++i) {
+      mine += cells.volume[i];
+      history_->row(i)[0] = 4.0 / 3.0 * kPi * std::pow(atom->radius[i], 3) / cells.volume[i];
+    }
+    volume_tessellated_ = domain->xprd * domain->yprd * domain->zprd;
+    tessellated_ = true;
+    ++tessellations_;
+    // The owned cells of all ranks tile the box unless a ghost was missing.
+    double total = 0.0;
+    MPI_Allreduce(&mine, &total, 1, MPI_DOUBLE, MPI_SUM, world);
+    if (std::abs(total - volume_tessellated_) > 1e-9 * volume_tessellated_)
+      error->all(FLERR, fmt::format("pair densa: step {}: the owned Voronoi cells sum to {:.12g} of the box "
+                                    "volume: a neighbour of a cell is not a ghost; raise "
+                                    "pair_style densa ... ghost_diameters (now {})",
+                                    update->ntimestep, total / volume_tessellated_, ghost_diameters_));
+  }
+  if (tessellated_ && (due || neighbor->ago == 0)) comm->forward_comm_fix(history_, 1);
+}
+
+void PairDensa::compute(int eflag, int vflag) {
+  ev_init(eflag, vflag);
+  laws::visit_law<double>(*model_, [&](auto law, const auto& params) {
+    compute_law<decltype(law)>(params, eflag, vflag);
+  });
+}
+
+template <class L>
+void PairDensa::compute_law(const typename L::template Params<double>& params, int, int) {
+  using State = typename L::template State<double>;
+  constexpr int sd = state_doubles<L>();
+  if constexpr (L::reads_rho) refresh_density();
+  double** x = atom->x;
+  double** f = atom->f;
+  const double* radius = atom->radius;
+  const LAMMPS_NS::tagint* tag = atom->tag;
+  const int nlocal = atom->nlocal;
+  const int width = history_->width(), entry = history_->entry(), slots = history_->slots();
+  const double ratio = tessellated_ ? volume_tessellated_ / (domain->xprd * domain->yprd * domain->zprd) : 1.0;
+
+  // The contacts of this step, per owned atom: a contact that was there keeps its state while
+  // the pair is in the neighbour list (as in Densa's engine), a new one starts from zero.
+  std::vector<double> next;
+  if constexpr (sd > 0) {
+    next.assign(static_cast<std::size_t>(nlocal) * width, 0.0);
+    for (int i = 0; i < nlocal; ++i) next[static_cast<std::size_t>(i) * width] = history_->row(i)[0];
+  }
+  auto append = [&](int owner, LAMMPS_NS::tagint partner, const State& s) {
+    double* r = next.data() + static_cast<std::size_t>(owner) * width;
+    const int n = static_cast<int>(r[1]);
+    if (n >= slots)
+      error->one(FLERR, fmt::format("pair densa: atom {} has more than max_contacts = {} contacts (pair_style "
+                        "densa ... max_contacts N)", tag[owner], slots));
+    double* e = r + FixDensaHistory::kHeader + n * entry;
+    e[0] = static_cast<double>(partner);
+    std::memcpy(static_cast<void*>(e + 1), static_cast<const void*>(&s), sizeof(State));
+    r[1] = n + 1;
+  };
+
+  bool contact = false;
+  long long capped = 0;
+  const int inum = list->inum;
+  for (int ii = 0; ii < inum; ++ii) {
+    const int i = list->ilist[ii];
+    const int* jlist = list->firstneigh[i];
+    const int jnum = list->numneigh[i];
+    const double* own = history_->row(i);
+    for (int jj = 0; jj < jnum; ++jj) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+      const auto g = laws::pair_geometry(radius[i], radius[j], r);
+      State s{};
+      bool had = false;
+      if constexpr (sd > 0) {
+        const double partner = static_cast<double>(tag[j]);
+        const int n = static_cast<int>(own[1]);
+        for (int k = 0; k < n; ++k) {
+          const double* e = own + FixDensaHistory::kHeader + k * entry;
+          if (e[0] == partner) {
+            std::memcpy(static_cast<void*>(&s), static_cast<const void*>(e + 1), sizeof(State));
+            had = true;
+            break;
+          }
+        }
+      }
+      if (!had && !(g.delta > 0.0)) continue;  // apart and never touched: no force, no state
+      double rho = 0.0;
+      if constexpr (L::reads_rho)
+        rho = tessellated_ ? 0.5 * (history_->row(i)[0] * ratio + history_->row(j)[0] * ratio) : rho_start_;
+      const auto o = L::evaluate(g, rho, params, s);
+      capped += o.rho_capped;
+      if (o.critical_stiffness > 0.0) contact = true;
+      if constexpr (sd > 0) {
+        append(i, tag[j], s);
+        if (j < nlocal) append(j, tag[i], s);
+      }
+      const double fn = o.force;
+      if (!(fn > 0.0)) continue;
+      if (!std::isfinite(fn) || g.delta > 1.5 * std::min(radius[i], radius[j]))
+        error->one(FLERR, fmt::format("pair densa: step {}: contact {}-{} has overlap delta/R = {:.3f} and force "
+                          "{:.3g} N: the run is unstable; lower the timestep or the strain rate",
+                   update->ntimestep, tag[i], tag[j], g.delta / std::min(radius[i], radius[j]), fn));
+      const double fpair = fn / r;  // along x_i - x_j: repulsive
+      f[i][0] += dx * fpair;
+      f[i][1] += dy * fpair;
+      f[i][2] += dz * fpair;
+      if (j < nlocal) {
+        f[j][0] -= dx * fpair;
+        f[j][1] -= dy * fpair;
+        f[j][2] -= dz * fpair;
+      }
+      if (evflag) ev_tally(i, j, nlocal, 0, 0.0, 0.0, fpair, dx, dy, dz);
+    }
+  }
+  if constexpr (sd > 0)
+    for (int i = 0; i < nlocal; ++i)
+      std::memcpy(history_->row(i), next.data() + static_cast<std::size_t>(i) * width, sizeof(double) * width);
+
+  // Densa's engine tessellates from the step after the first contact anywhere.
+  if (!have_contact_) {
+    int mine = contact ? 1 : 0, any = 0;
+    MPI_Allreduce(&mine, &any, 1, MPI_INT, MPI_MAX, world);
+    have_contact_ = any != 0;
+  }
+  if (capped > 0 && capped_ == 0)
+    error->warning(FLERR, fmt::format("pair densa: step {}: contacts read rho at the law's cap (rho_cap)", update->ntimestep));
+  capped_ += capped;
+}
+
+}  // namespace densa::apps::lammps
