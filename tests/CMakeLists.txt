@@ -68,3 +68,6 @@ if(DENSA_BUILD_PYTHON)
       TIMEOUT 300)
   endif()
 endif()
+
+# densa-lammps (apps/lammps) against the engine; NOT RUN without liblammps-dev (fails in CI).
+add_subdirectory(lammps)

@@ -8,6 +8,7 @@
 // between two ranks is evaluated on both (each for its own atom), from the same positions and
 // rho, so the two copies of its state stay equal; a contact within a rank updates both atoms'
 // rows. The row migrates with the atom (pack_exchange), so no rank ever needs a ghost's history.
+#include <functional>
 #include <vector>
 
 #include "apps/lammps/lammps_headers.hpp"
@@ -23,6 +24,10 @@ class FixDensaHistory : public LAMMPS_NS::Fix {
   FixDensaHistory(LAMMPS_NS::LAMMPS* l, int narg, char** arg);
   ~FixDensaHistory() override;
   int setmask() override { return 0; }
+  void post_run() override {
+    if (on_post_run) on_post_run();
+  }
+  std::function<void()> on_post_run;  // the pair style's end-of-run summary
 
   // Sets the row shape (state doubles per contact, contacts per atom); keeps the rows when the
   // shape is unchanged (a second `run`), clears them otherwise.

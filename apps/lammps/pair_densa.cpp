@@ -1,8 +1,12 @@
 #include "apps/lammps/pair_densa.hpp"
 
+#include <chrono>
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <exception>
+#include <limits>
 #include <type_traits>
 #include <vector>
 
@@ -172,6 +176,7 @@ void PairDensa::init_style() {
   history_ = static_cast<FixDensaHistory*>(modify->fix[ifix]);
   const int sd = laws::with_law(kind_, [](auto law) { return state_doubles<decltype(law)>(); });
   history_->shape(sd, sd > 0 ? max_contacts_ : 0);
+  history_->on_post_run = [this] { summary(); };
 
   // Cut-off 2 R_max; the packing's density (what rho is before the first tessellation).
   double rmax = 0.0, vs = 0.0;
@@ -195,6 +200,20 @@ void PairDensa::init_style() {
   if (!tessellated_) rho_start_ = all[1] / (domain->xprd * domain->yprd * domain->zprd);
 }
 
+// End of a run: the tessellations (slowest rank) and the contacts that read rho at its cap.
+void PairDensa::summary() {
+  if (!reads_rho_) return;
+  double slowest = 0.0;
+  long long capped = 0;
+  MPI_Allreduce(&tessellation_seconds_, &slowest, 1, MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(&capped_, &capped, 1, MPI_LONG_LONG, MPI_SUM, world);
+  if (comm->me == 0)
+    LAMMPS_NS::utils::logmesg(lmp, fmt::format("pair densa: {} tessellations ({} redone with every ghost), "
+                                               "{:.3f} s (slowest rank); {} contact evaluations read rho at "
+                                               "its cap\n",
+                                               tessellations_, retries_, slowest, capped));
+}
+
 double PairDensa::init_one(int i, int j) {
   if (setflag[i][j] == 0) error->all(FLERR, fmt::format("pair densa: pair_coeff {} {} not set", i, j));
   return cut_;
@@ -209,60 +228,116 @@ void PairDensa::refresh_density() {
   if (!have_contact_) return;
   const bool due = !tessellated_ || update->ntimestep % every_ == 0;
   if (due) {
-    const int nlocal = atom->nlocal;
-    // One rank with a periodic box: the owned atoms in the periodic cell, exactly as Densa's
-    // engine tessellates them (its own images, no ghosts needed).
-    const bool alone = comm->nprocs == 1 && domain->xperiodic && domain->yperiodic && domain->zperiodic;
-    const int nall = alone ? nlocal : nlocal + atom->nghost;
-    centres_.resize(nall);
-    radii_.resize(nall);
-    voronoi::VoronoiBox box;
-    for (int a = 0; a < 3; ++a) {
-      box.periodic[a] = alone;
-      box.lo[a] = alone ? domain->boxlo[a] : domain->sublo[a] - comm->cutghost[a];
-      box.hi[a] = alone ? domain->boxhi[a] : domain->subhi[a] + comm->cutghost[a];
+    const auto t0 = std::chrono::steady_clock::now();
+    const double box_volume = domain->xprd * domain->yprd * domain->zprd;
+    // The ghosts within the layer the last cells needed (a quarter more, and R_max), or all of
+    // them when that was not enough: the sum over the ranks decides, for all of them at once.
+    double total = tessellate(layer_);
+    if (std::abs(total - box_volume) > 1e-9 * box_volume && std::isfinite(layer_)) {
+      ++retries_;
+      total = tessellate(std::numeric_limits<double>::infinity());
     }
-    for (int i = 0; i < nall; ++i) {
-      centres_[i] = {atom->x[i][0], atom->x[i][1], atom->x[i][2]};
-      radii_[i] = atom->radius[i];
-      for (int a = 0; a < 3; ++a) {
-        if (alone) {  // owned atoms may be a skin outside the box between reneighbourings
-          const double L = box.hi[a] - box.lo[a];
-          centres_[i][a] -= L * std::floor((centres_[i][a] - box.lo[a]) / L);
-        } else {  // a ghost just outside the layer (skin): widen the walls
-          box.lo[a] = std::min(box.lo[a], centres_[i][a] - radii_[i]);
-          box.hi[a] = std::max(box.hi[a], centres_[i][a] + radii_[i]);
-        }
-      }
-    }
-    voronoi::VoronoiResult cells;
-    try {
-      cells = voronoi::power_cells(centres_, radii_, box);
-    } catch (const voronoi::EmptyCellError& e) {
-      const int i = static_cast<int>(e.particle);
-      error->one(FLERR, fmt::format("pair densa: step {}: atom {}{} has an empty Voronoi cell: {}",
-                                    update->ntimestep, atom->tag[i], i < nlocal ? "" : " (ghost)", e.what()));
-    } catch (const std::exception& e) {
-      error->one(FLERR, fmt::format("pair densa: step {}: tessellation failed: {}", update->ntimestep, e.what()));
-    }
-    double mine = 0.0;
-    for (int i = 0; i < nlocal; ++i) {
-      mine += cells.volume[i];
-      history_->row(i)[0] = 4.0 / 3.0 * kPi * std::pow(atom->radius[i], 3) / cells.volume[i];
-    }
-    volume_tessellated_ = domain->xprd * domain->yprd * domain->zprd;
-    tessellated_ = true;
-    ++tessellations_;
-    // The owned cells of all ranks tile the box unless a ghost was missing.
-    double total = 0.0;
-    MPI_Allreduce(&mine, &total, 1, MPI_DOUBLE, MPI_SUM, world);
-    if (std::abs(total - volume_tessellated_) > 1e-9 * volume_tessellated_)
+    if (std::abs(total - box_volume) > 1e-9 * box_volume)
       error->all(FLERR, fmt::format("pair densa: step {}: the owned Voronoi cells sum to {:.12g} of the box "
                                     "volume: a neighbour of a cell is not a ghost; raise "
                                     "pair_style densa ... ghost_diameters (now {})",
-                                    update->ntimestep, total / volume_tessellated_, ghost_diameters_));
+                                    update->ntimestep, total / box_volume, ghost_diameters_));
+    volume_tessellated_ = box_volume;
+    tessellated_ = true;
+    ++tessellations_;
+    tessellation_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   if (tessellated_ && (due || neighbor->ago == 0)) comm->forward_comm_fix(history_, 1);
+}
+
+// Power cells of this rank's owned atoms (Densa's power_cells) with the ghosts they need. An
+// axis the rank spans whole (periodic, not split among ranks) is the box's own periodic axis:
+// owned atoms only, as Densa's engine tessellates them (one rank: exactly the engine's cells).
+// Along a split axis the ghosts at most `layer` outside the subdomain are added and the axis is
+// closed periodically just beyond them: the far side's sites then sit a layer away from every
+// owned cell, so they cannot cut it when the layer holds all its neighbours, and the cells
+// near the seam stay small (with walls there the outer cells would be unbounded, and costly).
+// Sets rho of the owned atoms and the layer the next tessellation needs; returns the sum of the
+// owned cell volumes over all ranks (the box volume when every cell is exact).
+double PairDensa::tessellate(double layer) {
+  const int nlocal = atom->nlocal;
+  const int periodic[3] = {domain->xperiodic, domain->yperiodic, domain->zperiodic};
+  bool whole[3], split = false;
+  for (int a = 0; a < 3; ++a) {
+    whole[a] = periodic[a] && domain->sublo[a] == domain->boxlo[a] && domain->subhi[a] == domain->boxhi[a];
+    split = split || !whole[a];
+  }
+  const int nall = split ? nlocal + atom->nghost : nlocal;
+  auto outside = [&](const Eigen::Vector3d& x) {  // along the axes this rank does not span
+    double d = 0.0;
+    for (int a = 0; a < 3; ++a)
+      if (!whole[a]) d = std::max({d, domain->sublo[a] - x[a], x[a] - domain->subhi[a]});
+    return d;
+  };
+  centres_.clear();
+  radii_.clear();
+  sites_.clear();
+  seen_.clear();
+  voronoi::VoronoiBox box;
+  for (int a = 0; a < 3; ++a) {
+    box.periodic[a] = periodic[a] != 0;
+    box.lo[a] = whole[a] ? domain->boxlo[a] : domain->sublo[a];
+    box.hi[a] = whole[a] ? domain->boxhi[a] : domain->subhi[a];
+  }
+  const double r_max = 0.5 * cut_, same = 1e-9 * r_max;
+  for (int i = 0; i < nall; ++i) {
+    Eigen::Vector3d c(atom->x[i][0], atom->x[i][1], atom->x[i][2]);
+    for (int a = 0; a < 3; ++a)
+      if (whole[a]) {  // into the box (owned atoms may be a skin outside between reneighbourings)
+        const double L = domain->boxhi[a] - domain->boxlo[a];
+        c[a] -= L * std::floor((c[a] - domain->boxlo[a]) / L);
+      }
+    if (i >= nlocal) {
+      if (outside(c) > layer) continue;
+      // An image along a whole axis lands on its original: keep one site per atom and place.
+      bool dup = false;
+      auto [it, fresh] = seen_.try_emplace(atom->tag[i]);
+      if (!fresh)
+        for (int k : it->second) dup = dup || (centres_[k] - c).cwiseAbs().maxCoeff() < same;
+      if (dup) continue;
+      it->second.push_back(static_cast<int>(centres_.size()));
+    } else {
+      seen_[atom->tag[i]].push_back(static_cast<int>(centres_.size()));
+    }
+    const double r = atom->radius[i];
+    for (int a = 0; a < 3; ++a)
+      if (!whole[a]) {  // close the axis beyond every site
+        box.lo[a] = std::min(box.lo[a], c[a] - r_max);
+        box.hi[a] = std::max(box.hi[a], c[a] + r_max);
+      }
+    centres_.push_back(c);
+    radii_.push_back(r);
+    sites_.push_back(i);
+  }
+  voronoi::VoronoiResult cells;
+  try {
+    cells = voronoi::power_cells(centres_, radii_, box, 1.1 * margin_);
+  } catch (const voronoi::EmptyCellError& e) {
+    const int i = sites_[e.particle];
+    error->one(FLERR, fmt::format("pair densa: step {}: atom {}{} has an empty Voronoi cell: {}",
+                                  update->ntimestep, atom->tag[i], i < nlocal ? "" : " (ghost)", e.what()));
+  } catch (const std::exception& e) {
+    error->one(FLERR, fmt::format("pair densa: step {}: tessellation failed: {}", update->ntimestep, e.what()));
+  }
+  margin_ = cells.needed_margin;
+  double mine = 0.0, needed = 0.0;
+  for (int i = 0; i < nlocal; ++i) {  // owned atoms come first, in order
+    mine += cells.volume[i];
+    history_->row(i)[0] = 4.0 / 3.0 * kPi * std::pow(atom->radius[i], 3) / cells.volume[i];
+    if (split)
+      for (int k = cells.face_start[i]; k < cells.face_start[i + 1]; ++k)
+        needed = std::max(needed, outside(centres_[cells.faces[k].other]));
+  }
+  // The sites move much less than R_max between tessellations (K steps at a strain of ~1e-5).
+  layer_ = split ? 1.25 * needed + r_max : std::numeric_limits<double>::infinity();
+  double total = 0.0;
+  MPI_Allreduce(&mine, &total, 1, MPI_DOUBLE, MPI_SUM, world);
+  return total;
 }
 
 void PairDensa::compute(int eflag, int vflag) {
@@ -282,26 +357,34 @@ void PairDensa::compute_law(const typename L::template Params<double>& params, i
   const double* radius = atom->radius;
   const LAMMPS_NS::tagint* tag = atom->tag;
   const int nlocal = atom->nlocal;
-  const int width = history_->width(), entry = history_->entry(), slots = history_->slots();
+  const int entry = history_->entry(), slots = history_->slots();
   const double ratio = tessellated_ ? volume_tessellated_ / (domain->xprd * domain->yprd * domain->zprd) : 1.0;
+  constexpr int H = FixDensaHistory::kHeader;
 
-  // The contacts of this step, per owned atom: a contact that was there keeps its state while
-  // the pair is in the neighbour list (as in Densa's engine), a new one starts from zero.
-  std::vector<double> next;
-  if constexpr (sd > 0) {
-    next.assign(static_cast<std::size_t>(nlocal) * width, 0.0);
-    for (int i = 0; i < nlocal; ++i) next[static_cast<std::size_t>(i) * width] = history_->row(i)[0];
-  }
-  auto append = [&](int owner, LAMMPS_NS::tagint partner, const State& s) {
-    double* r = next.data() + static_cast<std::size_t>(owner) * width;
+  // Contact states are updated in place in their atoms' rows; a contact keeps its state while
+  // the pair is in the neighbour list (as in Densa's engine), a new one starts from zero, and
+  // the rows drop the contacts this step did not see (touched_ marks the others).
+  if constexpr (sd > 0) touched_.assign(static_cast<std::size_t>(nlocal) * slots, 0);
+  auto find = [&](int owner, LAMMPS_NS::tagint partner) {
+    const double* r = history_->row(owner);
     const int n = static_cast<int>(r[1]);
-    if (n >= slots)
-      error->one(FLERR, fmt::format("pair densa: atom {} has more than max_contacts = {} contacts (pair_style "
-                        "densa ... max_contacts N)", tag[owner], slots));
-    double* e = r + FixDensaHistory::kHeader + n * entry;
-    e[0] = static_cast<double>(partner);
-    std::memcpy(static_cast<void*>(e + 1), static_cast<const void*>(&s), sizeof(State));
-    r[1] = n + 1;
+    const double t = static_cast<double>(partner);
+    for (int k = 0; k < n; ++k)
+      if (r[H + k * entry] == t) return k;
+    return -1;
+  };
+  auto store = [&](int owner, int k, LAMMPS_NS::tagint partner, const State& st) {
+    double* r = history_->row(owner);
+    if (k < 0) {  // a new contact
+      k = static_cast<int>(r[1]);
+      if (k >= slots)
+        error->one(FLERR, fmt::format("pair densa: atom {} has more than max_contacts = {} contacts "
+                                      "(pair_style densa ... max_contacts N)", tag[owner], slots));
+      r[1] = k + 1;
+      r[H + k * entry] = static_cast<double>(partner);
+    }
+    std::memcpy(static_cast<void*>(r + H + k * entry + 1), static_cast<const void*>(&st), sizeof(State));
+    touched_[static_cast<std::size_t>(owner) * slots + k] = 1;
   };
 
   bool contact = false;
@@ -311,27 +394,20 @@ void PairDensa::compute_law(const typename L::template Params<double>& params, i
     const int i = list->ilist[ii];
     const int* jlist = list->firstneigh[i];
     const int jnum = list->numneigh[i];
-    const double* own = history_->row(i);
     for (int jj = 0; jj < jnum; ++jj) {
       const int j = jlist[jj] & NEIGHMASK;
       const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
       const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
       const auto g = laws::pair_geometry(radius[i], radius[j], r);
       State s{};
-      bool had = false;
+      int k = -1;
       if constexpr (sd > 0) {
-        const double partner = static_cast<double>(tag[j]);
-        const int n = static_cast<int>(own[1]);
-        for (int k = 0; k < n; ++k) {
-          const double* e = own + FixDensaHistory::kHeader + k * entry;
-          if (e[0] == partner) {
-            std::memcpy(static_cast<void*>(&s), static_cast<const void*>(e + 1), sizeof(State));
-            had = true;
-            break;
-          }
-        }
+        k = find(i, tag[j]);
+        if (k >= 0)
+          std::memcpy(static_cast<void*>(&s), static_cast<const void*>(history_->row(i) + H + k * entry + 1),
+                      sizeof(State));
       }
-      if (!had && !(g.delta > 0.0)) continue;  // apart and never touched: no force, no state
+      if (k < 0 && !(g.delta > 0.0)) continue;  // apart and never touched: no force, no state
       double rho = 0.0;
       if constexpr (L::reads_rho)
         rho = tessellated_ ? 0.5 * (history_->row(i)[0] * ratio + history_->row(j)[0] * ratio) : rho_start_;
@@ -339,15 +415,15 @@ void PairDensa::compute_law(const typename L::template Params<double>& params, i
       capped += o.rho_capped;
       if (o.critical_stiffness > 0.0) contact = true;
       if constexpr (sd > 0) {
-        append(i, tag[j], s);
-        if (j < nlocal) append(j, tag[i], s);
+        store(i, k, tag[j], s);
+        if (j < nlocal) store(j, find(j, tag[i]), tag[i], s);
       }
       const double fn = o.force;
       if (!(fn > 0.0)) continue;
       if (!std::isfinite(fn) || g.delta > 1.5 * std::min(radius[i], radius[j]))
         error->one(FLERR, fmt::format("pair densa: step {}: contact {}-{} has overlap delta/R = {:.3f} and force "
-                          "{:.3g} N: the run is unstable; lower the timestep or the strain rate",
-                   update->ntimestep, tag[i], tag[j], g.delta / std::min(radius[i], radius[j]), fn));
+                                      "{:.3g} N: the run is unstable; lower the timestep or the strain rate",
+                                      update->ntimestep, tag[i], tag[j], g.delta / std::min(radius[i], radius[j]), fn));
       const double fpair = fn / r;  // along x_i - x_j: repulsive
       f[i][0] += dx * fpair;
       f[i][1] += dy * fpair;
@@ -361,8 +437,18 @@ void PairDensa::compute_law(const typename L::template Params<double>& params, i
     }
   }
   if constexpr (sd > 0)
-    for (int i = 0; i < nlocal; ++i)
-      std::memcpy(history_->row(i), next.data() + static_cast<std::size_t>(i) * width, sizeof(double) * width);
+    for (int i = 0; i < nlocal; ++i) {  // keep the contacts seen this step, in their order
+      double* r = history_->row(i);
+      const int n = static_cast<int>(r[1]);
+      const std::uint8_t* t = touched_.data() + static_cast<std::size_t>(i) * slots;
+      int kept = 0;
+      for (int k = 0; k < n; ++k)
+        if (t[k]) {
+          if (kept != k) std::memmove(r + H + kept * entry, r + H + k * entry, sizeof(double) * entry);
+          ++kept;
+        }
+      r[1] = kept;
+    }
 
   // Densa's engine tessellates from the step after the first contact anywhere.
   if (!have_contact_) {

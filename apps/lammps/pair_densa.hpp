@@ -16,8 +16,11 @@
 // communication, so a contact across ranks reads the same (rho_i + rho_j)/2 on both.
 // Needs `units si`, atom_style sphere, `newton off` (each rank keeps its own atoms' contact
 // history, apps/lammps/fix_densa_history.hpp). Frictionless only (no tangential force).
+#include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include <Eigen/Core>
@@ -44,6 +47,8 @@ class PairDensa : public LAMMPS_NS::Pair {
   template <class L>
   void compute_law(const typename L::template Params<double>& params, int eflag, int vflag);
   void refresh_density();
+  double tessellate(double layer);
+  void summary();
   void allocate();
 
   std::string law_name_;
@@ -64,8 +69,15 @@ class PairDensa : public LAMMPS_NS::Pair {
   double volume_tessellated_ = 0.0, rho_start_ = 0.0;
   long long capped_ = 0;
   long tessellations_ = 0;
+  double tessellation_seconds_ = 0.0;  // this rank's
+  std::vector<std::uint8_t> touched_;  // contact slots seen this step, per owned atom
   std::vector<Eigen::Vector3d> centres_;  // owned + ghost atoms, tessellated together
-  std::vector<double> radii_;  // contact evaluations that read rho at its cap (this rank)
+  std::vector<double> radii_;
+  std::vector<int> sites_;  // atom index of each tessellated site
+  std::unordered_map<LAMMPS_NS::tagint, std::vector<int>> seen_;  // sites of each atom
+  double layer_ = std::numeric_limits<double>::infinity();  // ghosts tessellated: this far out
+  double margin_ = 0.0;  // the image layer the last cells needed (power_cells' hint)
+  long retries_ = 0;     // tessellations redone with every ghost  // contact evaluations that read rho at its cap (this rank)
 };
 
 LAMMPS_NS::Pair* create_pair_densa(LAMMPS_NS::LAMMPS* lmp);

@@ -1,0 +1,210 @@
+#!/usr/bin/python3
+"""densa-lammps against Densa's own engine on the same packings (ctest entry `lammps`).
+
+The reference is an independent computation: `densa compact` (Densa's engine: its neighbour
+list, integrator, periodic cell and tessellation), never densa-lammps itself. Both run the
+periodic isostatic Harthong compaction of examples/lammps/in.harthong with the same inputs
+(fixed time step, strain per step, Cundall damping 0.7, tessellation every 200 steps scaled
+with the box in between), on 1 and 2 MPI ranks:
+
+1. A simple cubic block of 64 equal spheres (no rearrangement, so no chaos): mean stress within
+   1e-3 (relative) of the engine's for rho 0.525-0.80. Measured: 1.4e-4 at the first point
+   (rho 0.529, where LAMMPS's box deformation one step after the forces matters most), below
+   4e-5 from rho 0.55, on 1 and 2 ranks (2026-12-17); past rho ~0.83 the lattice buckles at a
+   step set by rounding and the codes part. A negative control (h = delta instead of delta/2)
+   must miss that tolerance.
+2. 300 random polydisperse spheres (seed 3), rho 0.5 -> 0.9: rms relative difference of the
+   mean stress over rho 0.6-0.9 within 3 %. Measured on this scene (bench/lammps-compare
+   --count 300 --every 200 --seed 3, 2026-12-17): Densa against Densa with every centre moved
+   by 1e-9 R 1.18 % rms (the packing's rearrangements amplify rounding-sized differences),
+   densa-lammps 1.13 % (1 rank) and 1.11 % (2 ranks); 3 % is 2.5 times that scatter: above it a
+   code difference, not the scatter, is the cause. (4000 spheres: 0.3-0.4 %, bench/logs/
+   lammps-2026-12-17.txt.)
+3. Bad input stops with a LAMMPS error naming the field.
+
+Missing densa-lammps (the build found no liblammps-dev) or mpirun: NOT RUN (exit 77), a
+failure when the environment variable CI is set.
+"""
+import argparse
+import math
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, os.path.join(ROOT, "bench"))
+from peers import densa_curve, parse_thermo, read_packing, write_data  # noqa: E402
+
+INPUT = os.path.join(ROOT, "examples", "lammps", "in.harthong")
+ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMP_NUM_THREADS="1")
+DT, STRAIN, EVERY = 1.5e-8, 1e-5, 200
+LEAD_DENSITY = 11340.0  # datasets/materials.toml, lead
+failures = []
+
+
+def not_run(why):
+    if os.environ.get("CI"):
+        print(f"FAILED: missing in CI: {why}; install with scripts/install-deps (lammps liblammps-dev "
+              "libopenmpi-dev openmpi-bin) and rebuild")
+        sys.exit(1)
+    print(f"NOT RUN, the lammps test did not run: {why} (scripts/install-deps installs lammps "
+          "liblammps-dev libopenmpi-dev openmpi-bin; with CI set this is a failure)")
+    sys.exit(77)
+
+
+def check(ok, what):
+    print(("ok:     " if ok else "FAILED: ") + what, flush=True)
+    if not ok:
+        failures.append(what)
+
+
+def densa_compact(densa, packing, out, rho_max, extra=()):
+    cmd = [densa, "compact", "--packing", packing, "--material", "lead", "--law", "harthong",
+           "--rho-max", str(rho_max), "--strain-per-step", str(STRAIN), "--fixed-dt", str(DT),
+           "--damping", "0.7", "--voronoi-every", str(EVERY), "--no-voronoi-predict", "--no-voronoi-skip",
+           "--out", out, *extra]
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return densa_curve(out)
+
+
+def lammps(exe, ranks, data, steps, log, extra=()):
+    cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(ranks), exe, "-in", INPUT,
+           "-log", log, "-screen", "none", "-var", "data", data, "-var", "steps", str(steps),
+           "-var", "dt", repr(DT), "-var", "rate", repr(-STRAIN / DT), "-var", "every", str(EVERY),
+           "-var", "skin", "2e-5", *extra]
+    return subprocess.run(cmd, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def curve(log, solid):
+    t = parse_thermo(log)
+    return solid / t[:, 1], t[:, 2]
+
+
+def rel_diff(ref, rho, p, band):
+    sel = (ref["rho"] >= band[0]) & (ref["rho"] <= band[1]) & (ref["p"] > 0)
+    return (np.interp(ref["rho"][sel], rho, p) - ref["p"][sel]) / ref["p"][sel]
+
+
+def steps_to(rho0, rho1):
+    return int(math.ceil(math.log(rho1 / rho0) / (3 * STRAIN)))
+
+
+def lattice(densa, exe, work):
+    n, r = 4, 1e-4
+    a = 2 * r
+    L = n * a
+    pts = np.array([((i + 0.5) * a, (j + 0.5) * a, (k + 0.5) * a, r)
+                    for i in range(n) for j in range(n) for k in range(n)])
+    packing, data = os.path.join(work, "sc.txt"), os.path.join(work, "sc.data")
+    with open(packing, "w") as f:
+        f.write(f"# densa packing\n# box: 0 0 0 {L!r} {L!r} {L!r}\n# periodic: 1 1 1\n")
+        for row in pts:
+            f.write("%.17g %.17g %.17g %.17g\n" % tuple(row))
+    write_data(data, [0, 0, 0, L, L, L], pts, LEAD_DENSITY)
+    ref = densa_compact(densa, packing, os.path.join(work, "sc.csv"), 0.85)
+    solid = float(np.sum(4 / 3 * math.pi * pts[:, 3] ** 3))
+    steps = steps_to(math.pi / 6, 0.85)
+    band, tol = (0.525, 0.80), 1e-3
+    for ranks in (1, 2):
+        log = os.path.join(work, f"sc{ranks}.log")
+        p = lammps(exe, ranks, data, steps, log)
+        check(p.returncode == 0, f"SC block on {ranks} rank(s) ran" + ("" if p.returncode == 0 else ": " + p.stdout[-800:]))
+        if p.returncode:
+            continue
+        rel = rel_diff(ref, *curve(log, solid), band)
+        check(len(rel) > 20 and np.max(np.abs(rel)) < tol,
+              f"SC block, {ranks} rank(s): max |p - p_densa| / p_densa = {np.max(np.abs(rel)):.2e} "
+              f"over rho {band[0]}-{band[1]} ({len(rel)} points) < {tol:g}")
+    # Negative control: another law setting must be seen.
+    log = os.path.join(work, "sc-wrong.log")
+    p = lammps(exe, 1, data, steps, log, ["-var", "coeff_extra", "h_convention delta"])
+    if p.returncode == 0:
+        rel = rel_diff(ref, *curve(log, solid), band)
+        check(np.max(np.abs(rel)) > 10 * tol,
+              f"negative control (h = delta): max difference {np.max(np.abs(rel)):.2e} > {10 * tol:g}")
+    else:
+        check(False, "negative control ran: " + p.stdout[-800:])
+
+
+def random_packing(densa, exe, work):
+    packing, data = os.path.join(work, "p300.txt"), os.path.join(work, "p300.data")
+    subprocess.run([densa, "pack", "--count", "300", "--radius-mm", "0.1", "--polydispersity", "0.2",
+                    "--density", "0.5", "--periodic", "--seed", "3", "--out", packing],
+                   check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    box, d = read_packing(packing)
+    write_data(data, box, d, LEAD_DENSITY)
+    ref = densa_compact(densa, packing, os.path.join(work, "p300.csv"), 0.9)
+    solid = float(np.sum(4 / 3 * math.pi * d[:, 3] ** 3))
+    steps = steps_to(solid / np.prod(np.subtract(box[3:], box[:3])), 0.9)
+    band, tol = (0.6, 0.9), 0.03
+    for ranks in (1, 2):
+        log = os.path.join(work, f"p300-{ranks}.log")
+        p = lammps(exe, ranks, data, steps, log)
+        check(p.returncode == 0, f"300 random spheres on {ranks} rank(s) ran" + ("" if p.returncode == 0 else ": " + p.stdout[-800:]))
+        if p.returncode:
+            continue
+        rel = rel_diff(ref, *curve(log, solid), band)
+        rms = float(np.sqrt(np.mean(rel ** 2)))
+        check(len(rel) > 40 and rms < tol,
+              f"300 random spheres, {ranks} rank(s): rms (p - p_densa) / p_densa = {100 * rms:.2f} % over "
+              f"rho {band[0]}-{band[1]} ({len(rel)} points) < {100 * tol:g} %")
+
+
+def bad_input(exe, work):
+    data = os.path.join(work, "sc.data")
+    cases = [
+        ("unknown law", ["-var", "law", "foo"], "unknown law 'foo'"),
+        ("missing material", ["-var", "material", "unobtainium"], "unobtainium"),
+        ("harthong without the tessellation", ["-var", "every", "0"], "every = 0"),
+        ("unknown pair_coeff keyword", ["-var", "coeff_extra", "sigma0 3"], "unknown keyword 'sigma0'"),
+    ]
+    for what, extra, needle in cases:
+        log = os.path.join(work, "bad.log")
+        cmd = [exe, "-in", INPUT, "-log", log, "-screen", "none", "-var", "data", data, "-var", "steps", "10",
+               "-var", "dt", "1e-8", "-var", "rate", "-100", "-var", "skin", "2e-5", *extra]
+        p = subprocess.run(cmd, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        text = p.stdout + (open(log).read() if os.path.exists(log) else "")
+        err = [l for l in text.splitlines() if l.startswith("ERROR")]
+        check(p.returncode != 0 and any(needle in l for l in err),
+              f"{what}: refused, '{needle}' in: {err[0] if err else '(no ERROR line)'}")
+    # Harthong without `every` at all.
+    inp = os.path.join(work, "in.noevery")
+    with open(INPUT) as f:
+        text = f.read().replace("pair_style      densa ${law} every ${every}", "pair_style      densa ${law}")
+    with open(inp, "w") as f:
+        f.write(text)
+    p = subprocess.run([exe, "-in", inp, "-log", "none", "-var", "data", data, "-var", "steps", "10", "-var", "dt",
+                        "1e-8", "-var", "rate", "-100", "-var", "skin", "2e-5"],
+                       env=ENV, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    err = [l for l in p.stdout.splitlines() if l.startswith("ERROR")]
+    check(p.returncode != 0 and any("give `every K`" in l for l in err),
+          f"harthong without every: refused: {err[0] if err else '(no ERROR line)'}")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--densa", required=True)
+    ap.add_argument("--densa-lammps", default="")
+    a = ap.parse_args()
+    if not a.densa_lammps or not os.access(a.densa_lammps, os.X_OK):
+        not_run("densa-lammps was not built (CMake found no LAMMPS library: Debian liblammps-dev)")
+    if not shutil.which("mpirun"):
+        not_run("mpirun (Debian openmpi-bin)")
+    with tempfile.TemporaryDirectory(prefix="densa-lammps-test-") as work:
+        lattice(a.densa, a.densa_lammps, work)
+        bad_input(a.densa_lammps, work)
+        random_packing(a.densa, a.densa_lammps, work)
+    if failures:
+        print(f"{len(failures)} check(s) failed")
+        return 1
+    print("all lammps checks passed")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
