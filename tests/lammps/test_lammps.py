@@ -7,12 +7,15 @@ periodic isostatic Harthong compaction of examples/lammps/in.harthong with the s
 (fixed time step, strain per step, Cundall damping 0.7, tessellation every 200 steps scaled
 with the box in between), on 1 and 2 MPI ranks:
 
-1. A simple cubic block of 64 equal spheres (no rearrangement, so no chaos): mean stress within
-   1e-3 (relative) of the engine's for rho 0.525-0.80. Measured: 1.4e-4 at the first point
-   (rho 0.529, where LAMMPS's box deformation one step after the forces matters most), below
-   4e-5 from rho 0.55, on 1 and 2 ranks (2026-12-17); past rho ~0.83 the lattice buckles at a
-   step set by rounding and the codes part. A negative control (h = delta instead of delta/2)
-   must miss that tolerance.
+1. A simple cubic block of 64 equal spheres (no rearrangement, so no chaos), with each law of
+   the registry that compacts (hertz, storakers, harthong): mean stress within 1e-3 (relative)
+   of the engine's for rho 0.54-0.80. Measured (2026-12-17, 1 and 2 ranks alike): 5.9e-4
+   (hertz), 1.1e-4 (storakers), 5.6e-5 (harthong). Below rho 0.54 the two codes' step orders
+   (LAMMPS's fix deform moves the box at the end of a step, the engine after its integration)
+   differ by about one step of strain, a*1e-5 in the overlap: 5e-3 of Hertz's force at rho
+   0.529, falling as 1/overlap. Past rho ~0.83 the lattice buckles at a step set by rounding
+   and the codes part. A negative control (h = delta instead of delta/2) must miss that
+   tolerance tenfold.
 2. 300 random polydisperse spheres (seed 3), rho 0.5 -> 0.9: rms relative difference of the
    mean stress over rho 0.6-0.9 within 3 %. Measured on this scene (bench/lammps-compare
    --count 300 --every 200 --seed 3, 2026-12-17): Densa against Densa with every centre moved
@@ -63,8 +66,8 @@ def check(ok, what):
         failures.append(what)
 
 
-def densa_compact(densa, packing, out, rho_max, extra=()):
-    cmd = [densa, "compact", "--packing", packing, "--material", "lead", "--law", "harthong",
+def densa_compact(densa, packing, out, rho_max, extra=(), law="harthong"):
+    cmd = [densa, "compact", "--packing", packing, "--material", "lead", "--law", law,
            "--rho-max", str(rho_max), "--strain-per-step", str(STRAIN), "--fixed-dt", str(DT),
            "--damping", "0.7", "--voronoi-every", str(EVERY), "--no-voronoi-predict", "--no-voronoi-skip",
            "--out", out, *extra]
@@ -106,20 +109,21 @@ def lattice(densa, exe, work):
         for row in pts:
             f.write("%.17g %.17g %.17g %.17g\n" % tuple(row))
     write_data(data, [0, 0, 0, L, L, L], pts, LEAD_DENSITY)
-    ref = densa_compact(densa, packing, os.path.join(work, "sc.csv"), 0.85)
     solid = float(np.sum(4 / 3 * math.pi * pts[:, 3] ** 3))
     steps = steps_to(math.pi / 6, 0.85)
-    band, tol = (0.525, 0.80), 1e-3
-    for ranks in (1, 2):
-        log = os.path.join(work, f"sc{ranks}.log")
-        p = lammps(exe, ranks, data, steps, log)
-        check(p.returncode == 0, f"SC block on {ranks} rank(s) ran" + ("" if p.returncode == 0 else ": " + p.stdout[-800:]))
-        if p.returncode:
-            continue
-        rel = rel_diff(ref, *curve(log, solid), band)
-        check(len(rel) > 20 and np.max(np.abs(rel)) < tol,
-              f"SC block, {ranks} rank(s): max |p - p_densa| / p_densa = {np.max(np.abs(rel)):.2e} "
-              f"over rho {band[0]}-{band[1]} ({len(rel)} points) < {tol:g}")
+    band, tol = (0.54, 0.80), 1e-3
+    for law in ("hertz", "storakers", "harthong"):
+        ref = densa_compact(densa, packing, os.path.join(work, f"sc-{law}.csv"), 0.85, law=law)
+        for ranks in (1, 2):
+            log = os.path.join(work, f"sc-{law}-{ranks}.log")
+            p = lammps(exe, ranks, data, steps, log, ["-var", "law", law])
+            check(p.returncode == 0, f"SC block, {law}, {ranks} rank(s) ran" + ("" if p.returncode == 0 else ": " + p.stdout[-800:]))
+            if p.returncode:
+                continue
+            rel = rel_diff(ref, *curve(log, solid), band)
+            check(len(rel) > 20 and np.max(np.abs(rel)) < tol,
+                  f"SC block, {law}, {ranks} rank(s): max |p - p_densa| / p_densa = {np.max(np.abs(rel)):.2e} "
+                  f"over rho {band[0]}-{band[1]} ({len(rel)} points) < {tol:g}")
     # Negative control: another law setting must be seen.
     log = os.path.join(work, "sc-wrong.log")
     p = lammps(exe, 1, data, steps, log, ["-var", "coeff_extra", "h_convention delta"])
