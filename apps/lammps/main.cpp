@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <exception>
 
+#include <malloc.h>
 #include <mpi.h>
 
 #include "apps/lammps/lammps_headers.hpp"
@@ -25,6 +26,12 @@ LAMMPS_NS::Fix* create_fix(LAMMPS_NS::LAMMPS* lmp, int narg, char** arg) {
 
 int main(int argc, char** argv) {
   MPI_Init(&argc, &argv);
+  // Each tessellation builds and frees a CGAL triangulation (tens of MB). glibc's adaptive mmap
+  // threshold is off in this process (something at start-up sets it), so that memory went back
+  // to the system and was page-faulted in again every time: 1.5x the tessellation's time
+  // (4000 spheres, 97 against 63 ms). Kept in the heap instead, as in densa compact.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   int status = 0;
   try {
     auto* lmp = new LAMMPS_NS::LAMMPS(argc, argv, MPI_COMM_WORLD);

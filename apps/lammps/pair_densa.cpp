@@ -247,7 +247,14 @@ void PairDensa::refresh_density() {
     ++tessellations_;
     tessellation_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
-  if (tessellated_ && (due || neighbor->ago == 0)) comm->forward_comm_fix(history_, 1);
+  if (tessellated_ && (due || neighbor->ago == 0)) {
+    comm->forward_comm_fix(history_, 1);
+    // The force pass reads rho of both atoms of every pair: from one contiguous array, not
+    // from the atoms' history rows (a cache line each).
+    const int nall = atom->nlocal + atom->nghost;
+    rho_.resize(nall);
+    for (int i = 0; i < nall; ++i) rho_[i] = history_->row(i)[0];
+  }
 }
 
 // Power cells of this rank's owned atoms (Densa's power_cells) with the ghosts they need. An
@@ -410,7 +417,7 @@ void PairDensa::compute_law(const typename L::template Params<double>& params, i
       if (k < 0 && !(g.delta > 0.0)) continue;  // apart and never touched: no force, no state
       double rho = 0.0;
       if constexpr (L::reads_rho)
-        rho = tessellated_ ? 0.5 * (history_->row(i)[0] * ratio + history_->row(j)[0] * ratio) : rho_start_;
+        rho = tessellated_ ? 0.5 * (rho_[i] * ratio + rho_[j] * ratio) : rho_start_;
       const auto o = L::evaluate(g, rho, params, s);
       capped += o.rho_capped;
       if (o.critical_stiffness > 0.0) contact = true;

@@ -73,6 +73,7 @@ class PairDensa : public LAMMPS_NS::Pair {
   std::vector<std::uint8_t> touched_;  // contact slots seen this step, per owned atom
   std::vector<Eigen::Vector3d> centres_;  // owned + ghost atoms, tessellated together
   std::vector<double> radii_;
+  std::vector<double> rho_;  // rho of owned and ghost atoms at the last tessellation
   std::vector<int> sites_;  // atom index of each tessellated site
   std::unordered_map<LAMMPS_NS::tagint, std::vector<int>> seen_;  // sites of each atom
   double layer_ = std::numeric_limits<double>::infinity();  // ghosts tessellated: this far out
