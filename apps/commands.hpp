@@ -1,6 +1,7 @@
 #pragma once
 // Each subcommand registers itself on the top-level app; its callback runs the module.
 #include <CLI/CLI.hpp>
+#include <memory>
 #include <string>
 
 namespace densa::apps {
@@ -28,6 +29,9 @@ inline const char* fit_command_summary(const char* name) {
     if (std::string(c.name) == name) return c.summary;
   return "";
 }
+
+// The top-level app of densa and densa-fit (title, --version, one subcommand required).
+std::unique_ptr<CLI::App> make_app();
 
 // Parses argv with `app` and runs the chosen command; errors become one line and an exit code
 // (2 bad input, 3 a simulation stopped, 4 internal).

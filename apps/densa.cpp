@@ -34,17 +34,14 @@ int main(int argc, char** argv) {
   if (argc > 1)
     for (const auto& c : densa::apps::kFitCommands)
       if (std::strcmp(argv[1], c.name) == 0) return hand_over(argc, argv);
-  CLI::App app{"Densa: DEM compaction of metal powders to full density, and calibration of the "
-               "high-density contact law.\nVersion " + densa::io::version_string()};
-  app.set_version_flag("--version", densa::io::version_string());
-  app.require_subcommand(1);
+  const auto app = densa::apps::make_app();
   const densa::apps::Context ctx{densa::io::command_line(argc, argv)};
-  densa::apps::register_unitcell(app, ctx);
+  densa::apps::register_unitcell(*app, ctx);
   for (const auto& c : densa::apps::kFitCommands)  // listed in --help; never parsed here
-    if (std::strcmp(c.name, "fit") == 0) app.add_subcommand(c.name, c.summary);
-  densa::apps::register_fe_reference(app, ctx);
-  densa::apps::register_dem(app, ctx);
+    if (std::strcmp(c.name, "fit") == 0) app->add_subcommand(c.name, c.summary);
+  densa::apps::register_fe_reference(*app, ctx);
+  densa::apps::register_dem(*app, ctx);
   for (const auto& c : densa::apps::kFitCommands)
-    if (std::strcmp(c.name, "fit") != 0) app.add_subcommand(c.name, c.summary);
-  return densa::apps::run_app(app, argc, argv);
+    if (std::strcmp(c.name, "fit") != 0) app->add_subcommand(c.name, c.summary);
+  return densa::apps::run_app(*app, argc, argv);
 }

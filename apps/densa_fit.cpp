@@ -6,13 +6,10 @@
 #include "dem/io/provenance.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"Densa: DEM compaction of metal powders to full density, and calibration of the "
-               "high-density contact law.\nVersion " + densa::io::version_string()};
-  app.set_version_flag("--version", densa::io::version_string());
-  app.require_subcommand(1);
+  const auto app = densa::apps::make_app();
   const densa::apps::Context ctx{densa::io::command_line(argc, argv)};
-  densa::apps::register_fit(app, ctx);
-  densa::apps::register_validate(app, ctx);
-  densa::apps::register_calibrate(app, ctx);
-  return densa::apps::run_app(app, argc, argv);
+  densa::apps::register_fit(*app, ctx);
+  densa::apps::register_validate(*app, ctx);
+  densa::apps::register_calibrate(*app, ctx);
+  return densa::apps::run_app(*app, argc, argv);
 }

@@ -3,8 +3,18 @@
 
 #include "apps/commands.hpp"
 #include "dem/common/error.hpp"
+#include "dem/io/provenance.hpp"
 
 namespace densa::apps {
+
+std::unique_ptr<CLI::App> make_app() {
+  auto app = std::make_unique<CLI::App>(
+      "Densa: DEM compaction of metal powders to full density, and calibration of the "
+      "high-density contact law.\nVersion " + io::version_string());
+  app->set_version_flag("--version", io::version_string());
+  app->require_subcommand(1);
+  return app;
+}
 
 int run_app(CLI::App& app, int argc, char** argv) {
   try {

@@ -126,7 +126,7 @@ int main(int argc, char** argv) {
       "steps)\n");
   out("# sort: particles stored in Morton order (default) or in the packer's random order\n");
   out("# thr: OpenMP threads of every per-particle and per-contact pass and of the tessellation's "
-      "cells (its triangulation is built on one)\n");
+      "cells (voro++ backend, with the derivatives the engine uses)\n");
   if (only > 0) out("# first 400 steps only (third argument): the bands are loose\n");
   log.write(dir, only > 0 ? "dem-large" : "dem");
 }

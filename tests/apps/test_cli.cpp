@@ -19,8 +19,9 @@ struct Result {
   std::string output;
 };
 
-Result run_densa(const std::string& args) {
-  const std::string cmd = std::string(DENSA_BIN) + " " + args + " 2>&1";
+// Runs a program with its arguments (both streams captured).
+Result run_program(const std::string& program, const std::string& args) {
+  const std::string cmd = program + " " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   REQUIRE(p != nullptr);
   std::string out;
@@ -29,6 +30,8 @@ Result run_densa(const std::string& args) {
   const int rc = pclose(p);
   return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, out};
 }
+
+Result run_densa(const std::string& args) { return run_program(DENSA_BIN, args); }
 
 fs::path scratch() {
   const auto d = fs::temp_directory_path() / "densa_test_cli";
@@ -140,16 +143,9 @@ TEST_CASE("densa hands the fitting commands to densa-fit, and says so when it is
   const auto alone = scratch() / "alone";
   fs::create_directories(alone);
   fs::copy_file(DENSA_BIN, alone / "densa", fs::copy_options::overwrite_existing);
-  const std::string cmd = (alone / "densa").string() + " fit --help 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  REQUIRE(p != nullptr);
-  std::string out;
-  char buf[512];
-  while (std::fgets(buf, sizeof buf, p)) out += buf;
-  const int rc = pclose(p);
-  CHECK(WIFEXITED(rc));
-  CHECK(WEXITSTATUS(rc) == 4);
-  CHECK_THAT(out, Catch::Contains("densa-fit") && Catch::Contains("cannot be started"));
+  const auto r = run_program((alone / "densa").string(), "fit --help");
+  CHECK(r.status == 4);
+  CHECK_THAT(r.output, Catch::Contains("densa-fit") && Catch::Contains("cannot be started"));
   fs::remove_all(alone);
 }
 
