@@ -112,7 +112,8 @@ void LocalDensity::tessellate(long step, const Particles& p, const Box& box) {
   voronoi::VoronoiResult res;
   try {
     res = voronoi::power_cells(c, p.r, vbox,
-                               {.backend = policy_.backend, .threads = threads_, .margin_hint = 1.1 * margin_});
+                               {.backend = policy_.backend, .threads = threads_,
+                                .derivatives = needs_faces(), .margin_hint = 1.1 * margin_});
   } catch (const voronoi::EmptyCellError& e) {  // name the particle as the user numbers it
     throw SimulationError(fmt::format("step {}: particle {} has an empty power cell (its sphere "
                                       "is hidden by its neighbours: overlaps beyond what the "

@@ -85,6 +85,12 @@ class LocalDensity {
 
  private:
   void tessellate(long step, const Particles& p, const Box& box);
+  // The cells' surfaces and faces are read by the first-order update and by the rho0 bound
+  // (which `every` never consults); without either the volumes suffice (the same volumes,
+  // bit for bit, and voro++ then tracks no neighbours: 36 ms instead of 50 for 4000 cells).
+  bool needs_faces() const {
+    return policy_.predict || (policy_.skip_below && policy_.threshold > 0 && policy_.every == 0);
+  }
   // A refresh is due by the policy (moved_ set as a side effect).
   bool refresh_due(long step, const Particles& p, const Box& box, double volume,
                    const Eigen::Vector3d& scale);
