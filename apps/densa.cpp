@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <string>
 #include <unistd.h>
+#include <vector>
 
 #include "apps/commands.hpp"
 #include "dem/io/provenance.hpp"
@@ -36,12 +37,13 @@ int main(int argc, char** argv) {
       if (std::strcmp(argv[1], c.name) == 0) return hand_over(argc, argv);
   const auto app = densa::apps::make_app();
   const densa::apps::Context ctx{densa::io::command_line(argc, argv)};
+  // The fitting commands are listed in --help, in the order of before; never parsed here.
+  auto listed = [&](const char* name) { app->add_subcommand(name, densa::apps::fit_command_summary(name)); };
   densa::apps::register_unitcell(*app, ctx);
-  for (const auto& c : densa::apps::kFitCommands)  // listed in --help; never parsed here
-    if (std::strcmp(c.name, "fit") == 0) app->add_subcommand(c.name, c.summary);
+  listed("fit");
   densa::apps::register_fe_reference(*app, ctx);
   densa::apps::register_dem(*app, ctx);
-  for (const auto& c : densa::apps::kFitCommands)
-    if (std::strcmp(c.name, "fit") != 0) app->add_subcommand(c.name, c.summary);
+  listed("validate");
+  listed("calibrate");
   return densa::apps::run_app(*app, argc, argv);
 }

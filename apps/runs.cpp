@@ -259,13 +259,9 @@ VoronoiCells voronoi_cells(const Packing& p, const std::string& packing_name, co
   io::CurveFile& f = cells.table;
   f.meta = provenance;
   f.meta.emplace_back("packing", packing_name);
-  f.meta.emplace_back("tessellation",
-                      res.backend == voronoi::Backend::voro
-                          ? "power (radical) Voronoi, weights R^2, voro++ (radical cells)"
-                          : backend == voronoi::Backend::voro
-                                ? "power (radical) Voronoi, weights R^2, CGAL regular triangulation "
-                                  "(voro++'s cells did not tile the box)"
-                                : "power (radical) Voronoi, weights R^2, CGAL regular triangulation");
+  std::string how = res.backend == voronoi::Backend::voro ? "voro++ (radical cells)" : "CGAL regular triangulation";
+  if (res.backend != backend) how += " (voro++'s cells did not tile the box)";
+  f.meta.emplace_back("tessellation", "power (radical) Voronoi, weights R^2, " + how);
   f.meta.emplace_back("threads", std::to_string(threads));
   f.meta.emplace_back("box_volume_m3", fmt::format("{:.10g}", (p.hi - p.lo).prod()));
   f.meta.emplace_back("cells_sum_m3", fmt::format("{:.10g}", res.total));

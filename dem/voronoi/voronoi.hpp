@@ -1,9 +1,10 @@
 #pragma once
 // Weighted (power, radical, Laguerre) Voronoi cells of spheres, weights R_i^2: the local solid
 // fraction rho_i = (4/3 pi R_i^3) / V_i read by the Harthong law. Two independent backends
-// compute the same cells: voro++ (voro.cpp, the only file that includes it; the default, being
-// three to four times faster) and a CGAL regular triangulation (voronoi.cpp, the only file that
-// includes CGAL 5.5), which the tests hold against each other.
+// compute the same cells: voro++ (voro.cpp, the only file that includes it; the default: 4000
+// cells in 36 ms against CGAL's 86, 50 against 83 with the derivatives) and a CGAL regular
+// triangulation (voronoi.cpp, the only file that includes CGAL 5.5), which the tests hold
+// against each other.
 //
 // Boundaries are exact. CGAL: a periodic axis adds shifted images, a wall axis adds mirror images
 // across its planes (the radical plane of a sphere and its mirror is the wall), so the cells of
