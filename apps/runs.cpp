@@ -221,6 +221,7 @@ io::CurveFile compaction_curve(const CompactArgs& a, const Packing& packing, con
                                            r.resumed_from_step >= 0
                                                ? fmt::format(" (resumed at step {})", r.resumed_from_step)
                                                : std::string()));
+  f.meta.emplace_back("neighbour_builds", std::to_string(r.neighbour_builds));
   f.meta.emplace_back("tessellations",
                       fmt::format("{} ({:.2f} s; refresh skipped on {} steps, every cell below rho0{})",
                                   r.tessellations, r.voronoi_seconds, r.refreshes_skipped,

@@ -26,7 +26,7 @@
 namespace densa::engine {
 namespace {
 
-constexpr const char* kCheckpointMagic = "DENSACK6";  // 6: the tangential springs, rotation
+constexpr const char* kCheckpointMagic = "DENSACK7";  // 7: the list's reach at its build
 
 // What the force pass accumulates; one per thread when the pass is split (cache-line aligned:
 // two threads' sums must not share a line).
@@ -82,6 +82,13 @@ struct Clock {
 // A pair contact's branch vector, from i to j's periodic image (L: the box edges).
 inline Eigen::Vector3d branch_vector(const Particles& p, const Eigen::Vector3d& L, const Contact& c) {
   return p.x[c.j] + Eigen::Vector3d(c.shift[0] * L[0], c.shift[1] * L[1], c.shift[2] * L[2]) - p.x[c.i];
+}
+
+// A contact's overlap at its last step, from its squared distance then if that is what it kept
+// (ContactHistory::Last; radii fixed): the same bits as the overlap computed then.
+inline double last_overlap(const Particles& p, const Contact& c) {
+  const auto& h = c.history;
+  return h.last == ContactHistory::Last::distance_sq ? (p.r[c.i] + p.r[c.j]) - std::sqrt(h.last_delta) : h.last_delta;
 }
 
 // A wall contact (c.j < 0): the centre's distance to the wall and the unit normal from the
@@ -205,8 +212,24 @@ void force_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
     Eigen::Vector3d d;
     if (c.j >= 0) {
       d = branch_vector(p, L_box, c);
-      branch_len = d.norm();
-      g.delta = p.r[i] + p.r[c.j] - branch_len;  // laws::pair_geometry's, as it computes it
+      const double d2 = d.squaredNorm(), reach = p.r[i] + p.r[c.j];
+      // A pair certainly apart (by more than the root's rounding) of a law whose force vanishes
+      // there, radii fixed: no root. Its work adds 0 unless it just opened; the squared distance
+      // is kept for the trapezoid of the step it closes (last_overlap).
+      if constexpr (laws::free_when_open<Law>()) {
+        if (!hidden && d2 > reach * reach * (1.0 + 1e-12)) {
+          auto& h = c.history;
+          if (h.last == ContactHistory::Last::overlap && h.last_force != 0.0)
+            contact_work += 0.5 * (0.0 + h.last_force) * ((reach - std::sqrt(d2)) - h.last_delta);
+          h.last = ContactHistory::Last::distance_sq;
+          h.last_delta = d2;
+          h.last_force = 0.0;
+          if constexpr (Friction) (*springs)[ci] = {};  // an open contact loses its spring
+          continue;
+        }
+      }
+      branch_len = std::sqrt(d2);  // d.norm(), bit for bit
+      g.delta = reach - branch_len;  // laws::pair_geometry's, as it computes it
     } else {  // wall: mirror rule
       const WallSide ws = wall_side(p, box, c);
       axis = ws.axis;
@@ -220,10 +243,10 @@ void force_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
     // general path's for a force of 0.
     if constexpr (laws::free_when_open<Law>()) {
       if (!(g.delta > 0.0)) {
-        if (c.history.seen)
+        if (c.history.last != ContactHistory::Last::none)
           contact_work += (c.j >= 0 ? 0.5 : 0.25) * (0.0 + c.history.last_force) *
-                          (g.delta - c.history.last_delta);
-        c.history.seen = true;
+                          (g.delta - last_overlap(p, c));
+        c.history.last = ContactHistory::Last::overlap;
         c.history.last_delta = g.delta;
         c.history.last_force = 0.0;
         if constexpr (Friction) (*springs)[ci] = {};  // an open contact loses its spring
@@ -247,10 +270,10 @@ void force_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
     capped += o.rho_capped;
     // Work done on the contact (stored elastically or dissipated plastically), trapezoid in
     // delta; a wall contact is half of its mirror pair (delta = 2 delta_w).
-    if (c.history.seen)
+    if (c.history.last != ContactHistory::Last::none)
       contact_work += (c.j >= 0 ? 0.5 : 0.25) * (force + c.history.last_force) *
-                      (delta - c.history.last_delta);
-    c.history.seen = true;
+                      (delta - last_overlap(p, c));
+    c.history.last = ContactHistory::Last::overlap;
     c.history.last_delta = delta;
     c.history.last_force = force;
     if (force <= 0.0 && delta <= 0.0) {
@@ -464,6 +487,7 @@ class Compaction {
     p_.r_max = *std::max_element(p_.r.begin(), p_.r.end());
     for (double r : p_.r)
       p_.m.push_back(opt_.mass_scale * mat_.density * 4.0 / 3.0 * std::numbers::pi * r * r * r);
+    uniform_mass_ = std::all_of(p_.m.begin(), p_.m.end(), [&](double m) { return m == p_.m[0]; });
     if constexpr (Friction) {
       p_.w.assign(n, Eigen::Vector3d::Zero());
       p_.ft.assign(n, {});
@@ -796,7 +820,27 @@ class Compaction {
       const double* __restrict m = p_.m.data();
       double work = 0.0;
       bool finite = true;
-      for (std::size_t i = b; i < e; ++i) {
+      if constexpr (!Friction) {
+        if (uniform_mass_) {
+          // One mass and no rotation: x, v and f as flat arrays of 3 n components, the same
+          // operations on each, in SIMD lanes; the damping's work is summed lane by lane (its
+          // last bits in another order: the only number this changes).
+          const double mass = m[0];
+          int bad_lanes = 0;
+#pragma omp simd reduction(+ : work) reduction(| : bad_lanes)
+          for (std::size_t k = 3 * b; k < 3 * e; ++k) {
+            const double fa = f[k], v_old = v[k];
+            const double damp = c > 0 && v_old != 0.0 ? (v_old > 0 ? c * std::abs(fa) : -(c * std::abs(fa))) : 0.0;
+            const double v_new = v_old + (fa - damp) / mass * dt;
+            v[k] = v_new;
+            work += damp * 0.5 * (v_old + v_new) * dt;
+            x[k] += v_new * dt;
+            bad_lanes |= !(std::abs(x[k]) <= std::numeric_limits<double>::max());  // inf or NaN
+          }
+          finite = bad_lanes == 0;
+        }
+      }
+      for (std::size_t i = b; i < e && !(!Friction && uniform_mass_); ++i) {
         for (int a = 0; a < 3; ++a) {
           const double fa = f[stride * i + a], v_old = v[3 * i + a];
           // Cundall's damping against the velocity: c |f| sign(v), none at rest (v = 0)
@@ -941,10 +985,18 @@ class Compaction {
     ++clock_.step;
     if (opt_.fixed_dt > 0) return;
     const double inf = std::numeric_limits<double>::infinity();
-    const double ratio = largest_of(
-        opt_.threads, p_.size(), inf,
-        [&](std::size_t i) { return p_.stiffness[i] > 0 ? p_.m[i] / p_.stiffness[i] : inf; },
-        /*smallest=*/true);
+    double ratio = inf;
+    if (uniform_mass_) {
+      // Equal masses: min_i m / K_i is m / max_i K_i bit for bit (a correctly rounded division
+      // is monotonic in K), one division a step instead of one a particle.
+      const double k_max = largest_of(opt_.threads, p_.size(), 0.0, [&](std::size_t i) { return p_.stiffness[i]; });
+      if (k_max > 0) ratio = p_.m[0] / k_max;
+    } else {
+      ratio = largest_of(
+          opt_.threads, p_.size(), inf,
+          [&](std::size_t i) { return p_.stiffness[i] > 0 ? p_.m[i] / p_.stiffness[i] : inf; },
+          /*smallest=*/true);
+    }
     const double target = std::isfinite(ratio) ? std::min(dt_ceiling_, opt_.dt_safety * std::sqrt(ratio)) : dt_ceiling_;
     clock_.dt = std::min(target, 1.1 * clock_.dt);
   }
@@ -1038,6 +1090,7 @@ class Compaction {
     ar.field(clock_.step);
     ar.field(clock_.have_contact);
     ar.field(nb_.builds);
+    ar.field(nb_.reach_build);
     for (Eigen::Vector3d* v : {&box_.lo, &box_.hi}) ar.field(*v);
     for (auto* v : {&p_.x, &p_.v, &nb_.x_build}) ar.field(*v);
     for (auto* v : {&p_.r, &nb_.r_build}) ar.field(*v);
@@ -1119,6 +1172,7 @@ class Compaction {
   FrictionInputs fr_;  // frictional scenes: coefficients, and the last step's motion
   std::array<bool, 3> loaded_{};
   double dt_ceiling_ = 0.0, solid_ = 0.0;
+  bool uniform_mass_ = false;  // every particle's mass the same (advance_clock)
   std::chrono::steady_clock::time_point last_progress_;
   io::CheckpointKey key_;  // every input that changes the result (empty without a checkpoint)
   bool point_stop_ = false;  // the on_point hook returned false

@@ -20,6 +20,7 @@ struct NeighbourList {
   double strain_build = 0.0;            // accumulated boundary strain then
   double skin = 0.0;                    // [m]
   std::vector<double> r_build;          // radii at the last build
+  double reach_build = 0.0;             // the largest pair cutoff then: 2 max(r_build) + skin
   double radius_growth = 0.0;           // largest r - r_build now (volume-conserving particles)
   long builds = 0;
 

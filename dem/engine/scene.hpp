@@ -58,9 +58,13 @@ struct Box {
 // of frictional scenes is not here but beside the list (NeighbourList::springs): a
 // frictionless run streams these 80 bytes a contact, not 104.
 struct ContactHistory {
+  // What last_delta holds: nothing yet (a new contact), the last step's overlap, or, for a pair
+  // of a law free when open that was certainly apart, its squared centre distance: the overlap
+  // r_i + r_j - sqrt(d2) is taken only if the pair closes, not each step it stays apart.
+  enum class Last : std::uint8_t { none, overlap, distance_sq };
   laws::StateSlot state{};
   double last_delta = 0.0, last_force = 0.0;
-  bool seen = false;
+  Last last = Last::none;
 };
 
 using Spring = std::array<double, 3>;  // the tangential spring xi of one contact [m]
@@ -84,7 +88,7 @@ void serialize(A& ar, Contact& c) {
   ar.field(c.history.state);
   ar.field(c.history.last_delta);
   ar.field(c.history.last_force);
-  ar.field(c.history.seen);
+  ar.field(c.history.last);
 }
 
 }  // namespace densa::engine
