@@ -113,6 +113,30 @@ inline void add3(ForceTorque& row, int at, const Eigen::Vector3d& v) {
   row[at + 2] += v[2];
 }
 
+// The integration of frictionless particles of one mass: x, v and f as flat arrays of n
+// components, the same operations on each as Compaction::integrate's, in SIMD lanes; returns the
+// damping's work, summed lane by lane (its last bits in another order: the only number this
+// changes), and whether every position is finite.
+double integrate_equal_masses(double* __restrict x, double* __restrict v, const double* __restrict f,
+                              std::size_t n, double mass, double dt, double c, bool& finite) {
+  double work = 0.0, nan_if_not_finite = 0.0;  // x 0 is 0 for a finite x, NaN otherwise
+#pragma omp simd reduction(+ : work, nan_if_not_finite)
+  for (std::size_t k = 0; k < n; ++k) {
+    const double fa = f[k], v_old = v[k];
+    // The damping by the sign of v as a number: no branch in the lanes (c = 0 gives -0 for
+    // v < 0, which leaves fa - damp the same).
+    const double sign = (v_old > 0.0 ? 1.0 : 0.0) - (v_old < 0.0 ? 1.0 : 0.0);
+    const double damp = c * std::abs(fa) * sign;
+    const double v_new = v_old + (fa - damp) / mass * dt;
+    v[k] = v_new;
+    work += damp * 0.5 * (v_old + v_new) * dt;
+    x[k] += v_new * dt;
+    nan_if_not_finite += x[k] * 0.0;
+  }
+  finite = nan_if_not_finite == 0.0;
+  return work;
+}
+
 // What the tangential springs need from the run (frictional scenes).
 struct FrictionInputs {
   double mu_pair = 0.0;
@@ -821,24 +845,8 @@ class Compaction {
       double work = 0.0;
       bool finite = true;
       if constexpr (!Friction) {
-        if (uniform_mass_) {
-          // One mass and no rotation: x, v and f as flat arrays of 3 n components, the same
-          // operations on each, in SIMD lanes; the damping's work is summed lane by lane (its
-          // last bits in another order: the only number this changes).
-          const double mass = m[0];
-          int bad_lanes = 0;
-#pragma omp simd reduction(+ : work) reduction(| : bad_lanes)
-          for (std::size_t k = 3 * b; k < 3 * e; ++k) {
-            const double fa = f[k], v_old = v[k];
-            const double damp = c > 0 && v_old != 0.0 ? (v_old > 0 ? c * std::abs(fa) : -(c * std::abs(fa))) : 0.0;
-            const double v_new = v_old + (fa - damp) / mass * dt;
-            v[k] = v_new;
-            work += damp * 0.5 * (v_old + v_new) * dt;
-            x[k] += v_new * dt;
-            bad_lanes |= !(std::abs(x[k]) <= std::numeric_limits<double>::max());  // inf or NaN
-          }
-          finite = bad_lanes == 0;
-        }
+        if (uniform_mass_)  // one mass, no rotation: in SIMD lanes
+          work = integrate_equal_masses(x + 3 * b, v + 3 * b, f + 3 * b, 3 * (e - b), m[0], dt, c, finite);
       }
       for (std::size_t i = b; i < e && !(!Friction && uniform_mass_); ++i) {
         for (int a = 0; a < 3; ++a) {
