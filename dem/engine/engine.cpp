@@ -137,6 +137,45 @@ double integrate_equal_masses(double* __restrict x, double* __restrict v, const 
   return work;
 }
 
+// The same for frictional particles of one mass (and so one moment of inertia): positions and
+// velocities, angular velocities from the (force, torque) rows ft, and the (v, w) rows the
+// tangential pass reads, written as they are updated.
+double integrate_equal_masses_rotating(double* __restrict x, double* __restrict v, double* __restrict w,
+                                       const double* __restrict ft, double* __restrict vw, std::size_t n,
+                                       double mass, double inv_inertia, double dt, double c, bool& finite) {
+  double work = 0.0, nan_if_not_finite = 0.0;
+#pragma omp simd reduction(+ : work, nan_if_not_finite)
+  for (std::size_t i = 0; i < n; ++i)
+    for (int a = 0; a < 3; ++a) {
+      const double fa = ft[6 * i + a], v_old = v[3 * i + a];
+      const double damp = c * std::abs(fa) * ((v_old > 0.0 ? 1.0 : 0.0) - (v_old < 0.0 ? 1.0 : 0.0));
+      const double v_new = v_old + (fa - damp) / mass * dt;
+      v[3 * i + a] = vw[6 * i + a] = v_new;
+      work += damp * 0.5 * (v_old + v_new) * dt;
+      x[3 * i + a] += v_new * dt;
+      nan_if_not_finite += x[3 * i + a] * 0.0;
+      const double tq = ft[6 * i + 3 + a], w_old = w[3 * i + a];
+      const double damp_w = c * std::abs(tq) * ((w_old > 0.0 ? 1.0 : 0.0) - (w_old < 0.0 ? 1.0 : 0.0));
+      const double w_new = w_old + (tq - damp_w) * inv_inertia * dt;
+      w[3 * i + a] = vw[6 * i + 3 + a] = w_new;
+      work += damp_w * 0.5 * (w_old + w_new) * dt;
+    }
+  finite = nan_if_not_finite == 0.0;
+  return work;
+}
+
+// x_a -> lo_a + (x_a - lo_a) lambda_a for every axis of n positions (flat), in SIMD lanes.
+void remap_every_axis(double* __restrict x, std::size_t n, const Eigen::Vector3d& lo,
+                      const std::array<double, 3>& lambda) {
+  const double lo0 = lo[0], lo1 = lo[1], lo2 = lo[2], l0 = lambda[0], l1 = lambda[1], l2 = lambda[2];
+#pragma omp simd
+  for (std::size_t i = 0; i < n; ++i) {
+    x[3 * i] = lo0 + (x[3 * i] - lo0) * l0;
+    x[3 * i + 1] = lo1 + (x[3 * i + 1] - lo1) * l1;
+    x[3 * i + 2] = lo2 + (x[3 * i + 2] - lo2) * l2;
+  }
+}
+
 // What the tangential springs need from the run (frictional scenes).
 struct FrictionInputs {
   double mu_pair = 0.0;
@@ -844,11 +883,14 @@ class Compaction {
       const double* __restrict m = p_.m.data();
       double work = 0.0;
       bool finite = true;
-      if constexpr (!Friction) {
-        if (uniform_mass_)  // one mass, no rotation: in SIMD lanes
+      if (uniform_mass_) {  // one mass (and moment of inertia): in SIMD lanes
+        if constexpr (Friction)
+          work = integrate_equal_masses_rotating(x + 3 * b, v + 3 * b, p_.w[b].data(), f + 6 * b, p_.vw[b].data(),
+                                                 e - b, m[0], p_.inv_inertia[0], dt, c, finite);
+        else
           work = integrate_equal_masses(x + 3 * b, v + 3 * b, f + 3 * b, 3 * (e - b), m[0], dt, c, finite);
       }
-      for (std::size_t i = b; i < e && !(!Friction && uniform_mass_); ++i) {
+      for (std::size_t i = b; i < e && !uniform_mass_; ++i) {
         for (int a = 0; a < 3; ++a) {
           const double fa = f[stride * i + a], v_old = v[3 * i + a];
           // Cundall's damping against the velocity: c |f| sign(v), none at rest (v = 0)
@@ -975,6 +1017,14 @@ class Compaction {
     auto& x_tess = density_.tessellated_positions();
     const bool tess = !x_tess.empty();
     const Eigen::Vector3d lo = box_.lo;
+    if (moved[0] && moved[1] && moved[2]) {  // isostatic: the same operations, in SIMD lanes
+      for_chunks(opt_.threads, p_.size(), [&](int, std::size_t b, std::size_t e) {
+        remap_every_axis(p_.x[b].data(), e - b, lo, lambda);
+        remap_every_axis(nb_.x_build[b].data(), e - b, lo, lambda);
+        if (tess) remap_every_axis(x_tess[b].data(), e - b, lo, lambda);
+      });
+      return;
+    }
     for_chunks(opt_.threads, p_.size(), [&](int, std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i)
         for (int a = 0; a < 3; ++a) {
