@@ -137,26 +137,46 @@ double integrate_equal_masses(double* __restrict x, double* __restrict v, const 
   return work;
 }
 
-// The same for frictional particles of one mass (and so one moment of inertia): positions and
-// velocities, angular velocities from the (force, torque) rows ft, and the (v, w) rows the
-// tangential pass reads, written as they are updated.
-double integrate_equal_masses_rotating(double* __restrict x, double* __restrict v, double* __restrict w,
-                                       const double* __restrict ft, double* __restrict vw, std::size_t n,
-                                       double mass, double inv_inertia, double dt, double c, bool& finite) {
+// The same per particle, for particles of their own masses m (polydisperse packings).
+double integrate_particles(double* __restrict x, double* __restrict v, const double* __restrict f,
+                           const double* __restrict m, std::size_t n, double dt, double c, bool& finite) {
+  double work = 0.0, nan_if_not_finite = 0.0;
+#pragma omp simd reduction(+ : work, nan_if_not_finite)
+  for (std::size_t i = 0; i < n; ++i)
+    for (int a = 0; a < 3; ++a) {
+      const double fa = f[3 * i + a], v_old = v[3 * i + a];
+      const double damp = c * std::abs(fa) * ((v_old > 0.0 ? 1.0 : 0.0) - (v_old < 0.0 ? 1.0 : 0.0));
+      const double v_new = v_old + (fa - damp) / m[i] * dt;
+      v[3 * i + a] = v_new;
+      work += damp * 0.5 * (v_old + v_new) * dt;
+      x[3 * i + a] += v_new * dt;
+      nan_if_not_finite += x[3 * i + a] * 0.0;
+    }
+  finite = nan_if_not_finite == 0.0;
+  return work;
+}
+
+// Frictional particles: positions and velocities from the force of each (force, torque) row
+// ft, angular velocities from its torque (the same damping on them, 1/I a product), and the
+// (v, w) rows the tangential pass reads, written as they are updated.
+double integrate_rotating(double* __restrict x, double* __restrict v, double* __restrict w,
+                          const double* __restrict ft, double* __restrict vw, const double* __restrict m,
+                          const double* __restrict inv_inertia, std::size_t n, double dt, double c,
+                          bool& finite) {
   double work = 0.0, nan_if_not_finite = 0.0;
 #pragma omp simd reduction(+ : work, nan_if_not_finite)
   for (std::size_t i = 0; i < n; ++i)
     for (int a = 0; a < 3; ++a) {
       const double fa = ft[6 * i + a], v_old = v[3 * i + a];
       const double damp = c * std::abs(fa) * ((v_old > 0.0 ? 1.0 : 0.0) - (v_old < 0.0 ? 1.0 : 0.0));
-      const double v_new = v_old + (fa - damp) / mass * dt;
+      const double v_new = v_old + (fa - damp) / m[i] * dt;
       v[3 * i + a] = vw[6 * i + a] = v_new;
       work += damp * 0.5 * (v_old + v_new) * dt;
       x[3 * i + a] += v_new * dt;
       nan_if_not_finite += x[3 * i + a] * 0.0;
       const double tq = ft[6 * i + 3 + a], w_old = w[3 * i + a];
       const double damp_w = c * std::abs(tq) * ((w_old > 0.0 ? 1.0 : 0.0) - (w_old < 0.0 ? 1.0 : 0.0));
-      const double w_new = w_old + (tq - damp_w) * inv_inertia * dt;
+      const double w_new = w_old + (tq - damp_w) * inv_inertia[i] * dt;
       w[3 * i + a] = vw[6 * i + 3 + a] = w_new;
       work += damp_w * 0.5 * (w_old + w_new) * dt;
     }
@@ -872,40 +892,21 @@ class Compaction {
     const double c = opt_.local_damping;
     static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double));  // x, v, f as flat arrays
     for_chunks(opt_.threads, n, [&](int t, std::size_t b, std::size_t e) {
-      // Plain pointers that cannot alias, and no branch on the data: the particles' updates
-      // are independent, so the divisions of one overlap the next's (the loop was bound by
-      // their latency). The arithmetic is the same, operation by operation.
-      double* __restrict x = p_.x[0].data();
-      double* __restrict v = p_.v[0].data();
-      // Force a of particle i at f[stride i + a]: rows of (force, torque) with friction.
-      constexpr std::size_t stride = Friction ? 6 : 3;
-      const double* __restrict f = Friction ? p_.ft[0].data() : p_.f[0].data();
-      const double* __restrict m = p_.m.data();
+      // Plain pointers that cannot alias and no branch on the data, in free functions that GCC
+      // vectorizes: the particles' updates are independent (the loop was bound by the latency
+      // of their divisions). The arithmetic is the same, operation by operation; only the
+      // damping's work is summed in another order (by lane).
+      double* const x = p_.x[b].data();
+      double* const v = p_.v[b].data();
       double work = 0.0;
       bool finite = true;
-      if (uniform_mass_) {  // one mass (and moment of inertia): in SIMD lanes
-        if constexpr (Friction)
-          work = integrate_equal_masses_rotating(x + 3 * b, v + 3 * b, p_.w[b].data(), f + 6 * b, p_.vw[b].data(),
-                                                 e - b, m[0], p_.inv_inertia[0], dt, c, finite);
-        else
-          work = integrate_equal_masses(x + 3 * b, v + 3 * b, f + 3 * b, 3 * (e - b), m[0], dt, c, finite);
-      }
-      for (std::size_t i = b; i < e && !uniform_mass_; ++i) {
-        for (int a = 0; a < 3; ++a) {
-          const double fa = f[stride * i + a], v_old = v[3 * i + a];
-          // Cundall's damping against the velocity: c |f| sign(v), none at rest (v = 0)
-          const double damp = c > 0 && v_old != 0.0 ? (v_old > 0 ? c * std::abs(fa) : -(c * std::abs(fa))) : 0.0;
-          const double v_new = v_old + (fa - damp) / m[i] * dt;
-          v[3 * i + a] = v_new;
-          work += damp * 0.5 * (v_old + v_new) * dt;
-          x[3 * i + a] += v_new * dt;
-          finite &= std::isfinite(x[3 * i + a]);
-        }
-        if constexpr (Friction) {
-          work += rotate(i, dt);
-          store_vw(i);
-        }
-      }
+      if constexpr (Friction)
+        work = integrate_rotating(x, v, p_.w[b].data(), p_.ft[b].data(), p_.vw[b].data(), &p_.m[b],
+                                  &p_.inv_inertia[b], e - b, dt, c, finite);
+      else if (uniform_mass_)  // one mass: over 3 n components
+        work = integrate_equal_masses(x, v, p_.f[b].data(), 3 * (e - b), p_.m[0], dt, c, finite);
+      else
+        work = integrate_particles(x, v, p_.f[b].data(), &p_.m[b], e - b, dt, c, finite);
       if (!finite)  // the first particle that went, for the message
         for (std::size_t i = b; i < e && bad[t] < 0; ++i)
           if (!p_.x[i].allFinite()) bad[t] = static_cast<int>(i);
@@ -930,20 +931,6 @@ class Compaction {
     for (std::size_t i = 0; i < p_.v.size(); ++i) store_vw(i);
   }
 
-  // One particle's angular velocity from its torque; returns the damping's work.
-  double rotate(std::size_t i, double dt) {
-    double work = 0.0;
-    for (int a = 0; a < 3; ++a) {
-      const double tq = p_.ft[i][3 + a];
-      double damp = 0.0;
-      if (opt_.local_damping > 0 && p_.w[i][a] != 0.0)
-        damp = opt_.local_damping * std::abs(tq) * (p_.w[i][a] > 0 ? 1.0 : -1.0);
-      const double w_old = p_.w[i][a];
-      p_.w[i][a] += (tq - damp) * p_.inv_inertia[i] * dt;
-      work += damp * 0.5 * (w_old + p_.w[i][a]) * dt;
-    }
-    return work;
-  }
 
   // Strain of each axis this step: fixed, or (servo) shared out so that each axis's stress
   // moves towards the mean: an axis carrying more than the mean strains less. The mean strain
