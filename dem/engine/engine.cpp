@@ -113,43 +113,44 @@ inline void add3(ForceTorque& row, int at, const Eigen::Vector3d& v) {
   row[at + 2] += v[2];
 }
 
-// The integration of frictionless particles of one mass: x, v and f as flat arrays of n
-// components, the same operations on each as Compaction::integrate's, in SIMD lanes; returns the
-// damping's work, summed lane by lane (its last bits in another order: the only number this
-// changes), and whether every position is finite.
+// One component of the integration: semi-implicit Euler with Cundall's local damping
+// c |f| sign(v) (none at rest), the damping by the sign of v as a number so that the lanes need
+// no branch (c = 0 gives -0 for v < 0, which leaves f - damp the same). Returns the new
+// velocity; adds the damping's work. The loops below run it in SIMD lanes: the particles'
+// updates are independent (the scalar loop was bound by the latency of their divisions).
+[[gnu::always_inline]] inline double damped_velocity(double v_old, double f, double mass, double dt, double c,
+                                                     double& work) {
+  const double damp = c * std::abs(f) * ((v_old > 0.0 ? 1.0 : 0.0) - (v_old < 0.0 ? 1.0 : 0.0));
+  const double v_new = v_old + (f - damp) / mass * dt;
+  work += damp * 0.5 * (v_old + v_new) * dt;
+  return v_new;
+}
+
+// Frictionless particles of one mass: x, v and f as flat arrays of n components. Each returns
+// the damping's work, summed lane by lane (its last bits in another order: the only number the
+// lanes change), and whether every position is finite (x 0 is 0 for a finite x, NaN otherwise).
 double integrate_equal_masses(double* __restrict x, double* __restrict v, const double* __restrict f,
                               std::size_t n, double mass, double dt, double c, bool& finite) {
-  double work = 0.0, nan_if_not_finite = 0.0;  // x 0 is 0 for a finite x, NaN otherwise
+  double work = 0.0, nan_if_not_finite = 0.0;
 #pragma omp simd reduction(+ : work, nan_if_not_finite)
   for (std::size_t k = 0; k < n; ++k) {
-    const double fa = f[k], v_old = v[k];
-    // The damping by the sign of v as a number: no branch in the lanes (c = 0 gives -0 for
-    // v < 0, which leaves fa - damp the same).
-    const double sign = (v_old > 0.0 ? 1.0 : 0.0) - (v_old < 0.0 ? 1.0 : 0.0);
-    const double damp = c * std::abs(fa) * sign;
-    const double v_new = v_old + (fa - damp) / mass * dt;
-    v[k] = v_new;
-    work += damp * 0.5 * (v_old + v_new) * dt;
-    x[k] += v_new * dt;
+    v[k] = damped_velocity(v[k], f[k], mass, dt, c, work);
+    x[k] += v[k] * dt;
     nan_if_not_finite += x[k] * 0.0;
   }
   finite = nan_if_not_finite == 0.0;
   return work;
 }
 
-// The same per particle, for particles of their own masses m (polydisperse packings).
+// Frictionless particles of their own masses m (polydisperse packings).
 double integrate_particles(double* __restrict x, double* __restrict v, const double* __restrict f,
                            const double* __restrict m, std::size_t n, double dt, double c, bool& finite) {
   double work = 0.0, nan_if_not_finite = 0.0;
 #pragma omp simd reduction(+ : work, nan_if_not_finite)
   for (std::size_t i = 0; i < n; ++i)
     for (int a = 0; a < 3; ++a) {
-      const double fa = f[3 * i + a], v_old = v[3 * i + a];
-      const double damp = c * std::abs(fa) * ((v_old > 0.0 ? 1.0 : 0.0) - (v_old < 0.0 ? 1.0 : 0.0));
-      const double v_new = v_old + (fa - damp) / m[i] * dt;
-      v[3 * i + a] = v_new;
-      work += damp * 0.5 * (v_old + v_new) * dt;
-      x[3 * i + a] += v_new * dt;
+      v[3 * i + a] = damped_velocity(v[3 * i + a], f[3 * i + a], m[i], dt, c, work);
+      x[3 * i + a] += v[3 * i + a] * dt;
       nan_if_not_finite += x[3 * i + a] * 0.0;
     }
   finite = nan_if_not_finite == 0.0;
@@ -167,12 +168,8 @@ double integrate_rotating(double* __restrict x, double* __restrict v, double* __
 #pragma omp simd reduction(+ : work, nan_if_not_finite)
   for (std::size_t i = 0; i < n; ++i)
     for (int a = 0; a < 3; ++a) {
-      const double fa = ft[6 * i + a], v_old = v[3 * i + a];
-      const double damp = c * std::abs(fa) * ((v_old > 0.0 ? 1.0 : 0.0) - (v_old < 0.0 ? 1.0 : 0.0));
-      const double v_new = v_old + (fa - damp) / m[i] * dt;
-      v[3 * i + a] = vw[6 * i + a] = v_new;
-      work += damp * 0.5 * (v_old + v_new) * dt;
-      x[3 * i + a] += v_new * dt;
+      v[3 * i + a] = vw[6 * i + a] = damped_velocity(v[3 * i + a], ft[6 * i + a], m[i], dt, c, work);
+      x[3 * i + a] += v[3 * i + a] * dt;
       nan_if_not_finite += x[3 * i + a] * 0.0;
       const double tq = ft[6 * i + 3 + a], w_old = w[3 * i + a];
       const double damp_w = c * std::abs(tq) * ((w_old > 0.0 ? 1.0 : 0.0) - (w_old < 0.0 ? 1.0 : 0.0));
