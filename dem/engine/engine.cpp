@@ -318,9 +318,10 @@ void force_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
       if constexpr (Law::reads_rho) rho = rho_local[i];
       branch_len = ws.gap;
     }
-    // Most pairs of the list are apart: a law whose force vanishes there (free_when_open) is
-    // not called, nor is the normal or r* computed (two divisions); the bookkeeping is the
-    // general path's for a force of 0.
+    // Apart, and not taken above (a wall, volume-conserving radii, a pair within rounding of
+    // touching): a law whose force vanishes there (free_when_open) is not called, nor is the
+    // normal or r* computed (two divisions); the bookkeeping is the general path's for a
+    // force of 0.
     if constexpr (laws::free_when_open<Law>()) {
       if (!(g.delta > 0.0)) {
         if (c.history.last != ContactHistory::Last::none)
@@ -928,7 +929,6 @@ class Compaction {
     for (std::size_t i = 0; i < p_.v.size(); ++i) store_vw(i);
   }
 
-
   // Strain of each axis this step: fixed, or (servo) shared out so that each axis's stress
   // moves towards the mean: an axis carrying more than the mean strains less. The mean strain
   // per step is kept, so the density path is that of the strain-controlled run.
@@ -1214,7 +1214,7 @@ class Compaction {
   FrictionInputs fr_;  // frictional scenes: coefficients, and the last step's motion
   std::array<bool, 3> loaded_{};
   double dt_ceiling_ = 0.0, solid_ = 0.0;
-  bool uniform_mass_ = false;  // every particle's mass the same (advance_clock)
+  bool uniform_mass_ = false;  // every particle's mass the same (integrate, advance_clock)
   std::chrono::steady_clock::time_point last_progress_;
   io::CheckpointKey key_;  // every input that changes the result (empty without a checkpoint)
   bool point_stop_ = false;  // the on_point hook returned false
