@@ -39,6 +39,10 @@ void for_close_pairs(const std::vector<Eigen::Vector3d>& x, const std::vector<do
     std::vector<int> fill(start.begin(), start.end() - 1);
     for (int p = 0; p < np; ++p) order[fill[cell[p]]++] = p;
   }
+  // The centres and radii in the grid's order: the sweep reads them in runs, not scattered.
+  std::vector<Eigen::Vector3d> xs(np);
+  std::vector<double> rs(np);
+  for (int k = 0; k < np; ++k) xs[k] = x[order[k]], rs[k] = r[order[k]];
   std::vector<int> near;
   near.reserve(27);
   for (int c = 0; c < cells; ++c) {
@@ -62,19 +66,21 @@ void for_close_pairs(const std::vector<Eigen::Vector3d>& x, const std::vector<do
     near.erase(std::unique(near.begin(), near.end()), near.end());
     for (int k = start[c]; k < start[c + 1]; ++k) {
       const int p = order[k];
+      const Eigen::Vector3d xp = xs[k];
+      const double rp = rs[k];
       for (int q : near)
         for (int l = start[q]; l < start[q + 1]; ++l) {
           const int o = order[l];
-          if (o <= p) continue;
-          Eigen::Vector3d d = x[o] - x[p];
+          Eigen::Vector3d d = xs[l] - xp;
           // The nearest image, as d - L nearbyint(d / L); within half a box that is d itself
           // (nearbyint rounds 0.5 to 0), so the division is only for the rare pair across.
           for (int a = 0; a < 3; ++a)
             if (periodic[a] && std::abs(d[a]) > 0.5 * size[a]) d[a] -= size[a] * std::nearbyint(d[a] / size[a]);
           // Most candidates are far apart: a squared test with a margin far above rounding
-          // rejects them without the root; the rest take the exact test as before.
-          const double reach = r[p] + r[o];
-          if (d.squaredNorm() > reach * reach * (1 + 1e-9)) continue;
+          // rejects them without the root; the rest take the exact test as before. One branch
+          // for both tests: o > p alone would be a coin toss for the predictor.
+          const double reach = rp + rs[l];
+          if ((o <= p) | (d.squaredNorm() > reach * reach * (1 + 1e-9))) continue;
           const double dist = d.norm();
           if (dist < reach) f(p, o, d, dist);
         }

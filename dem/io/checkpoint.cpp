@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "dem/io/curve_file.hpp"
+#include "dem/io/text_file.hpp"
 
 namespace densa::io {
 
@@ -24,11 +25,9 @@ void CheckpointWriter::save(const std::string& path) const { write_text_atomic(p
 CheckpointReader::CheckpointReader(const std::string& path, const std::string& magic,
                                    const CheckpointKey& key)
     : path_(path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot read the checkpoint");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  buf_ = ss.str();
+  auto text = read_text_file(path);
+  if (!text) throw InputError(path + ": cannot read the checkpoint");
+  buf_ = std::move(*text);
   if (buf_.compare(0, magic.size(), magic) != 0)
     throw InputError(path + ": not a densa checkpoint of this version (expected " + magic + ")");
   pos_ = magic.size();

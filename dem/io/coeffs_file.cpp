@@ -8,6 +8,7 @@
 
 #include "dem/common/error.hpp"
 #include "dem/common/law_model.hpp"
+#include "dem/io/text_file.hpp"
 
 namespace densa::io {
 
@@ -80,11 +81,9 @@ CoeffsFile parse_coeffs_text(const std::string& text, const std::string& name) {
 }
 
 CoeffsFile read_coeffs_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(fmt::format("{}: cannot open the coefficients file", path));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_coeffs_text(ss.str(), path);
+  const auto text = read_text_file(path);
+  if (!text) throw InputError(fmt::format("{}: cannot open the coefficients file", path));
+  return parse_coeffs_text(*text, path);
 }
 
 }  // namespace densa::io

@@ -119,15 +119,14 @@ CurveFile parse_curve_text(const std::string& text, const std::string& name) {
 }
 
 CurveFile read_curve_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot open the curve file", path));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_curve_text(ss.str(), path);
+  const auto text = read_text_file(path);
+  if (!text) throw InputError(fmt::format("{}: cannot open the curve file", path));
+  return parse_curve_text(*text, path);
 }
 
 std::string format_curve_text(const CurveFile& c) {
   std::string out;
+  out.reserve(64 * c.meta.size() + 17 * c.columns.size() * (c.rows.size() + 1));  // one allocation
   for (const auto& [k, v] : c.meta) fmt::format_to(std::back_inserter(out), "# {}: {}\n", k, v);
   for (std::size_t j = 0; j < c.columns.size(); ++j) out += (j ? "," : "") + c.columns[j];
   out += '\n';
@@ -143,26 +142,6 @@ std::string format_curve_text(const CurveFile& c) {
     out += '\n';
   }
   return out;
-}
-
-void write_text_atomic(const std::string& path, const std::string& text) {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  if (target.has_parent_path() && !fs::exists(target.parent_path()))
-    throw InputError(fmt::format("{}: folder '{}' does not exist", path,
-                                 target.parent_path().string()));
-  const fs::path tmp = target.string() + ".part";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(fmt::format("{}: cannot write", path));
-    out << text;
-    out.flush();
-    if (!out) {
-      fs::remove(tmp);
-      throw InputError(fmt::format("{}: write failed", path));
-    }
-  }
-  fs::rename(tmp, target);
 }
 
 void write_curve_file(const std::string& path, const CurveFile& c) {

@@ -11,6 +11,8 @@
 #include <utility>
 #include <vector>
 
+#include "dem/io/text_file.hpp"  // write_text_atomic, read_text_file for every writer and reader
+
 namespace densa::io {
 
 struct CurveFile {
@@ -35,8 +37,5 @@ CurveFile parse_curve_text(const std::string& text, const std::string& name);
 // row): the reader would refuse the file.
 void write_curve_file(const std::string& path, const CurveFile& curve);
 std::string format_curve_text(const CurveFile& curve);
-
-// Writes text atomically (temporary file + rename); shared by every writer of the io layer.
-void write_text_atomic(const std::string& path, const std::string& text);
 
 }  // namespace densa::io

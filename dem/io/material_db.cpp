@@ -9,6 +9,7 @@
 
 #include "dem/common/law_model.hpp"
 #include "dem/io/curve_file.hpp"
+#include "dem/io/text_file.hpp"
 
 #include "densa/version.hpp"
 
@@ -119,10 +120,7 @@ void save_material(const std::string& path, const std::string& name, const Mater
   std::string text;
   if (std::filesystem::exists(path)) {
     parse(path);  // a file that is not TOML is not overwritten
-    std::ifstream in(path);
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    text = without_material(ss.str(), name);
+    text = without_material(read_text_file(path).value_or(""), name);
     if (!text.empty()) text += "\n";
   } else {
     text = "# Particle materials for densa --materials FILE --material NAME. SI units.\n\n";

@@ -88,11 +88,9 @@ Packing parse_packing_text(const std::string& text, const std::string& name) {
 }
 
 Packing read_packing_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(fmt::format("{}: cannot open the packing file", path));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_packing_text(ss.str(), path);
+  const auto text = read_text_file(path);
+  if (!text) throw InputError(fmt::format("{}: cannot open the packing file", path));
+  return parse_packing_text(*text, path);
 }
 
 void write_packing_file(const std::string& path, const Packing& p, const Meta& prov) {

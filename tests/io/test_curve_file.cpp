@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 
 #include "dem/common/error.hpp"
@@ -140,4 +141,30 @@ TEST_CASE("Coefficient files are read and checked", "[io]") {
   CHECK_THROWS_WITH(parse_coeffs_text("{not json", "c.json"), Catch::Contains("not valid JSON"));
   CHECK_THROWS_WITH(parse_coeffs_text(R"({"law":"hertz","coefficients":{}})", "c.json"),
                     Catch::Contains("only harthong"));
+}
+
+TEST_CASE("Text files come back byte for byte; a missing file or a folder is told", "[io]") {
+  const auto dir = std::filesystem::temp_directory_path() / "densa_test_text";
+  std::filesystem::create_directories(dir);
+  // Every byte value (NUL included), empty, and larger than a stream's buffer.
+  std::string big;
+  for (unsigned i = 0; i < 300000; ++i) big += static_cast<char>((i * 7919u) % 256u);
+  for (const std::string& text : {std::string(), std::string("one line\n"), big}) {
+    const std::string path = (dir / "t.txt").string();
+    write_text_atomic(path, text);
+    const auto back = read_text_file(path);
+    REQUIRE(back);
+    CHECK(back->size() == text.size());
+    CHECK(*back == text);
+  }
+  // A file that tells no size (procfs says 0): read to its end, the string grown as it comes.
+  {
+    std::ifstream in("/proc/self/cmdline", std::ios::binary);
+    const std::string expected{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    REQUIRE(expected.size() > 1);
+    CHECK(read_text_file("/proc/self/cmdline").value_or("") == expected);
+  }
+  CHECK_FALSE(read_text_file((dir / "absent.txt").string()));
+  CHECK_THROWS_WITH(read_text_file(dir.string()), Catch::Contains("read failed"));
+  std::filesystem::remove_all(dir);
 }

@@ -11,6 +11,7 @@
 
 #include "dem/common/error.hpp"
 #include "dem/io/curve_file.hpp"
+#include "dem/io/text_file.hpp"
 #include "unitcell/fe/ccx_dat.hpp"
 #include "unitcell/fe/process.hpp"
 
@@ -19,14 +20,6 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kMarker = "finished";
-
-std::optional<std::string> read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) return std::nullopt;
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 // The marker: "key: value" lines, the inputs first.
 std::string format_marker(const CcxJob& job, const CcxRun& r) {
@@ -50,7 +43,7 @@ std::string ccx_version(const std::string& ccx) {
 
 std::optional<CcxRun> find_finished_run(const CcxJob& job) {
   const fs::path dir(job.dir);
-  const auto marker = read_text(dir / kMarker);
+  const auto marker = io::read_text_file((dir / kMarker).string());
   if (!marker || !fs::exists(dir / "cell.dat")) return std::nullopt;
   CcxRun r;
   r.dir = job.dir;
@@ -73,7 +66,7 @@ std::optional<CcxRun> find_finished_run(const CcxJob& job) {
     }
   }
   if (!same_inputs) return std::nullopt;
-  r.log = read_text(dir / "cell.log").value_or("");
+  r.log = io::read_text_file((dir / "cell.log").string()).value_or("");
   return r;
 }
 

@@ -13,6 +13,7 @@
 #include "dem/common/error.hpp"
 #include "dem/common/interpolate.hpp"
 #include "dem/laws/storakers.hpp"
+#include "dem/io/text_file.hpp"
 #include "unitcell/fe/ccx_run.hpp"
 
 namespace densa::unitcell::fe {
@@ -62,12 +63,8 @@ FeResult run_fe_reference(const FeOptions& o, bool verbose, const FeProgress& on
   r.stop_reason = log.stop_reason;
   r.solver_version = log.solver_version;
   const fs::path dat = fs::path(r.work_dir) / "cell.dat";
-  if (fs::exists(dat)) {
-    std::ifstream in(dat, std::ios::binary);
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    r.increments = fe_increments(parse_ccx_dat(ss.str(), dat.string()), o, dat.string());
-  }
+  if (const auto text = io::read_text_file(dat.string()))
+    r.increments = fe_increments(parse_ccx_dat(*text, dat.string()), o, dat.string());
   if (r.increments.empty())
     throw SimulationError(fmt::format("fe-reference: CalculiX converged no increment ({}); see {}",
                                       r.stop_reason.empty() ? "no message" : r.stop_reason,

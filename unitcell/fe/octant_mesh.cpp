@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "dem/common/error.hpp"
+#include "dem/io/text_file.hpp"
 #include "dem/io/curve_file.hpp"
 #include "unitcell/fe/process.hpp"
 
@@ -173,11 +174,9 @@ void write_mesh_file(const std::string& path, const OctantMesh& mesh) {
 }
 
 OctantMesh read_mesh_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot read the mesh", path));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_mesh_text(ss.str(), path);
+  const auto text = io::read_text_file(path);
+  if (!text) throw InputError(fmt::format("{}: cannot read the mesh", path));
+  return parse_mesh_text(*text, path);
 }
 
 std::string default_mesher_path() {
