@@ -95,20 +95,27 @@ T tangential_stiffness(const T& g_star, const T& a) {
 }
 
 // xi rotated into the plane of unit normal n, its length kept (Luding 2008, eq. 17).
+// inv_len2 = 1 / |xi|^2, taken by the caller from the stored spring alone (it does not wait for
+// n): the rescale then needs no division after n is known, which it is last of all.
 template <class T>
-[[gnu::always_inline]] inline Vec3<T> rotate_into_plane(const Vec3<T>& xi, const Vec3<T>& n) {
+[[gnu::always_inline]] inline Vec3<T> rotate_into_plane(const Vec3<T>& xi, const Vec3<T>& n, const T& inv_len2) {
   using std::sqrt;
   const T along = dot3(xi, n);
-  if (scalar_of(along) == 0.0) return xi;  // already in the plane (the common, unrotated case)
-  const T old_len2 = dot3(xi, xi);
   Vec3<T> r{xi[0] - along * n[0], xi[1] - along * n[1], xi[2] - along * n[2]};
-  const T new_len2 = dot3(r, r);
-  // xi along n (a 90 degree turn in one step): no direction left in the plane, the spring is lost.
-  if (!(scalar_of(new_len2) > 0.0)) return {T(0.0), T(0.0), T(0.0)};
-  // sqrt(old / new) = sqrt(1 + q), q = along^2 / new. A step turns a contact by little: for
-  // q < 1e-8 the series 1 + q/2 is the root to within q^2/8 < 2e-17, below one rounding.
-  const T q = along * along / new_len2;
-  const T scale = scalar_of(q) < 1e-8 ? T(1.0) + T(0.5) * q : T(sqrt(old_len2 / new_len2));
+  // sqrt(old / new) = (1 - s)^(-1/2), s = along^2 / |xi|^2 the squared sine of the spring's tilt
+  // out of the plane. A step tilts a contact by little: for s < 1e-4 the series to s^3 is the
+  // root to within 35 s^4 / 128 < 3e-17, below one rounding, with no division or root (and a
+  // branch the predictor gets right: the other side is a contact turned by 0.01 rad in a step).
+  const T s = along * along * inv_len2;
+  T scale;
+  if (scalar_of(s) < 1e-4) {
+    scale = T(1.0) + s * (T(0.5) + s * (T(0.375) + s * T(0.3125)));
+  } else {
+    const T new_len2 = dot3(r, r);
+    // xi along n (a 90 degree turn in one step): no direction left in the plane, the spring is lost.
+    if (!(scalar_of(new_len2) > 0.0)) return {T(0.0), T(0.0), T(0.0)};
+    scale = sqrt(T(1.0) / (inv_len2 * new_len2));
+  }
   return {r[0] * scale, r[1] * scale, r[2] * scale};
 }
 
@@ -131,7 +138,11 @@ template <class T>
     return out;
   }
   out.stiffness = k;
-  Vec3<T> xi = rotate_into_plane(s.xi, n);
+  const T limit = p.mu * f_n;  // Coulomb: |F_t| <= mu F_n
+  const T xi_max = limit / k;  // the spring length on the Coulomb cone, mu F_n / k
+  const T len2_stored = dot3(s.xi, s.xi);
+  Vec3<T> xi = s.xi;  // a new contact's spring (0) has no plane to leave
+  if (scalar_of(len2_stored) > 0.0) xi = rotate_into_plane(s.xi, n, T(1.0) / len2_stored);
   const Vec3<T> xi_start = xi;
   const T du_n = dot3(du, n);
   Vec3<T> du_t;
@@ -140,13 +151,12 @@ template <class T>
     xi[c] += du_t[c];
   }
 
-  const T limit = p.mu * f_n;  // Coulomb: |F_t| <= mu F_n
   const T len2 = dot3(xi, xi);
-  // Squared, so that a sticking spring needs no square root.
-  if (scalar_of(k * k * len2) > scalar_of(limit * limit)) {
+  // Squared, so that a sticking spring needs no square root; against xi_max, which was ready
+  // before the spring was, so that only the root and one division follow the test.
+  if (scalar_of(len2) > scalar_of(xi_max * xi_max)) {
     const T len = sqrt(len2);
-    const T scale = limit / (k * len);
-    const T xi_max = scale * len;  // the spring length on the Coulomb cone, mu F_n / k
+    const T scale = xi_max / len;
     for (auto& c : xi) c *= scale;
     // The slip is the part of the trial spring that did not stay elastic; the force along it
     // is mu F_n, so that is the work turned into heat.

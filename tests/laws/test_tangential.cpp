@@ -102,26 +102,30 @@ TEST_CASE("Tangential: a full load-reversal cycle dissipates 4 mu F_n (U - u*)",
 TEST_CASE("Tangential: a rotating contact plane carries xi along, length and |F_t| kept",
           "[laws][tangential]") {
   const TangentialParams<double> p{kMu, kGStar};
-  TangentialState<double> s;
-  // Half of the Coulomb limit along x, normal z.
-  tangential(Vec3<double>{0.0, 0.0, 1.0}, Vec3<double>{0.5 * kUStar, 0.0, 0.0}, kFn, kA, p, s);
-  const double len = 0.5 * kUStar;
-  REQUIRE(norm(s.xi) == Approx(len).epsilon(1e-14));
-  // The normal turns about y by 1 mrad a step, 500 steps (0.5 rad), no relative displacement.
-  const double dtheta = 1e-3;
-  for (int i = 1; i <= 500; ++i) {
-    const double th = i * dtheta;
-    const Vec3<double> n{std::sin(th), 0.0, std::cos(th)};
-    const auto o = tangential(n, Vec3<double>{0.0, 0.0, 0.0}, kFn, kA, p, s);
-    CHECK(std::abs(dot3(s.xi, n)) < 1e-14 * len);          // in the plane
-    CHECK(norm(s.xi) == Approx(len).epsilon(1e-12));         // length kept
-    CHECK(norm(o.force) == Approx(kKt * len).epsilon(1e-12));  // |F_t| unchanged
-    CHECK_FALSE(o.sliding);
-    // In-plane rotation: xi is the old one turned with the plane, (cos th, 0, -sin th) |xi|.
-    CHECK(s.xi[0] == Approx(len * std::cos(th)).epsilon(1e-12));
-    CHECK(s.xi[2] == Approx(-len * std::sin(th)).epsilon(1e-12));
+  // The normal turns about y by dtheta a step to 0.5 rad, no relative displacement: 1 mrad, and
+  // either side of the kernel's switch from its series (tilt^2 < 1e-4) to the root, and 0.25 rad.
+  for (const double dtheta : {1e-3, 0.0099, 0.0101, 0.25}) {
+    CAPTURE(dtheta);
+    TangentialState<double> s;
+    // Half of the Coulomb limit along x, normal z.
+    tangential(Vec3<double>{0.0, 0.0, 1.0}, Vec3<double>{0.5 * kUStar, 0.0, 0.0}, kFn, kA, p, s);
+    const double len = 0.5 * kUStar;
+    REQUIRE(norm(s.xi) == Approx(len).epsilon(1e-14));
+    const int steps = static_cast<int>(std::lround(0.5 / dtheta));
+    for (int i = 1; i <= steps; ++i) {
+      const double th = i * dtheta;
+      const Vec3<double> n{std::sin(th), 0.0, std::cos(th)};
+      const auto o = tangential(n, Vec3<double>{0.0, 0.0, 0.0}, kFn, kA, p, s);
+      CHECK(std::abs(dot3(s.xi, n)) < 1e-14 * len);             // in the plane
+      CHECK(norm(s.xi) == Approx(len).epsilon(2e-15 * i + 1e-15));  // length kept, each step
+      CHECK(norm(o.force) == Approx(kKt * len).epsilon(1e-12));  // |F_t| unchanged
+      CHECK_FALSE(o.sliding);
+      // In-plane rotation: xi is the old one turned with the plane, (cos th, 0, -sin th) |xi|.
+      CHECK(s.xi[0] == Approx(len * std::cos(th)).epsilon(1e-12));
+      CHECK(s.xi[2] == Approx(-len * std::sin(th)).epsilon(1e-12));
+    }
+    CHECK(s.dissipated == 0.0);
   }
-  CHECK(s.dissipated == 0.0);
 }
 
 TEST_CASE("Tangential: mu = 0 gives no tangential force", "[laws][tangential]") {
