@@ -105,7 +105,8 @@ struct VoronoiArgs {
 };
 
 void run_voronoi(const VoronoiArgs& a, const Context& ctx) {
-  const auto p = io::read_packing_file(a.packing);
+  // Cells of a compacted packing too (another code's, say): its spheres overlap.
+  const auto p = io::read_packing_file(a.packing, Packing::kAnyOverlap);
   const VoronoiCells cells =
       voronoi_cells(p, a.packing, io::provenance("densa voronoi", ctx.command_line), a.backend, a.threads);
   io::write_curve_file(a.out, cells.table);
@@ -195,7 +196,7 @@ void register_dem(CLI::App& app, const Context& ctx) {
   {
     auto* cmd = app.add_subcommand("voronoi", "Power-Voronoi cell volumes and local solid fractions");
     auto a = std::make_shared<VoronoiArgs>();
-    cmd->add_option("--packing", a->packing, "Packing file")->required();
+    cmd->add_option("--packing", a->packing, "Packing file (its spheres may overlap: a compacted packing)")->required();
     cmd->add_option("--out", a->out, "Cells CSV")->required();
     cmd->add_option("--backend", a->backend, "voro++ or cgal (the same cells to rounding; cgal: the independent cross-check)")
         ->capture_default_str();

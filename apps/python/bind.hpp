@@ -30,7 +30,8 @@ io::CurveFile to_curve_file(const Curve& c);
 
 // A packing from a file path or a dict of numpy arrays (centres (N,3) [m], radii (N,) [m],
 // lo, hi (3,) [m], periodic: bool or three, seed, source); `name` says which, for the metadata.
-Packing to_packing(const py::object& packing, std::string* name);
+// overlap_tol as Packing::validate's (Packing::kAnyOverlap for a tessellation's input).
+Packing to_packing(const py::object& packing, std::string* name, double overlap_tol = 1e-3);
 py::dict to_python(const Packing& p);
 
 // Reads keyword arguments into struct fields. One list of fields per struct (the *_fields

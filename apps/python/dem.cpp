@@ -10,11 +10,11 @@
 
 namespace densa::python {
 
-Packing to_packing(const py::object& packing, std::string* name) {
+Packing to_packing(const py::object& packing, std::string* name, double overlap_tol) {
   if (!py::isinstance<py::dict>(packing)) {
     const std::string path = py::str(py::module_::import("os").attr("fspath")(packing));
     if (name) *name = path;
-    return io::read_packing_file(path);
+    return io::read_packing_file(path, overlap_tol);
   }
   const auto d = py::reinterpret_borrow<py::dict>(packing);
   auto array = [&](const char* key, int ncols) {
@@ -50,7 +50,7 @@ Packing to_packing(const py::object& packing, std::string* name) {
   }
   if (d.contains("seed")) p.seed = d["seed"].cast<unsigned>();
   p.source = d.contains("source") ? py::str(d["source"]).cast<std::string>() : "a packing dict from Python";
-  p.validate();
+  p.validate(overlap_tol);
   if (name) *name = "(a packing dict from Python)";
   return p;
 }
@@ -212,7 +212,7 @@ void bind_dem(py::module_& m) {
       "voronoi",
       [](const py::object& packing, const std::string& backend, int threads) {
         std::string name;
-        const Packing p = to_packing(packing, &name);
+        const Packing p = to_packing(packing, &name, Packing::kAnyOverlap);  // compacted ones too
         const auto cells = [&] {
           py::gil_scoped_release nogil;
           return apps::voronoi_cells(p, name, io::provenance("densa.voronoi (Python)", "densa.voronoi(" + name + ")"),
@@ -223,7 +223,8 @@ void bind_dem(py::module_& m) {
       py::arg("packing"), py::kw_only(), py::arg("backend") = "voro++", py::arg("threads") = 1,
       "voronoi(packing, *, backend='voro++', threads=1) -> Curve\n\n"
       "Power-Voronoi cells of a packing (densa voronoi): columns particle, x_m, y_m, z_m, r_m, "
-      "cell_volume_m3, rho_local (the local solid fraction). backend: voro++ or cgal.");
+      "cell_volume_m3, rho_local (the local solid fraction). backend: voro++ or cgal. The spheres may "
+      "overlap (a compacted packing).");
 
   m.def("read_packing", [](const py::object& path) { return to_python(io::read_packing_file(fspath(path))); },
         py::arg("path"), "Reads a packing file (densa pack, YADE text) into a packing dict");

@@ -37,8 +37,9 @@ void Packing::validate(double tol) const {
     if (!centres[i].allFinite())
       throw InputError(fmt::format("packing: particle {} has a non-finite centre", i));
     for (int a = 0; a < 3; ++a) {
-      const double lo_ok = periodic[a] ? lo[a] : lo[a] + r * (1 - tol);
-      const double hi_ok = periodic[a] ? hi[a] : hi[a] - r * (1 - tol);
+      const double cut = std::min(tol, 1.0);  // a wall cuts a sphere at most to its centre
+      const double lo_ok = periodic[a] ? lo[a] : lo[a] + r * (1 - cut);
+      const double hi_ok = periodic[a] ? hi[a] : hi[a] - r * (1 - cut);
       if (centres[i][a] < lo_ok - 1e-12 * size[a] || centres[i][a] > hi_ok + 1e-12 * size[a])
         throw InputError(fmt::format(
             "packing: particle {} (centre {:.6g} {:.6g} {:.6g}, radius "
@@ -46,6 +47,7 @@ void Packing::validate(double tol) const {
             i, centres[i].x(), centres[i].y(), centres[i].z(), r, lo[a], hi[a], "xyz"[a]));
     }
   }
+  if (tol == kAnyOverlap) return;
   for_close_pairs(
       centres, radii, lo, hi, periodic, [&](int i, int j, const Eigen::Vector3d&, double d) {
         const double overlap = radii[i] + radii[j] - d;

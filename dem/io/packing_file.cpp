@@ -13,7 +13,7 @@
 
 namespace densa::io {
 
-Packing parse_packing_text(const std::string& text, const std::string& name) {
+Packing parse_packing_text(const std::string& text, const std::string& name, double overlap_tol) {
   Packing p;
   p.source = name;
   bool have_box = false;
@@ -80,17 +80,17 @@ Packing parse_packing_text(const std::string& text, const std::string& name) {
     }
   }
   try {
-    p.validate();
+    p.validate(overlap_tol);
   } catch (const InputError& e) {
     throw InputError(fmt::format("{}: {}", name, e.what()));
   }
   return p;
 }
 
-Packing read_packing_file(const std::string& path) {
+Packing read_packing_file(const std::string& path, double overlap_tol) {
   const auto text = read_text_file(path);
   if (!text) throw InputError(fmt::format("{}: cannot open the packing file", path));
-  return parse_packing_text(*text, path);
+  return parse_packing_text(*text, path, overlap_tol);
 }
 
 void write_packing_file(const std::string& path, const Packing& p, const Meta& prov) {

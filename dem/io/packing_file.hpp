@@ -14,9 +14,10 @@
 
 namespace densa::io {
 
-// Reads and validates; throws InputError naming the file, line and field.
-Packing read_packing_file(const std::string& path);
-Packing parse_packing_text(const std::string& text, const std::string& name);
+// Reads and validates (Packing::validate, overlap_tol); throws InputError naming the file, line
+// and field. A tessellation reads compacted packings too: overlap_tol = Packing::kAnyOverlap.
+Packing read_packing_file(const std::string& path, double overlap_tol = 1e-3);
+Packing parse_packing_text(const std::string& text, const std::string& name, double overlap_tol = 1e-3);
 void write_packing_file(const std::string& path, const Packing& p, const Meta& provenance);
 
 }  // namespace densa::io

@@ -194,6 +194,51 @@ TEST_CASE("densa pack, compact and voronoi run and reject bad input", "[cli][dem
                "need a die between walls; the packing is periodic");
 }
 
+TEST_CASE("densa voronoi takes a compacted packing (spheres overlapping); compact refuses it",
+          "[cli][dem][voronoi]") {
+  const auto dir = scratch();
+  // Simple cubic lattices of 1 mm spacing, R = 0.6 mm: each sphere overlaps its six neighbours
+  // by 0.2 mm (and, walled, the walls by 0.1 mm). Every power cell is the lattice's 1 mm cube:
+  // V = 1e-9 m^3, rho_local = 4/3 pi 0.6^3 = 0.9048 (both backends).
+  struct Lattice {
+    int n;
+    bool periodic;
+  };
+  for (const auto& [n, periodic] : {Lattice{3, true}, Lattice{2, false}}) {
+    for (const char* backend : {"voro++", "cgal"}) {
+      CAPTURE(n, periodic, backend);
+      const auto f = (dir / "lattice.txt").string();
+      {
+        std::ofstream out(f);
+        out << "# box: 0 0 0 " << n * 1e-3 << " " << n * 1e-3 << " " << n * 1e-3 << "\n"
+            << "# periodic: " << periodic << " " << periodic << " " << periodic << "\n";
+        for (int i = 0; i < n; ++i)
+          for (int j = 0; j < n; ++j)
+            for (int k = 0; k < n; ++k)
+              out << (i + 0.5) * 1e-3 << " " << (j + 0.5) * 1e-3 << " " << (k + 0.5) * 1e-3 << " 0.6e-3\n";
+      }
+      const auto cells = (dir / "lattice_cells.csv").string();
+      auto r = run_densa("voronoi --packing " + f + " --out " + cells + " --backend " + backend);
+      INFO(r.output);
+      REQUIRE(r.status == 0);
+      const auto vc = densa::io::read_curve_file(cells);
+      const auto vol = vc.column("cell_volume_m3"), rho = vc.column("rho_local");
+      REQUIRE(vol.size() == static_cast<std::size_t>(n * n * n));
+      for (std::size_t i = 0; i < vol.size(); ++i) {
+        CHECK(vol[i] == Approx(1e-9).epsilon(1e-9));
+        CHECK(rho[i] == Approx(4.0 / 3.0 * M_PI * 0.216).epsilon(1e-9));
+      }
+      // compact starts from a packing that does not overlap (walled: the walls' cut, found first).
+      expect_error("compact --packing " + f,
+                   periodic ? "overlap by 0.333 of the smaller radius" : "is not inside the box");
+    }
+  }
+  // A centre outside the walls stays refused.
+  const auto f = (dir / "outside.txt").string();
+  std::ofstream(f) << "# box: 0 0 0 1e-3 1e-3 1e-3\n0.5e-3 0.5e-3 0.5e-3 0.3e-3\n1.1e-3 0.5e-3 0.5e-3 0.3e-3\n";
+  expect_error("voronoi --packing " + f, "not inside the box");
+}
+
 TEST_CASE("densa compact --cycle writes every phase: a phase column, the cycle's summary, VTK per phase",
           "[cli][dem][cycle]") {
   const auto dir = scratch();
