@@ -30,7 +30,7 @@ constexpr const char* kCheckpointMagic = "DENSACK7";  // 7: the list's reach at 
 
 // What the force pass accumulates; one per thread when the pass is split (cache-line aligned:
 // two threads' sums must not share a line).
-using ForceTorque = std::array<double, 6>;  // a particle's force and torque, side by side
+using ForceTorque = Row6;  // a particle's force and torque, side by side
 
 struct alignas(64) ForceSums {
   std::vector<Eigen::Vector3d> f;   // frictionless scenes
@@ -168,13 +168,13 @@ double integrate_rotating(double* __restrict x, double* __restrict v, double* __
 #pragma omp simd reduction(+ : work, nan_if_not_finite)
   for (std::size_t i = 0; i < n; ++i)
     for (int a = 0; a < 3; ++a) {
-      v[3 * i + a] = vw[6 * i + a] = damped_velocity(v[3 * i + a], ft[6 * i + a], m[i], dt, c, work);
+      v[3 * i + a] = vw[kRowStride * i + a] = damped_velocity(v[3 * i + a], ft[kRowStride * i + a], m[i], dt, c, work);
       x[3 * i + a] += v[3 * i + a] * dt;
       nan_if_not_finite += x[3 * i + a] * 0.0;
-      const double tq = ft[6 * i + 3 + a], w_old = w[3 * i + a];
+      const double tq = ft[kRowStride * i + 3 + a], w_old = w[3 * i + a];
       const double damp_w = c * std::abs(tq) * ((w_old > 0.0 ? 1.0 : 0.0) - (w_old < 0.0 ? 1.0 : 0.0));
       const double w_new = w_old + (tq - damp_w) * inv_inertia[i] * dt;
-      w[3 * i + a] = vw[6 * i + 3 + a] = w_new;
+      w[3 * i + a] = vw[kRowStride * i + 3 + a] = w_new;
       work += damp_w * 0.5 * (w_old + w_new) * dt;
     }
   finite = nan_if_not_finite == 0.0;
@@ -922,7 +922,7 @@ class Compaction {
 
   // Particle i's (v, w) row of the tangential pass, from v and w; all of them (start, resume).
   void store_vw(std::size_t i) {
-    p_.vw[i] = {p_.v[i][0], p_.v[i][1], p_.v[i][2], p_.w[i][0], p_.w[i][1], p_.w[i][2]};
+    p_.vw[i] = {{p_.v[i][0], p_.v[i][1], p_.v[i][2], p_.w[i][0], p_.w[i][1], p_.w[i][2], 0.0, 0.0}};
   }
   void sync_vw() {
     p_.vw.resize(p_.v.size());

@@ -13,6 +13,11 @@
 
 namespace densa::engine {
 
+// Six doubles of one particle (force and torque, or v and w) in a cache line of their own: a
+// row written or read by the force pass touches one line, never two.
+struct alignas(64) Row6 : std::array<double, 8> {};
+inline constexpr std::size_t kRowStride = 8;  // doubles from one row to the next
+
 struct Particles {
   std::vector<Eigen::Vector3d> x, v;
   std::vector<Eigen::Vector3d> f;  // contact force [N] (frictionless scenes; empty otherwise)
@@ -21,11 +26,11 @@ struct Particles {
   // and torque [N, N m] side by side as the force pass sums them, moment of inertia 2/5 m r^2
   // [kg m^2] and its inverse (a product, not a division, in every step's rotation).
   std::vector<Eigen::Vector3d> w;
-  std::vector<std::array<double, 6>> ft;
+  std::vector<Row6> ft;
   std::vector<double> inertia, inv_inertia;
   // v and w of each particle side by side, copied after every integration: what the
   // tangential pass reads, one cache line a particle instead of two.
-  std::vector<std::array<double, 6>> vw;
+  std::vector<Row6> vw;
   std::vector<double> r0;         // solid radius: the volume 4/3 pi r0^3 (r grows from it when
                                   // particles conserve their volume, r = r0 otherwise)
   std::vector<double> stiffness;  // sum of the contacts' critical stiffnesses [N/m]
