@@ -4,7 +4,9 @@
 #include <ctime>
 #include <fmt/format.h>
 #include <fstream>
+#include <sched.h>
 #include <string>
+#include <unistd.h>
 
 #include "dem/io/provenance.hpp"
 
@@ -19,6 +21,7 @@ class BenchLog {
     std::strftime(buf, sizeof buf, "%Y-%m-%d", std::gmtime(&t));
     date_ = buf;
     out(fmt::format("# {}, densa {}, {}; {}\n", program_, io::version_string(), date_, scene));
+    out(fmt::format("# processors this run may use: {}\n", allowed_cpus()));
   }
   void out(const std::string& s) {
     std::fputs(s.c_str(), stdout);
@@ -35,6 +38,19 @@ class BenchLog {
   }
 
  private:
+  // "0,1 of 2", from the affinity mask: a run pinned with taskset says so in its log.
+  static std::string allowed_cpus() {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    if (sched_getaffinity(0, sizeof set, &set) != 0) return "unknown";
+    std::string list;
+    for (int c = 0; c < CPU_SETSIZE; ++c)
+      if (CPU_ISSET(c, &set)) {
+        if (!list.empty()) list += ',';
+        list += std::to_string(c);
+      }
+    return fmt::format("{} of {}", list, sysconf(_SC_NPROCESSORS_ONLN));
+  }
   std::string program_, date_, text_;
 };
 
