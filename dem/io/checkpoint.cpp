@@ -2,9 +2,7 @@
 
 #include <filesystem>
 #include <fmt/format.h>
-#include <fstream>
 #include <map>
-#include <sstream>
 
 #include "dem/io/curve_file.hpp"
 #include "dem/io/text_file.hpp"

@@ -2,9 +2,7 @@
 
 #include <cmath>
 #include <fmt/format.h>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "dem/common/error.hpp"
 #include "dem/common/law_model.hpp"

@@ -5,7 +5,6 @@
 #include <string_view>
 #include <system_error>
 #include <fmt/format.h>
-#include <fstream>
 #include <sstream>
 
 #include "dem/common/error.hpp"

@@ -5,7 +5,6 @@
 #include <cstring>
 #include <filesystem>
 #include <fmt/format.h>
-#include <fstream>
 #include <regex>
 #include <sstream>
 

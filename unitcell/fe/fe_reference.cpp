@@ -6,8 +6,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fmt/format.h>
-#include <fstream>
-#include <sstream>
 #include <tuple>
 
 #include "dem/common/error.hpp"
