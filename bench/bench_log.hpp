@@ -1,6 +1,7 @@
 #pragma once
 // What every benchmark program shares: lines printed and kept for the dated log file.
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <fmt/format.h>
 #include <fstream>
@@ -21,7 +22,10 @@ class BenchLog {
     std::strftime(buf, sizeof buf, "%Y-%m-%d", std::gmtime(&t));
     date_ = buf;
     out(fmt::format("# {}, densa {}, {}; {}\n", program_, io::version_string(), date_, scene));
-    out(fmt::format("# processors this run may use: {}\n", allowed_cpus()));
+    const char* bind = std::getenv("OMP_PROC_BIND");
+    const char* places = std::getenv("OMP_PLACES");
+    out(fmt::format("# processors this run may use: {}; OMP_PROC_BIND={} OMP_PLACES={}\n", allowed_cpus(),
+                    bind ? bind : "(unset)", places ? places : "(unset)"));
   }
   void out(const std::string& s) {
     std::fputs(s.c_str(), stdout);

@@ -24,10 +24,13 @@ def liggghts_env():
                 OMP_NUM_THREADS="1")
 
 
-def run(cmd, log, cwd=None, env=None):
+def run(cmd, log, cwd=None, env=None, cpus=None):
+    """Runs cmd, its output to log; returns (exit code, wall seconds). cpus: the processors it
+    may use (os.sched_setaffinity in the child before it starts), None for the script's own."""
+    pin = (lambda: os.sched_setaffinity(0, cpus)) if cpus else None
     t0 = time.perf_counter()
     with open(log, "w") as f:
-        p = subprocess.run(cmd, cwd=cwd, env=env, stdout=f, stderr=subprocess.STDOUT)
+        p = subprocess.run(cmd, cwd=cwd, env=env, stdout=f, stderr=subprocess.STDOUT, preexec_fn=pin)
     return p.returncode, time.perf_counter() - t0
 
 
