@@ -24,7 +24,7 @@ class BenchLog {
     out(fmt::format("# {}, densa {}, {}; {}\n", program_, io::version_string(), date_, scene));
     const char* bind = std::getenv("OMP_PROC_BIND");
     const char* places = std::getenv("OMP_PLACES");
-    out(fmt::format("# processors this run may use: {}; OMP_PROC_BIND={} OMP_PLACES={}\n", allowed_cpus(),
+    out(fmt::format("# processors its main thread may use: {}; OMP_PROC_BIND={} OMP_PLACES={}\n", allowed_cpus(),
                     bind ? bind : "(unset)", places ? places : "(unset)"));
   }
   void out(const std::string& s) {
