@@ -313,6 +313,10 @@ VoronoiResult power_cells(const std::vector<Eigen::Vector3d>& c, const std::vect
       return power_cells_voro(c, r, box, o.threads, o.derivatives);
     } catch (const NotTiledError&) {
       // voro++ lost a cut to its tolerance (voronoi.hpp): the exact construction instead.
+    } catch (const EmptyCellError&) {
+      // An empty cell from voro++ is either a hidden sphere or a cell its tolerance cut away
+      // in a nearly degenerate arrangement: the exact construction decides (and throws the
+      // same error for a hidden sphere).
     }
   }
   VoronoiResult res = power_cells_cgal(c, r, box, o.margin_hint, o.threads);

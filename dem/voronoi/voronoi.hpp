@@ -57,7 +57,8 @@ struct EmptyCellError : SimulationError {
   std::size_t particle;
 };
 
-// voro++'s cells did not sum to the box (power_cells falls back to CGAL).
+// voro++'s cells did not sum to the box (power_cells falls back to CGAL, as it does when voro++
+// finds an empty cell: CGAL's exact construction tells a hidden sphere from a lost cut).
 struct NotTiledError : SimulationError {
   using SimulationError::SimulationError;
 };

@@ -352,9 +352,10 @@ TEST_CASE("voro++ and CGAL give the same cells, faces and derivatives", "[vorono
 TEST_CASE("A nearly degenerate lattice voro++ gets wrong falls back to the exact cells", "[voronoi]") {
   // 4x4x4 simple-cubic spheres, periodic, every centre moved by up to 1e-11 of the spacing:
   // voro++'s tolerance (1e-11 of its unit, here the spacing) misses cuts in some of these, and
-  // its cells then overlap. The result must still be the lattice's (every cell a^3 to 1e-9),
-  // from CGAL when voro++'s cells did not tile; the seeds below include such cases (found by
-  // a search over 2000 trials, of which 50 failed), so the fallback is exercised.
+  // its cells then overlap, or one is cut away to nothing. The result must still be the
+  // lattice's (every cell a^3 to 1e-9), from CGAL when voro++'s cells did not tile or one came
+  // out empty; the seeds below include such cases (found by a search over 2000 trials, of
+  // which 50 failed), so the fallback is exercised.
   const double a = 1.9e-4, L = 4 * a;
   int fallbacks = 0;
   for (unsigned seed = 0; seed < 40; ++seed) {
