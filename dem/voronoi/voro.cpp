@@ -31,8 +31,11 @@ std::unique_ptr<voro::container_poly> make_container(const std::vector<Eigen::Ve
                                                      const std::vector<double>& r,
                                                      const VoronoiBox& box, const Frame& f) {
   const Eigen::Vector3d size = (box.hi - box.lo) / f.unit;
-  // About five particles a block, voro++'s own advice (its pre_container's guess).
-  const double block = std::cbrt(5.0);
+  // About 3.5 particles a block: the cells of 4000 and of 1e5 polydisperse spheres 5 % faster
+  // than at voro++'s own guess of 5.6 (its pre_container's; `densa voronoi` 3.5 % faster as a
+  // process, pinned alternated runs; 3 and 4 about the same). A block size changes the order
+  // in which a cell meets its neighbours' planes, so the cells at the level of rounding.
+  const double block = std::cbrt(3.5);
   int nb[3];
   for (int a = 0; a < 3; ++a) nb[a] = std::max(1, static_cast<int>(std::lround(size[a] / block)));
   auto con = std::make_unique<voro::container_poly>(0.0, size[0], 0.0, size[1], 0.0, size[2], nb[0],
