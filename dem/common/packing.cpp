@@ -29,6 +29,7 @@ void Packing::validate(double tol) const {
   if (!(size.minCoeff() > 0) || !size.allFinite())
     throw InputError(
         fmt::format("packing: box edges ({}, {}, {}) must be > 0", size.x(), size.y(), size.z()));
+  const double cut = std::min(tol, 1.0);  // a wall cuts a sphere at most to its centre
   for (std::size_t i = 0; i < centres.size(); ++i) {
     const double r = radii[i];
     if (!(std::isfinite(r) && r > 0))
@@ -37,7 +38,6 @@ void Packing::validate(double tol) const {
     if (!centres[i].allFinite())
       throw InputError(fmt::format("packing: particle {} has a non-finite centre", i));
     for (int a = 0; a < 3; ++a) {
-      const double cut = std::min(tol, 1.0);  // a wall cuts a sphere at most to its centre
       const double lo_ok = periodic[a] ? lo[a] : lo[a] + r * (1 - cut);
       const double hi_ok = periodic[a] ? hi[a] : hi[a] - r * (1 - cut);
       if (centres[i][a] < lo_ok - 1e-12 * size[a] || centres[i][a] > hi_ok + 1e-12 * size[a])

@@ -113,14 +113,20 @@ inline void add3(ForceTorque& row, int at, const Eigen::Vector3d& v) {
   row[at + 2] += v[2];
 }
 
-// One component of the integration: semi-implicit Euler with Cundall's local damping
-// c |f| sign(v) (none at rest), the damping by the sign of v as a number so that the lanes need
-// no branch (c = 0 gives -0 for v < 0, which leaves f - damp the same). Returns the new
-// velocity; adds the damping's work. The loops below run it in SIMD lanes: the particles'
-// updates are independent (the scalar loop was bound by the latency of their divisions).
+// Cundall's local damping of a force (or torque) f on a body moving at v: c |f| sign(v), none
+// at rest, the sign as a number so that SIMD lanes need no branch (c = 0 gives -0 for v < 0,
+// which leaves f - damp the same).
+[[gnu::always_inline]] inline double cundall_damping(double c, double f, double v) {
+  return c * std::abs(f) * ((v > 0.0 ? 1.0 : 0.0) - (v < 0.0 ? 1.0 : 0.0));
+}
+
+// One component of the integration: semi-implicit Euler with Cundall's local damping. Returns
+// the new velocity; adds the damping's work. The loops below run it in SIMD lanes: the
+// particles' updates are independent (the scalar loop was bound by the latency of their
+// divisions).
 [[gnu::always_inline]] inline double damped_velocity(double v_old, double f, double mass, double dt, double c,
                                                      double& work) {
-  const double damp = c * std::abs(f) * ((v_old > 0.0 ? 1.0 : 0.0) - (v_old < 0.0 ? 1.0 : 0.0));
+  const double damp = cundall_damping(c, f, v_old);
   const double v_new = v_old + (f - damp) / mass * dt;
   work += damp * 0.5 * (v_old + v_new) * dt;
   return v_new;
@@ -172,7 +178,7 @@ double integrate_rotating(double* __restrict x, double* __restrict v, double* __
       x[3 * i + a] += v[3 * i + a] * dt;
       nan_if_not_finite += x[3 * i + a] * 0.0;
       const double tq = ft[kRowStride * i + 3 + a], w_old = w[3 * i + a];
-      const double damp_w = c * std::abs(tq) * ((w_old > 0.0 ? 1.0 : 0.0) - (w_old < 0.0 ? 1.0 : 0.0));
+      const double damp_w = cundall_damping(c, tq, w_old);
       const double w_new = w_old + (tq - damp_w) * inv_inertia[i] * dt;
       w[3 * i + a] = vw[kRowStride * i + 3 + a] = w_new;
       work += damp_w * 0.5 * (w_old + w_new) * dt;
@@ -920,13 +926,12 @@ class Compaction {
     fr_.dt = dt;  // what the tangential springs read next step
   }
 
-  // Particle i's (v, w) row of the tangential pass, from v and w; all of them (start, resume).
-  void store_vw(std::size_t i) {
-    p_.vw[i] = {{p_.v[i][0], p_.v[i][1], p_.v[i][2], p_.w[i][0], p_.w[i][1], p_.w[i][2], 0.0, 0.0}};
-  }
+  // The (v, w) rows of the tangential pass from v and w (start, resume; the integration keeps
+  // them after that).
   void sync_vw() {
     p_.vw.resize(p_.v.size());
-    for (std::size_t i = 0; i < p_.v.size(); ++i) store_vw(i);
+    for (std::size_t i = 0; i < p_.v.size(); ++i)
+      p_.vw[i] = {{p_.v[i][0], p_.v[i][1], p_.v[i][2], p_.w[i][0], p_.w[i][1], p_.w[i][2], 0.0, 0.0}};
   }
 
   // Strain of each axis this step: fixed, or (servo) shared out so that each axis's stress
