@@ -26,7 +26,7 @@
 namespace densa::engine {
 namespace {
 
-constexpr const char* kCheckpointMagic = "DENSACK7";  // 7: the list's reach at its build
+constexpr const char* kCheckpointMagic = "DENSACK8";  // 8: the law's states beside the contacts
 
 // What the force pass accumulates; one per thread when the pass is split (cache-line aligned:
 // two threads' sums must not share a line).
@@ -274,8 +274,9 @@ void force_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
                  const std::vector<double>& rho_local, const typename Law::template Params<double>& params,
                  double viscous, double dt, long step, std::size_t begin, std::size_t end,
                  ForceSums& acc, const std::vector<char>* hidden, const FrictionInputs& fr,
-                 std::vector<Spring>* springs) {
+                 std::vector<Spring>* springs, std::vector<laws::StateSlot>* states) {
   using State = typename Law::template State<double>;
+  constexpr bool kStateful = !std::is_empty_v<State>;
   const Eigen::Vector3d L_box = box.size();
   // Scalar sums in locals, not through `acc` (whose stores the compiler cannot keep in
   // registers next to the force array's).
@@ -349,9 +350,10 @@ void force_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
     // nothing: the geometry of the cut particle says so.
     if (hidden && (*hidden)[ci]) g.delta = std::min(g.delta, 0.0);
     const double delta = g.delta;
-    auto state = laws::load_state<State>(c.history.state);
+    State state{};
+    if constexpr (kStateful) state = laws::load_state<State>((*states)[ci]);
     const auto o = Law::evaluate(g, rho, params, state);
-    laws::store_state(c.history.state, state);
+    if constexpr (kStateful) laws::store_state((*states)[ci], state);
     double force = o.force;
     const double k = o.critical_stiffness;
     capped += o.rho_capped;
@@ -482,6 +484,7 @@ class Compaction {
     box_ = {packing.lo, packing.hi, packing.periodic, packing.periodic[0]};
     nb_.skin = opt.skin * p_.r_min;
     nb_.track_springs = Friction;
+    nb_.track_states = !std::is_empty_v<typename Law::template State<double>>;
     DensityPolicy policy{opt.voronoi_displacement, opt.voronoi_volume, opt.voronoi_predict,
                          opt.voronoi_every, opt.voronoi_skip_below_rho0, Law::rho_threshold(params),
                          opt.voronoi_backend, Law::reads_rho};
@@ -816,7 +819,7 @@ class Compaction {
                                    opt_.viscous_damping, clock_.dt, clock_.step, nc * t / t_count,
                                    nc * (t + 1) / t_count, sums_[t],
                                    law_.volume_conserving ? &hidden_ : nullptr, fr_,
-                                   Friction ? &nb_.springs : nullptr);
+                                   Friction ? &nb_.springs : nullptr, &nb_.states);
       } catch (const std::exception& e) {
         errors[t] = e.what();
       }
@@ -1143,6 +1146,7 @@ class Compaction {
     for (auto* v : {&p_.r, &nb_.r_build}) ar.field(*v);
     density_.fields(ar);
     ar.field(nb_.contacts);
+    if (nb_.track_states) ar.field(nb_.states);
     ar.field(res_.curve);
     ar.field(res_.rho_cap_steps);
     ar.field(res_.rho_cap_contacts_max);

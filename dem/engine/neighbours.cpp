@@ -41,7 +41,11 @@ std::vector<int> spatial_order(const Packing& p) {
 // Candidate contacts within r_i + r_j + skin, and walls within r + skin; history carried over.
 void NeighbourList::build(Particles& p, const Box& box, double strain, int threads,
                           std::vector<Eigen::Vector3d>& carried) {
+  // The new list is written into the last build's (its pages warm: writing a fresh allocation
+  // of the list was a third of the search's time, in page faults and write misses).
   std::vector<Contact> fresh;
+  fresh.swap(spare_contacts_);
+  fresh.clear();
   const Eigen::Vector3d L = box.size();
   const int n = static_cast<int>(p.x.size());
   // Wrap periodic positions into the box (the grid needs it), and keep the contacts' image
@@ -64,7 +68,24 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
       for (auto& c : contacts)
         if (c.j >= 0)
           for (int a = 0; a < 3; ++a) c.shift[a] += w[c.i][a] - w[c.j][a];
-      std::sort(contacts.begin(), contacts.end());
+      // A new shift reorders the list only where a pair meets two images of one particle (a
+      // box under two cutoffs across): sorted again then, states and springs moved with them.
+      if (!std::is_sorted(contacts.begin(), contacts.end())) {
+        std::vector<std::size_t> by(contacts.size());
+        for (std::size_t k = 0; k < by.size(); ++k) by[k] = k;
+        std::sort(by.begin(), by.end(), [&](std::size_t a, std::size_t b) { return contacts[a] < contacts[b]; });
+        std::vector<Contact> sorted(contacts.size());
+        std::vector<Spring> moved(springs.size());
+        std::vector<laws::StateSlot> moved_states(states.size());
+        for (std::size_t k = 0; k < by.size(); ++k) {
+          sorted[k] = contacts[by[k]];
+          if (!springs.empty()) moved[k] = springs[by[k]];
+          if (!states.empty()) moved_states[k] = states[by[k]];
+        }
+        contacts.swap(sorted);
+        springs.swap(moved);
+        states.swap(moved_states);
+      }
     }
   }
   const double reach = 2 * p.r_max + skin;
@@ -113,17 +134,32 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
       std::vector<int> fill(start.begin(), start.end() - 1);
       for (int i = 0; i < n; ++i) order[fill[cell[i]]++] = i;
     }
-    std::vector<std::vector<Contact>> part(chunk_count(threads, n));
+    // The centres and radii (plus the skin) in the grid's order: the sweep reads each cell's
+    // particles in a run, not scattered; the cutoff is the same sum, (r_i + r_j) + skin.
+    std::vector<Eigen::Vector3d> xs(n);
+    std::vector<double> rs(n);
+    for (int k = 0; k < n; ++k) xs[k] = p.x[order[k]], rs[k] = p.r[order[k]];
+    // The first chunk writes into the list itself, each other into its own (kept between
+    // builds), joined in chunk order.
+    parts_.resize(chunk_count(threads, n));
     for_chunks(threads, n, [&](int t, std::size_t b, std::size_t e) {
-      auto& out = part[t];
+      auto& out = t == 0 ? fresh : parts_[t];
+      out.clear();
+      // Particle i's pairs as keys j * 27 + image (the image's shift (s0, s1, s2), each in
+      // -1..1 on a grid of at least 3 cells, as 9 (s0 + 1) + 3 (s1 + 1) + (s2 + 1)): their
+      // order is the contacts' order (j, then shift), and a candidate is written whether it
+      // is kept or not, the count moving by the test (no branch to mispredict per candidate).
+      std::vector<std::int64_t> keys(64);
       for (int i = static_cast<int>(b); i < static_cast<int>(e); ++i) {
         // The list comes out sorted (by i, then j and shift) without a global sort: the
         // chunks run over i in order, each particle's walls come first (j < 0), and its few
         // pairs are sorted here, on the chunk's thread.
         try_walls(i, out);
-        const std::size_t first_pair = out.size();
+        const Eigen::Vector3d xi = p.x[i];
+        const double ri = p.r[i];
         const int c = cell[i];
         const int ci[3] = {c / (nc[1] * nc[2]), (c / nc[2]) % nc[1], c % nc[2]};
+        std::size_t m = 0;
         for (int da = -1; da <= 1; ++da)
           for (int db = -1; db <= 1; ++db)
             for (int dc = -1; dc <= 1; ++dc) {
@@ -142,33 +178,48 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
                 }
               }
               if (skip) continue;
+              // A particle meets each of its own images once, from the positive shift.
+              const bool self_ok = std::make_tuple(sh[0], sh[1], sh[2]) > std::make_tuple(0, 0, 0);
+              const int image = 9 * (sh[0] + 1) + 3 * (sh[1] + 1) + (sh[2] + 1);
+              const Eigen::Vector3d shift_L(sh[0] * L[0], sh[1] * L[1], sh[2] * L[2]);
               const int qc = (q[0] * nc[1] + q[1]) * nc[2] + q[2];
-              for (int k = start[qc]; k < start[qc + 1]; ++k)
-                if (order[k] >= i) try_pair(i, order[k], sh, out);
+              const int k0 = start[qc], k1 = start[qc + 1];
+              if (m + static_cast<std::size_t>(k1 - k0) > keys.size()) keys.resize(2 * (m + static_cast<std::size_t>(k1 - k0)));
+              for (int k = k0; k < k1; ++k) {
+                const int j = order[k];
+                // The same arithmetic as the pair's force: x_j + shift L - x_i (x + 0 is x).
+                const Eigen::Vector3d d = Eigen::Vector3d(xs[k] + shift_L) - xi;
+                // d.norm() < cut, decided by the squared distance except within a margin far
+                // above rounding of the cut, where the root decides (rarely: a branch that
+                // predicts).
+                const double cut = ri + rs[k] + skin, d2 = d.squaredNorm(), c2 = cut * cut;
+                bool keep = d2 < c2 * (1.0 - 1e-12);
+                if (d2 >= c2 * (1.0 - 1e-12) && d2 <= c2 * (1.0 + 1e-12)) keep = std::sqrt(d2) < cut;
+                keep = keep && (j > i || (j == i && self_ok));
+                keys[m] = std::int64_t{j} * 27 + image;
+                m += keep ? 1 : 0;
+              }
             }
-        std::sort(out.begin() + static_cast<std::ptrdiff_t>(first_pair), out.end());
+        std::sort(keys.begin(), keys.begin() + static_cast<std::ptrdiff_t>(m));
+        for (std::size_t k = 0; k < m; ++k) {
+          const int j = static_cast<int>(keys[k] / 27), image = static_cast<int>(keys[k] % 27);
+          out.push_back({i, j, {image / 9 - 1, (image / 3) % 3 - 1, image % 3 - 1}, {}});
+        }
       }
     });
-    // One chunk's list becomes the list (no second copy of every contact at the rebuild's
-    // peak); more are joined in chunk order, each freed once copied.
-    if (part.size() == 1) {
-      fresh = std::move(part[0]);
-    } else {
-      std::size_t total = 0;
-      for (const auto& pc : part) total += pc.size();
-      fresh.reserve(total);
-      for (auto& pc : part) {
-        fresh.insert(fresh.end(), pc.begin(), pc.end());
-        std::vector<Contact>().swap(pc);
-      }
-    }
+    for (std::size_t t = 1; t < parts_.size(); ++t) fresh.insert(fresh.end(), parts_[t].begin(), parts_[t].end());
   }
   if (!grid) {
     for (int i = 0; i < n; ++i) try_walls(i, fresh);
     std::sort(fresh.begin(), fresh.end());
   }
-  // Carry the history (and the springs) of pairs that stay (both lists are sorted).
-  std::vector<Spring> fresh_springs(track_springs ? fresh.size() : 0, Spring{});
+  // Carry the history (states, springs) of pairs that stay (both lists are sorted).
+  std::vector<Spring> fresh_springs;
+  fresh_springs.swap(spare_springs_);
+  fresh_springs.assign(track_springs ? fresh.size() : 0, Spring{});
+  std::vector<laws::StateSlot> fresh_states;
+  fresh_states.swap(spare_states_);
+  fresh_states.assign(track_states ? fresh.size() : 0, laws::StateSlot{});
   std::size_t k = 0;
   for (std::size_t m = 0; m < fresh.size(); ++m) {
     auto& c = fresh[m];
@@ -176,10 +227,16 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
     if (k < contacts.size() && contacts[k].same_pair(c)) {
       c.history = contacts[k].history;
       if (track_springs && k < springs.size()) fresh_springs[m] = springs[k];
+      if (track_states && k < states.size()) fresh_states[m] = states[k];
     }
   }
-  contacts = std::move(fresh);
-  springs = std::move(fresh_springs);
+  // The old list, springs and states are the next build's buffers.
+  contacts.swap(fresh);
+  spare_contacts_ = std::move(fresh);
+  springs.swap(fresh_springs);
+  spare_springs_ = std::move(fresh_springs);
+  states.swap(fresh_states);
+  spare_states_ = std::move(fresh_states);
   x_build = p.x;
   r_build = p.r;
   reach_build = 2 * (r_build.empty() ? 0.0 : *std::max_element(r_build.begin(), r_build.end())) + skin;

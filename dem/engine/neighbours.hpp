@@ -16,6 +16,10 @@ struct NeighbourList {
   // `contacts` and carried with its history; empty otherwise.
   std::vector<Spring> springs;
   bool track_springs = false;
+  // Laws with a per-contact state (track_states): each contact's state, parallel to
+  // `contacts` like the springs (a zeroed slot is a new contact); empty otherwise.
+  std::vector<laws::StateSlot> states;
+  bool track_states = false;
   std::vector<Eigen::Vector3d> x_build;  // positions at the last build
   double strain_build = 0.0;            // accumulated boundary strain then
   double skin = 0.0;                    // [m]
@@ -32,6 +36,14 @@ struct NeighbourList {
   // A particle moved, or the boundary moved (strain since the build x box size), by more than
   // half the skin, the growth of the radii counted as motion.
   bool needs_rebuild(const Particles& p, const Box& box, double strain, int threads) const;
+
+ private:
+  // The last build's list, springs and states, and the search's per-chunk lists: the next
+  // build's buffers (the peak is the same two lists as without them; no checkpoint field).
+  std::vector<Contact> spare_contacts_;
+  std::vector<Spring> spare_springs_;
+  std::vector<laws::StateSlot> spare_states_;
+  std::vector<std::vector<Contact>> parts_;
 };
 
 // Particles in Morton order of a grid of cells 2 R_max wide (see neighbours.cpp).

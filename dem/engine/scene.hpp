@@ -58,21 +58,21 @@ struct Box {
   PeriodicCell cell() const { return {lo, size(), Eigen::Vector3d::Zero()}; }
 };
 
-// Per-contact history: the law's state (laws::StateSlot; a zeroed slot is a new contact) and
-// the last overlap and force for the contact work (trapezoid in delta). The tangential spring
-// of frictional scenes is not here but beside the list (NeighbourList::springs): a
-// frictionless run streams these 80 bytes a contact, not 104.
+// Per-contact history: the last overlap and force for the contact work (trapezoid in delta).
+// The law's state (a law with one: Storakers, Harthong) and the tangential spring of frictional
+// scenes are not here but beside the list (NeighbourList::states, ::springs): a Hertz run
+// streams 48 bytes a contact, not 80 (the rebuild writes them, the force pass reads them).
 struct ContactHistory {
   // What last_delta holds: nothing yet (a new contact), the last step's overlap, or, for a pair
   // of a law free when open that was certainly apart, its squared centre distance: the overlap
   // r_i + r_j - sqrt(d2) is taken only if the pair closes, not each step it stays apart.
   enum class Last : std::uint8_t { none, overlap, distance_sq };
-  laws::StateSlot state{};
   double last_delta = 0.0, last_force = 0.0;
   Last last = Last::none;
 };
 
 using Spring = std::array<double, 3>;  // the tangential spring xi of one contact [m]
+static_assert(sizeof(ContactHistory) == 24);
 
 struct Contact {
   int i = 0, j = 0;                   // particles; j < 0: wall -(j + 1) in 0..5
@@ -90,7 +90,6 @@ void serialize(A& ar, Contact& c) {
   ar.field(c.i);
   ar.field(c.j);
   ar.field(c.shift);
-  ar.field(c.history.state);
   ar.field(c.history.last_delta);
   ar.field(c.history.last_force);
   ar.field(c.history.last);
