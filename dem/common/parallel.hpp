@@ -27,6 +27,23 @@ void for_chunks(int threads, std::size_t n, F&& f) {
   for (int t = 0; t < t_count; ++t) f(t, n * t / t_count, n * (t + 1) / t_count);
 }
 
+// Runs f(k, begin, end) on `chunks` contiguous chunks of [0, n), each handed to the next of
+// `threads` threads that comes free. A static split waits for the slower processor (this
+// machine's two differ by a third at times); partial results kept per chunk, not per thread,
+// and combined in chunk order are the same for any thread count.
+template <class F>
+void for_chunks_dynamic(int threads, std::size_t n, int chunks, F&& f) {
+  chunks = std::max(1, chunks);
+  const auto k_count = static_cast<std::size_t>(chunks);
+  if (threads <= 1 || chunks == 1) {
+    for (std::size_t k = 0; k < k_count; ++k) f(static_cast<int>(k), n * k / k_count, n * (k + 1) / k_count);
+    return;
+  }
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
+  for (int k = 0; k < chunks; ++k)
+    f(k, n * static_cast<std::size_t>(k) / k_count, n * static_cast<std::size_t>(k + 1) / k_count);
+}
+
 // The largest value(i) over [0, n), from `init`, split over threads (max is exact, so the
 // result does not depend on the split). Pass `smallest` for the minimum instead.
 template <class F>

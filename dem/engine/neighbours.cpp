@@ -140,9 +140,10 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
     std::vector<double> rs(n);
     for (int k = 0; k < n; ++k) xs[k] = p.x[order[k]], rs[k] = p.r[order[k]];
     // The first chunk writes into the list itself, each other into its own (kept between
-    // builds), joined in chunk order.
-    parts_.resize(chunk_count(threads, n));
-    for_chunks(threads, n, [&](int t, std::size_t b, std::size_t e) {
+    // builds), joined in chunk order; chunks of 256 particles or more, handed out as threads
+    // come free (the list does not depend on the split).
+    parts_.resize(threads > 1 ? std::clamp(n / 256, 1, 8 * threads) : 1);
+    for_chunks_dynamic(threads, n, static_cast<int>(parts_.size()), [&](int t, std::size_t b, std::size_t e) {
       auto& out = t == 0 ? fresh : parts_[t];
       out.clear();
       // Particle i's pairs as keys j * 27 + image (the image's shift (s0, s1, s2), each in
