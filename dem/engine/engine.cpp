@@ -42,13 +42,18 @@ struct alignas(64) ForceSums {
   double contact_work = 0.0, friction_work = 0.0;
   int pair_contacts = 0;
   long capped = 0;  // contacts that read rho at the law's cap
-  void reset(std::size_t n, bool friction) {
+  // Rows from `first` on zeroed (a thread whose contacts start at particle `first` touches no
+  // row below it: j >= i in the half list); the rows below are not read.
+  void reset(std::size_t n, bool friction, std::size_t first = 0) {
     if (friction) {
-      ft.assign(n, ForceTorque{});
+      ft.resize(n);
+      std::fill(ft.begin() + static_cast<std::ptrdiff_t>(first), ft.end(), ForceTorque{});
     } else {
-      f.assign(n, Eigen::Vector3d::Zero());
+      f.resize(n);
+      std::fill(f.begin() + static_cast<std::ptrdiff_t>(first), f.end(), Eigen::Vector3d::Zero());
     }
-    stiffness.assign(n, 0.0);
+    stiffness.resize(n);
+    std::fill(stiffness.begin() + static_cast<std::ptrdiff_t>(first), stiffness.end(), 0.0);
     wall_force.fill(0.0);
     wall_shear = {};
     love_weber.fill(0.0);
@@ -811,9 +816,12 @@ class Compaction {
     const int t_count = std::max(1, std::min<int>(opt_.threads, static_cast<int>(nc / 256) + 1));
     sums_.resize(t_count);
     std::vector<std::string> errors(t_count);
+    // The first particle of each range: its rows and those after are all the range touches.
+    std::vector<std::size_t> first(t_count, 0);
+    for (int t = 1; t < t_count; ++t) first[t] = static_cast<std::size_t>(nb_.contacts[nc * t / t_count].i);
 #pragma omp parallel for num_threads(t_count) schedule(static, 1)
     for (int t = 0; t < t_count; ++t) {
-      sums_[t].reset(n, Friction);
+      sums_[t].reset(n, Friction, first[t]);
       try {
         force_range<Law, Friction>(p_, box_, nb_.contacts, density_.rho(), params_,
                                    opt_.viscous_damping, clock_.dt, clock_.step, nc * t / t_count,
@@ -830,7 +838,7 @@ class Compaction {
     if (t_count > 1)
       for_chunks(opt_.threads, n, [&](int, std::size_t b, std::size_t e) {
         for (int t = 1; t < t_count; ++t)
-          for (std::size_t i = b; i < e; ++i) {
+          for (std::size_t i = std::max(b, first[t]); i < e; ++i) {
             if constexpr (Friction) {
               for (int q = 0; q < 6; ++q) total.ft[i][q] += sums_[t].ft[i][q];
             } else {
