@@ -1,5 +1,7 @@
 #pragma once
 // What every benchmark program shares: lines printed and kept for the dated log file.
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -7,6 +9,8 @@
 #include <fstream>
 #include <sched.h>
 #include <string>
+#include <utility>
+#include <vector>
 #include <unistd.h>
 
 #include "dem/io/provenance.hpp"
@@ -26,6 +30,42 @@ class BenchLog {
     const char* places = std::getenv("OMP_PLACES");
     out(fmt::format("# processors its main thread may use: {}; OMP_PROC_BIND={} OMP_PLACES={}\n", allowed_cpus(),
                     bind ? bind : "(unset)", places ? places : "(unset)"));
+    processor_speeds("start");
+  }
+  // One line: how long a fixed loop takes pinned to each processor the run may use, against
+  // the fastest. This machine's processors are virtual and at times differ by a third (the
+  // host's load): two-thread ratios read beside it. Called at the start and at the end.
+  void processor_speeds(const char* when) {
+    cpu_set_t allowed;
+    CPU_ZERO(&allowed);
+    if (sched_getaffinity(0, sizeof allowed, &allowed) != 0) return;
+    std::vector<std::pair<int, double>> ms;
+    for (int c = 0; c < CPU_SETSIZE; ++c) {
+      if (!CPU_ISSET(c, &allowed)) continue;
+      cpu_set_t one;
+      CPU_ZERO(&one);
+      CPU_SET(c, &one);
+      if (sched_setaffinity(0, sizeof one, &one) != 0) continue;
+      std::vector<double> reps;
+      for (int rep = 0; rep < 5; ++rep) {  // the median of five: a preemption is not the processor
+        const auto t0 = std::chrono::steady_clock::now();
+        volatile double sink = 0.0;
+        double a = 1.0;
+        for (int k = 0; k < 2000000; ++k) a = a * 0.9999999 + 1e-7;  // a dependent chain
+        sink = a;
+        (void)sink;
+        reps.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      }
+      std::sort(reps.begin(), reps.end());
+      ms.emplace_back(c, reps[2]);
+    }
+    sched_setaffinity(0, sizeof allowed, &allowed);
+    if (ms.empty()) return;
+    double fastest = 1e30;
+    for (const auto& [c, t] : ms) fastest = std::min(fastest, t);
+    std::string line = fmt::format("# processor speeds at the {} (a fixed loop pinned to each, median of five, fastest = 1):", when);
+    for (const auto& [c, t] : ms) line += fmt::format(" cpu{} {:.2f}", c, fastest / t);
+    out(line + "\n");
   }
   void out(const std::string& s) {
     std::fputs(s.c_str(), stdout);
@@ -34,7 +74,8 @@ class BenchLog {
   }
   const std::string& date() const { return date_; }
   // Writes <dir>/<stem>-<date>.txt and returns its path.
-  std::string write(const std::string& dir, const std::string& stem) const {
+  std::string write(const std::string& dir, const std::string& stem) {
+    processor_speeds("end");
     const std::string file = fmt::format("{}/{}-{}.txt", dir, stem, date_);
     std::ofstream(file) << text_;
     std::printf("written %s\n", file.c_str());
