@@ -68,24 +68,9 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
       for (auto& c : contacts)
         if (c.j >= 0)
           for (int a = 0; a < 3; ++a) c.shift[a] += w[c.i][a] - w[c.j][a];
-      // A new shift reorders the list only where a pair meets two images of one particle (a
-      // box under two cutoffs across): sorted again then, states and springs moved with them.
-      if (!std::is_sorted(contacts.begin(), contacts.end())) {
-        std::vector<std::size_t> by(contacts.size());
-        for (std::size_t k = 0; k < by.size(); ++k) by[k] = k;
-        std::sort(by.begin(), by.end(), [&](std::size_t a, std::size_t b) { return contacts[a] < contacts[b]; });
-        std::vector<Contact> sorted(contacts.size());
-        std::vector<Spring> moved(springs.size());
-        std::vector<laws::StateSlot> moved_states(states.size());
-        for (std::size_t k = 0; k < by.size(); ++k) {
-          sorted[k] = contacts[by[k]];
-          if (!springs.empty()) moved[k] = springs[by[k]];
-          if (!states.empty()) moved_states[k] = states[by[k]];
-        }
-        contacts.swap(sorted);
-        springs.swap(moved);
-        states.swap(moved_states);
-      }
+      // The list stays sorted: every contact of a pair (i, j) gets the same w_i - w_j, and
+      // adding one vector to shifts keeps their lexicographic order (no sort, and the states
+      // and springs stay beside their contacts).
     }
   }
   const double reach = 2 * p.r_max + skin;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <tuple>
 
 #include "dem/engine/neighbours.hpp"
 #include "dem/engine/packer.hpp"
@@ -140,4 +141,105 @@ TEST_CASE("Between rebuilds the neighbour list holds every wall a sphere reaches
       REQUIRE(missing(s) == 0);
   }
   CHECK(s.nb.builds > 2);
+}
+
+namespace {
+
+using Key = std::tuple<int, int, int, int, int>;  // i, j, shift
+
+// Every pair (i <= j, each image, a particle's own images from the positive shift) within
+// r_i + r_j + skin, by all pairs and the 27 images: what a build must list.
+std::vector<Key> pairs_within_cutoff(const Scene& s) {
+  const auto& p = s.p;
+  const Eigen::Vector3d L = s.box.size();
+  const int layers = s.box.is_periodic ? 1 : 0;
+  std::vector<Key> out;
+  for (int i = 0; i < p.size(); ++i)
+    for (int j = i; j < p.size(); ++j)
+      for (int a = -layers; a <= layers; ++a)
+        for (int b = -layers; b <= layers; ++b)
+          for (int c = -layers; c <= layers; ++c) {
+            if (i == j && std::make_tuple(a, b, c) <= std::make_tuple(0, 0, 0)) continue;
+            const Eigen::Vector3d d = p.x[j] + Eigen::Vector3d(a * L[0], b * L[1], c * L[2]) - p.x[i];
+            if (d.norm() < p.r[i] + p.r[j] + s.nb.skin) out.emplace_back(i, j, a, b, c);
+          }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::vector<Key> listed_pairs(const NeighbourList& nb) {
+  std::vector<Key> out;
+  for (const auto& c : nb.contacts)
+    if (c.j >= 0) out.emplace_back(c.i, c.j, c.shift[0], c.shift[1], c.shift[2]);
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("A build lists every pair within the cutoff and no other, the same on 1, 2 and 3 threads",
+          "[neighbours]") {
+  for (const bool periodic : {true, false}) {
+    Scene s = scene(periodic, 0.2);
+    const auto expected = pairs_within_cutoff(s);
+    REQUIRE(expected.size() > 500);  // the scene has pairs to find
+    for (const int threads : {1, 2, 3}) {
+      NeighbourList nb;
+      nb.skin = s.nb.skin;
+      nb.build(s.p, s.box, 0.0, threads, s.none);
+      INFO("periodic " << periodic << ", threads " << threads);
+      CHECK(listed_pairs(nb) == expected);
+      CHECK(std::is_sorted(nb.contacts.begin(), nb.contacts.end()));
+      // A second build into the first's buffers gives the same list again.
+      nb.build(s.p, s.box, 0.0, threads, s.none);
+      CHECK(listed_pairs(nb) == expected);
+    }
+  }
+}
+
+TEST_CASE("A rebuild carries each staying pair's state and spring, across the periodic wrap too",
+          "[neighbours]") {
+  Scene s = scene(true, 0.2);
+  s.nb.track_states = s.nb.track_springs = true;
+  s.nb.build(s.p, s.box, 0.0, 2, s.none);
+  REQUIRE(s.nb.states.size() == s.nb.contacts.size());
+  REQUIRE(s.nb.springs.size() == s.nb.contacts.size());
+  // Each pair marked by its particles (no pair meets two images of a partner in this box).
+  auto mark = [](int i, int j) { return 1000.0 * i + j + 1.0; };
+  std::vector<std::pair<int, int>> before;
+  for (std::size_t k = 0; k < s.nb.contacts.size(); ++k) {
+    const auto& c = s.nb.contacts[k];
+    s.nb.states[k][0] = mark(c.i, c.j);
+    s.nb.springs[k] = {mark(c.i, c.j), 0.0, -mark(c.i, c.j)};
+    before.emplace_back(c.i, c.j);
+  }
+  // Every sphere moved by most of a radius along each axis: the geometry of every pair is
+  // kept, and the spheres near the upper faces wrap to the lower ones at the rebuild (new image
+  // shifts on every axis).
+  const Eigen::Vector3d move = Eigen::Vector3d(0.9, 0.8, 0.7) * s.p.r_min;
+  std::array<int, 3> near_face{};
+  for (auto& x : s.p.x) {
+    for (int a = 0; a < 3; ++a) near_face[a] += x[a] + move[a] >= s.box.hi[a];
+    x += move;
+  }
+  for (int a = 0; a < 3; ++a) REQUIRE(near_face[a] > 5);
+  s.nb.build(s.p, s.box, 0.0, 2, s.none);
+  std::sort(before.begin(), before.end());
+  int carried = 0, fresh = 0;
+  for (std::size_t k = 0; k < s.nb.contacts.size(); ++k) {
+    const auto& c = s.nb.contacts[k];
+    const bool stayed = std::binary_search(before.begin(), before.end(), std::make_pair(c.i, c.j));
+    if (stayed) {
+      ++carried;
+      CHECK(s.nb.states[k][0] == mark(c.i, c.j));
+      CHECK(s.nb.springs[k][0] == mark(c.i, c.j));
+      CHECK(s.nb.springs[k][2] == -mark(c.i, c.j));
+    } else {
+      ++fresh;
+      CHECK(s.nb.states[k][0] == 0.0);
+      CHECK(s.nb.springs[k][0] == 0.0);
+    }
+  }
+  // A rigid translation keeps every pair: all carried, none new.
+  CHECK(carried == static_cast<int>(before.size()));
+  CHECK(fresh == 0);
 }
