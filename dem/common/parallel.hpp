@@ -13,9 +13,10 @@ inline int chunk_count(int threads, std::size_t n) {
   return std::max(1, std::min<int>(threads, static_cast<int>(n / 512) + 1));
 }
 
-// Runs f(t, begin, end) on `threads` contiguous chunks of [0, n), one per thread; partial
-// results kept per chunk and combined in chunk order keep a run deterministic for a thread
-// count. One thread (or a small n) calls f directly, with no OpenMP overhead.
+// Runs f(t, begin, end) on `threads` contiguous chunks of [0, n), one per thread (for work that
+// sets up state per thread, as the tessellation's containers); partial results kept per chunk
+// and combined in chunk order keep a run deterministic for a thread count. One thread (or a
+// small n) calls f directly, with no OpenMP overhead.
 template <class F>
 void for_chunks(int threads, std::size_t n, F&& f) {
   const int t_count = chunk_count(threads, n);
@@ -44,13 +45,35 @@ void for_chunks_dynamic(int threads, std::size_t n, int chunks, F&& f) {
     f(k, n * static_cast<std::size_t>(k) / k_count, n * static_cast<std::size_t>(k + 1) / k_count);
 }
 
+// The chunks of one of the engine's light passes over n particles that read what no thread
+// just wrote (the rebuild test, the cell's remap, the time step's maximum): one a thread, of at
+// least 4096 particles each. Lighter chunks cost more to hand out than they save: at 4000
+// particles these passes took 1.5-2 times as long on two threads as on one (bench/README.md);
+// a share handed out as threads come free was slower still. The integration is not one of
+// them: split as the force pass, it reads the rows where that pass's threads left them (on one
+// thread it took 1.5 times as long).
+inline int pass_chunks(int threads, std::size_t n) {
+  return std::max(1, std::min<int>(threads, static_cast<int>(n / 4096) + 1));
+}
+template <class F>
+void for_pass(int threads, std::size_t n, F&& f) {
+  const int c = pass_chunks(threads, n);
+  if (c == 1) {
+    f(0, std::size_t{0}, n);
+    return;
+  }
+  const auto cs = static_cast<std::size_t>(c);
+#pragma omp parallel for num_threads(c) schedule(static, 1)
+  for (int t = 0; t < c; ++t) f(t, n * static_cast<std::size_t>(t) / cs, n * static_cast<std::size_t>(t + 1) / cs);
+}
+
 // The largest value(i) over [0, n), from `init`, split over threads (max is exact, so the
 // result does not depend on the split). Pass `smallest` for the minimum instead.
 template <class F>
 double largest_of(int threads, std::size_t n, double init, F&& value, bool smallest = false) {
   auto pick = [smallest](double a, double b) { return smallest ? std::min(a, b) : std::max(a, b); };
-  std::vector<double> part(chunk_count(threads, n), init);
-  for_chunks(threads, n, [&](int t, std::size_t b, std::size_t e) {
+  std::vector<double> part(pass_chunks(threads, n), init);
+  for_pass(threads, n, [&](int t, std::size_t b, std::size_t e) {
     double w = init;
     for (std::size_t i = b; i < e; ++i) w = pick(w, value(i));
     part[t] = w;

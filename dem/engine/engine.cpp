@@ -1018,14 +1018,14 @@ class Compaction {
     const bool tess = !x_tess.empty();
     const Eigen::Vector3d lo = box_.lo;
     if (moved[0] && moved[1] && moved[2]) {  // isostatic: the same operations, in SIMD lanes
-      for_chunks(opt_.threads, p_.size(), [&](int, std::size_t b, std::size_t e) {
+      for_pass(opt_.threads, p_.size(), [&](int, std::size_t b, std::size_t e) {
         remap_every_axis(p_.x[b].data(), e - b, lo, lambda);
         remap_every_axis(nb_.x_build[b].data(), e - b, lo, lambda);
         if (tess) remap_every_axis(x_tess[b].data(), e - b, lo, lambda);
       });
       return;
     }
-    for_chunks(opt_.threads, p_.size(), [&](int, std::size_t b, std::size_t e) {
+    for_pass(opt_.threads, p_.size(), [&](int, std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i)
         for (int a = 0; a < 3; ++a) {
           if (!moved[a]) continue;

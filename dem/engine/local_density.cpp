@@ -33,7 +33,7 @@ void LocalDensity::update(long step, const Particles& p, const Box& box) {
   }
   // The last update (without `predict`: the tessellation itself) scaled with the box.
   const double ratio = volume_pred_ / volume;
-  for_chunks(threads_, p.size(), [&](int, std::size_t b, std::size_t e) {
+  for_pass(threads_, p.size(), [&](int, std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) rho_local_[i] = rho_pred_[i] * ratio;
   });
 }
