@@ -53,7 +53,7 @@ void for_chunks_dynamic(int threads, std::size_t n, int chunks, F&& f) {
 // them: split as the force pass, it reads the rows where that pass's threads left them (on one
 // thread it took 1.5 times as long).
 inline int pass_chunks(int threads, std::size_t n) {
-  return std::max(1, std::min<int>(threads, static_cast<int>(n / 4096) + 1));
+  return std::max(1, std::min<int>(threads, static_cast<int>(n / 4096)));
 }
 template <class F>
 void for_pass(int threads, std::size_t n, F&& f) {
