@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <malloc.h>
 #include <string>
 #include <unistd.h>
 #include <vector>
@@ -32,6 +33,14 @@ int hand_over(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Blocks up to 4 MB come from the heap and stay there when freed (up to 8 MB of free top),
+  // for the next allocation to reuse: glibc would map each block above 128 kB on its own and
+  // unmap it when freed, and a fresh page costs a fault (10 us a 4 kB page on this VM). For
+  // `densa voronoi` of 4000 spheres that was 120 of its 600 faults (the file's text freed, the
+  // output's allocated). Larger blocks (the lists of millions of particles) are mapped as
+  // before, so a large run's peak memory does not move.
+  mallopt(M_MMAP_THRESHOLD, 4 << 20);
+  mallopt(M_TRIM_THRESHOLD, 8 << 20);
   if (argc > 1)
     for (const auto& c : densa::apps::kFitCommands)
       if (std::strcmp(argv[1], c.name) == 0) return hand_over(argc, argv);

@@ -123,11 +123,16 @@ CurveFile read_curve_file(const std::string& path) {
   return parse_curve_text(*text, path);
 }
 
-std::string format_curve_text(const CurveFile& c) {
-  std::string out;
-  out.reserve(64 * c.meta.size() + 17 * c.columns.size() * (c.rows.size() + 1));  // one allocation
-  for (const auto& [k, v] : c.meta) fmt::format_to(std::back_inserter(out), "# {}: {}\n", k, v);
-  for (std::size_t j = 0; j < c.columns.size(); ++j) out += (j ? "," : "") + c.columns[j];
+namespace {
+
+// The file's text into `out` (a string, or an AtomicTextWriter that writes it as it comes).
+template <class Out>
+void emit_curve_text(const CurveFile& c, Out& out) {
+  for (const auto& [k, v] : c.meta) out += fmt::format("# {}: {}\n", k, v);
+  for (std::size_t j = 0; j < c.columns.size(); ++j) {
+    if (j) out += ',';
+    out += c.columns[j];
+  }
   out += '\n';
   // Each value as printf's %.10g (std::to_chars general, precision 10: the same text, formatted
   // in place some three times faster than a string per value).
@@ -140,6 +145,14 @@ std::string format_curve_text(const CurveFile& c) {
     }
     out += '\n';
   }
+}
+
+}  // namespace
+
+std::string format_curve_text(const CurveFile& c) {
+  std::string out;
+  out.reserve(64 * c.meta.size() + 17 * c.columns.size() * (c.rows.size() + 1));  // one allocation
+  emit_curve_text(c, out);
   return out;
 }
 
@@ -156,7 +169,10 @@ void write_curve_file(const std::string& path, const CurveFile& c) {
         throw InputError(fmt::format("{}: column '{}', data row {}: {} is not a finite number (a "
                                      "curve file holds finite numbers only); nothing written",
                                      path, c.columns[j], i + 1, c.rows[i][j]));
-  write_text_atomic(path, format_curve_text(c));
+  // Written as it is formatted: the whole text of a large table (a million cells) never held.
+  AtomicTextWriter out(path);
+  emit_curve_text(c, out);
+  out.commit();
 }
 
 }  // namespace densa::io

@@ -1,5 +1,6 @@
 #include "dem/io/packing_file.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <string_view>
@@ -12,16 +13,21 @@
 
 namespace densa::io {
 
-Packing parse_packing_text(const std::string& text, const std::string& name, double overlap_tol) {
+Packing parse_packing_text(std::string_view text, const std::string& name, double overlap_tol) {
   Packing p;
   p.source = name;
   bool have_box = false;
   int no = 0;
+  // One allocation each, sized by the lines: growing them by doubling copied and touched about
+  // twice their final pages (a fresh page costs a fault).
+  const auto lines = static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1;
+  p.centres.reserve(lines);
+  p.radii.reserve(lines);
   // Lines as views of the text; the data lines (all but a few) parsed with from_chars, which
   // is some ten times faster than a stream per line.
   for (std::size_t at = 0; at < text.size();) {
     std::size_t end = text.find('\n', at);
-    if (end == std::string::npos) end = text.size();
+    if (end == std::string_view::npos) end = text.size();
     const std::string_view line(text.data() + at, end - at);
     at = end + 1;
     ++no;
@@ -87,9 +93,9 @@ Packing parse_packing_text(const std::string& text, const std::string& name, dou
 }
 
 Packing read_packing_file(const std::string& path, double overlap_tol) {
-  const auto text = read_text_file(path);
+  const auto text = TextView::open(path);  // mapped, not copied: a packing can be 100s of MB
   if (!text) throw InputError(fmt::format("{}: cannot open the packing file", path));
-  return parse_packing_text(*text, path, overlap_tol);
+  return parse_packing_text(text->text(), path, overlap_tol);
 }
 
 void write_packing_file(const std::string& path, const Packing& p, const Meta& prov) {

@@ -8,6 +8,7 @@
 // with '#' comments, so files go both ways; a file without a '# box:' line takes the bounding
 // box of the spheres (walls).
 #include <string>
+#include <string_view>
 
 #include "dem/io/provenance.hpp"
 #include "dem/common/packing.hpp"
@@ -17,7 +18,7 @@ namespace densa::io {
 // Reads and validates (Packing::validate, overlap_tol); throws InputError naming the file, line
 // and field. A tessellation reads compacted packings too: overlap_tol = Packing::kAnyOverlap.
 Packing read_packing_file(const std::string& path, double overlap_tol = 1e-3);
-Packing parse_packing_text(const std::string& text, const std::string& name, double overlap_tol = 1e-3);
+Packing parse_packing_text(std::string_view text, const std::string& name, double overlap_tol = 1e-3);
 void write_packing_file(const std::string& path, const Packing& p, const Meta& provenance);
 
 }  // namespace densa::io

@@ -168,3 +168,51 @@ TEST_CASE("Text files come back byte for byte; a missing file or a folder is tol
   CHECK_THROWS_WITH(read_text_file(dir.string()), Catch::Contains("read failed"));
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("A mapped text file reads as the file; a writer in pieces writes it whole or not at all",
+          "[io]") {
+  const auto dir = std::filesystem::temp_directory_path() / "densa_test_text_view";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "t.txt").string();
+  std::string big;
+  for (unsigned i = 0; i < 300000; ++i) big += static_cast<char>((i * 7919u) % 256u);
+  // Pieces of every size around the writer's 64 kB buffer: short ones, one of 70 kB, the rest.
+  for (const std::string& text : {std::string(), std::string("one line\n"), big}) {
+    {
+      AtomicTextWriter w(path);
+      std::size_t at = 0;
+      for (const std::size_t piece : {std::size_t{1}, std::size_t{1000}, std::size_t{70000}, std::size_t{3}}) {
+        const std::size_t n = std::min(piece, text.size() - at);
+        w.append(std::string_view(text).substr(at, n));
+        at += n;
+      }
+      w.append(std::string_view(text).substr(at));
+      w.commit();
+    }
+    CHECK_FALSE(std::filesystem::exists(path + ".part"));
+    CHECK(read_text_file(path).value_or("?") == text);
+    const auto view = TextView::open(path);  // mapped (an empty file is read instead)
+    REQUIRE(view);
+    CHECK(view->text() == text);
+  }
+  // Not committed (an error part-way): the .part file goes, the last complete file stays.
+  {
+    AtomicTextWriter w(path);
+    w.append(big);
+    CHECK(std::filesystem::exists(path + ".part"));
+  }
+  CHECK_FALSE(std::filesystem::exists(path + ".part"));
+  CHECK(read_text_file(path).value_or("?") == big);
+  // A file that cannot be mapped (procfs reports no size) is read instead.
+  {
+    std::ifstream in("/proc/self/cmdline", std::ios::binary);
+    const std::string expected{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    const auto view = TextView::open("/proc/self/cmdline");
+    REQUIRE(view);
+    CHECK(view->text() == expected);
+  }
+  CHECK_FALSE(TextView::open((dir / "absent.txt").string()));
+  CHECK_THROWS_WITH(AtomicTextWriter((dir / "no" / "t.txt").string()), Catch::Contains("does not exist"));
+  std::filesystem::remove_all(dir);
+}
