@@ -4,6 +4,7 @@
 // gives the same numbers for a given thread count. The including target links OpenMP.
 #include <algorithm>
 #include <cstddef>
+#include <utility>
 #include <vector>
 
 namespace densa::inline common {
@@ -13,19 +14,25 @@ inline int chunk_count(int threads, std::size_t n) {
   return std::max(1, std::min<int>(threads, static_cast<int>(n / 512) + 1));
 }
 
-// Runs f(t, begin, end) on `threads` contiguous chunks of [0, n), one per thread (for work that
-// sets up state per thread, as the tessellation's containers); partial results kept per chunk
-// and combined in chunk order keep a run deterministic for a thread count. One thread (or a
-// small n) calls f directly, with no OpenMP overhead.
+// Runs f(t, begin, end) on `count` contiguous chunks of [0, n), one per thread; one chunk
+// calls f directly, with no OpenMP overhead.
 template <class F>
-void for_chunks(int threads, std::size_t n, F&& f) {
-  const int t_count = chunk_count(threads, n);
-  if (t_count == 1) {
+void for_static_chunks(int count, std::size_t n, F&& f) {
+  if (count <= 1) {
     f(0, std::size_t{0}, n);
     return;
   }
-#pragma omp parallel for num_threads(t_count) schedule(static, 1)
-  for (int t = 0; t < t_count; ++t) f(t, n * t / t_count, n * (t + 1) / t_count);
+  const auto c = static_cast<std::size_t>(count);
+#pragma omp parallel for num_threads(count) schedule(static, 1)
+  for (int t = 0; t < count; ++t) f(t, n * static_cast<std::size_t>(t) / c, n * static_cast<std::size_t>(t + 1) / c);
+}
+
+// chunk_count(threads, n) chunks, one per thread (the force pass's integration, and work that
+// sets up state per thread, as the tessellation's containers); partial results kept per chunk
+// and combined in chunk order keep a run deterministic for a thread count.
+template <class F>
+void for_chunks(int threads, std::size_t n, F&& f) {
+  for_static_chunks(chunk_count(threads, n), n, std::forward<F>(f));
 }
 
 // Runs f(k, begin, end) on `chunks` contiguous chunks of [0, n), each handed to the next of
@@ -57,14 +64,7 @@ inline int pass_chunks(int threads, std::size_t n) {
 }
 template <class F>
 void for_pass(int threads, std::size_t n, F&& f) {
-  const int c = pass_chunks(threads, n);
-  if (c == 1) {
-    f(0, std::size_t{0}, n);
-    return;
-  }
-  const auto cs = static_cast<std::size_t>(c);
-#pragma omp parallel for num_threads(c) schedule(static, 1)
-  for (int t = 0; t < c; ++t) f(t, n * static_cast<std::size_t>(t) / cs, n * static_cast<std::size_t>(t + 1) / cs);
+  for_static_chunks(pass_chunks(threads, n), n, std::forward<F>(f));
 }
 
 // The largest value(i) over [0, n), from `init`, split over threads (max is exact, so the
