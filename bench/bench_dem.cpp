@@ -62,69 +62,101 @@ int main(int argc, char** argv) {
     // (threads, sorted): the unsorted run shows what the spatial sort of the particles saves.
     std::vector<std::pair<int, bool>> runs{{1, true}, {2, true}};
     if (n >= 16000 && only == 0) runs.emplace_back(1, false);
-    for (const auto& rs : runs) {
-      const int threads = rs.first;
-      const bool sorted = rs.second;
-      // One tessellation of the loose packing, on the run's threads.
-      const double t0 = now();
-      voronoi::power_cells(packing.centres, packing.radii, {packing.lo, packing.hi, packing.periodic},
-                           {.threads = threads});
-      const double tess_ms = (now() - t0) * 1e3;
-      double tess_dense_ms = 0.0;
-      engine::CompactionOptions o;
-      o.threads = threads;
-      o.sort_particles = sorted;
-      o.rho_max = 0.72;
-      o.strain_per_step = 5e-5;
-      o.output_drho = only > 0 ? 0.01 : 0.05;
-      if (only > 0) o.max_steps = 400;
-      o.progress_seconds = 0;
-      LawOptions law;
-      law.kind = laws::kind_of<laws::Hertz>;
-      std::vector<std::pair<double, long>> marks;  // (wall time, step) at each measurement
-      std::vector<double> coord, dens;
-      engine::RunHooks hooks;
-      hooks.on_measure = [&](const engine::Measurement& m, const auto& x, const auto& r, const auto&) {
-        marks.emplace_back(now(), m.step);
-        coord.push_back(m.coordination);
-        dens.push_back(m.density);
-        // One tessellation of the dense state (cube box from the origin), outside the timing.
-        if (sorted && m.density >= o.rho_max) {
-          const double L = std::cbrt(packing.solid_volume() / m.density);
-          std::vector<Eigen::Vector3d> w = x;
-          for (auto& p : w)
-            for (int a = 0; a < 3; ++a) p[a] -= L * std::floor(p[a] / L);
-          const double t2 = now();
-          voronoi::power_cells(w, r, {Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(L), packing.periodic},
-                               {.threads = threads});
-          tess_dense_ms = (now() - t2) * 1e3;  // after the last mark: not in any band
+    // Each row the best of `reps` alternated runs of every configuration (the fastest band, the
+    // shortest tessellation): this VM's processors change speed for minutes at a time, and one
+    // run of each read the two-thread ratio anywhere from 1.1 to 1.8 within an hour. The
+    // one-thread runs take the processors in turn (pinned), so that their best is the faster
+    // processor's and a two-thread ratio is not read against the slower one.
+    const int reps = (only == 0 && n <= 16000) ? 4 : 1;
+    struct Band {
+      std::string name;
+      double part_steps = 0, contact_steps = 0, z = 0;
+    };
+    struct Row {
+      Band loose, dense;
+      double tess_ms = 1e30, tess_dense_ms = 1e30, tess_pct = 0;
+    };
+    std::vector<Row> best(runs.size());
+    for (int rep = 0; rep < reps; ++rep)
+      for (std::size_t ri = 0; ri < runs.size(); ++ri) {
+        const int threads = runs[ri].first;
+        const bool sorted = runs[ri].second;
+        const bench::PinnedTo pin(threads == 1 && reps > 1 ? rep : -1);
+        // One tessellation of the loose packing, on the run's threads.
+        const double t0 = now();
+        voronoi::power_cells(packing.centres, packing.radii, {packing.lo, packing.hi, packing.periodic},
+                             {.threads = threads});
+        const double tess_ms = (now() - t0) * 1e3;
+        double tess_dense_ms = 0.0;
+        engine::CompactionOptions o;
+        o.threads = threads;
+        o.sort_particles = sorted;
+        o.rho_max = 0.72;
+        o.strain_per_step = 5e-5;
+        o.output_drho = only > 0 ? 0.01 : 0.05;
+        if (only > 0) o.max_steps = 400;
+        o.progress_seconds = 0;
+        LawOptions law;
+        law.kind = laws::kind_of<laws::Hertz>;
+        std::vector<std::pair<double, long>> marks;  // (wall time, step) at each measurement
+        std::vector<double> coord, dens;
+        engine::RunHooks hooks;
+        hooks.on_measure = [&](const engine::Measurement& m, const auto& x, const auto& r, const auto&) {
+          marks.emplace_back(now(), m.step);
+          coord.push_back(m.coordination);
+          dens.push_back(m.density);
+          // One tessellation of the dense state (cube box from the origin), outside the timing.
+          if (sorted && m.density >= o.rho_max) {
+            const double L = std::cbrt(packing.solid_volume() / m.density);
+            std::vector<Eigen::Vector3d> w = x;
+            for (auto& q : w)
+              for (int a = 0; a < 3; ++a) q[a] -= L * std::floor(q[a] / L);
+            const double t2 = now();
+            voronoi::power_cells(w, r, {Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(L), packing.periodic},
+                                 {.threads = threads});
+            tess_dense_ms = (now() - t2) * 1e3;  // after the last mark: not in any band
+          }
+        };
+        const double t1 = now();
+        engine::run_compaction(packing, copper, law, o, hooks);
+        const double run = now() - t1 - tess_dense_ms * 1e-3;
+        Row& row = best[ri];
+        for (std::size_t k = 1; k < marks.size(); ++k) {
+          const bool loose = k == 1, dense = k + 1 == marks.size();
+          if (!loose && !dense) continue;
+          const double dt = marks[k].first - marks[k - 1].first;
+          const double steps = double(marks[k].second - marks[k - 1].second);
+          const double z = 0.5 * (coord[k] + coord[k - 1]);
+          Band& band = loose ? row.loose : row.dense;
+          if (n * steps / dt > band.part_steps)
+            band = {fmt::format("{:.2f}-{:.2f}", dens[k - 1], dens[k]), n * steps / dt, 0.5 * z * n * steps / dt, z};
         }
-      };
-      const double t1 = now();
-      engine::run_compaction(packing, copper, law, o, hooks);
-      const double run = now() - t1 - tess_dense_ms * 1e-3;
-      for (std::size_t k = 1; k < marks.size(); ++k) {
-        const bool loose = k == 1, dense = k + 1 == marks.size();
-        if (!loose && !dense) continue;
-        const double dt = marks[k].first - marks[k - 1].first;
-        const double steps = double(marks[k].second - marks[k - 1].second);
-        const double z = 0.5 * (coord[k] + coord[k - 1]);
-        out(
-            fmt::format("{:>7} {:>3} {:>4} {:>10} {:>14.3e} {:>14.3e} {:>8.2f} {:>10.1f} {:>10.1f} "
+        row.tess_ms = std::min(row.tess_ms, tess_ms);
+        row.tess_dense_ms = std::min(row.tess_dense_ms, tess_dense_ms);
+        row.tess_pct = 100 * std::max(row.tess_ms, row.tess_dense_ms) * 1e-3 / (run / double(marks.back().second) * 2000);
+      }
+    for (std::size_t ri = 0; ri < runs.size(); ++ri) {
+      const Row& row = best[ri];
+      for (const Band* band : {&row.loose, &row.dense}) {
+        if (band->name.empty()) continue;
+        out(fmt::format("{:>7} {:>3} {:>4} {:>10} {:>14.3e} {:>14.3e} {:>8.2f} {:>10.1f} {:>10.1f} "
                         "{:>11.2f} {:>12.1f} {:>10.0f}\n",
-                        n, threads, sorted ? "yes" : "no", fmt::format("{:.2f}-{:.2f}", dens[k - 1], dens[k]),
-                        n * steps / dt, 0.5 * z * n * steps / dt, z, tess_ms, tess_dense_ms,
-                        100 * std::max(tess_ms, tess_dense_ms) * 1e-3 /
-                            (run / double(marks.back().second) * 2000),
+                        n, runs[ri].first, runs[ri].second ? "yes" : "no", band->name, band->part_steps,
+                        band->contact_steps, band->z, row.tess_ms, row.tess_dense_ms, row.tess_pct,
                         double(peak_kib()) / 1024.0, double(peak_kib()) * 1024.0 / n));
       }
     }
+    if (reps > 1)
+      out(fmt::format("# {} spheres: each row the best of {} alternated runs (fastest band, shortest "
+                      "tessellation); one-thread runs pinned to each processor in turn\n", n, reps));
   }
   out("# tess_ms, tess_d_ms: one tessellation of the loose packing and of the final dense state, "
       "on the row's threads (unsorted rows: no dense one)\n");
   out("# tess/run_%: the larger of the two against 2000 steps of the run (a refresh every 2000 "
       "steps)\n");
   out("# sort: particles stored in Morton order (default) or in the packer's random order\n");
+  out("# peak_MiB, B/part: the process's peak RSS once a size's runs are done (packer and "
+      "tessellations included)\n");
   out("# thr: OpenMP threads of every per-particle and per-contact pass and of the tessellation's "
       "cells (voro++ backend, with the derivatives the engine uses)\n");
   if (only > 0) out("# first 400 steps only (third argument): the bands are loose\n");

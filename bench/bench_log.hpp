@@ -17,6 +17,32 @@
 
 namespace densa::bench {
 
+// Pins the calling thread to the k-th processor it may use (k taken modulo their count) while
+// it lives, and restores its mask after; k < 0 pins nothing.
+class PinnedTo {
+ public:
+  explicit PinnedTo(int k) {
+    if (k < 0 || sched_getaffinity(0, sizeof old_, &old_) != 0) return;
+    std::vector<int> cpus;
+    for (int c = 0; c < CPU_SETSIZE; ++c)
+      if (CPU_ISSET(c, &old_)) cpus.push_back(c);
+    if (cpus.empty()) return;
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(cpus[static_cast<std::size_t>(k) % cpus.size()], &one);
+    pinned_ = sched_setaffinity(0, sizeof one, &one) == 0;
+  }
+  PinnedTo(const PinnedTo&) = delete;
+  PinnedTo& operator=(const PinnedTo&) = delete;
+  ~PinnedTo() {
+    if (pinned_) sched_setaffinity(0, sizeof old_, &old_);
+  }
+
+ private:
+  cpu_set_t old_{};
+  bool pinned_ = false;
+};
+
 class BenchLog {
  public:
   // Prints the header "# <program>, densa <version>, <date>; <scene>".
