@@ -89,12 +89,16 @@ int main(int argc, char** argv) {
     }
     return run;
   };
-  // Frictionless and frictional in turn, five times: the fastest of each band is kept (the
-  // machine's noise only slows), and drift in its speed touches both alike.
+  // Frictionless and frictional in turn, six times: the fastest of each band is kept (the
+  // machine's noise only slows), and drift in its speed touches both alike. Each round runs
+  // pinned to the next processor the program may use: this VM's two differ by up to a third
+  // for minutes at a time, and a ratio of two unpinned runs could read one processor against
+  // the other.
   const std::array<double, 2> mus{0.0, 0.3};
   std::array<Run, 2> best;
-  for (int rep = 0; rep < 5; ++rep)
+  for (int rep = 0; rep < 6; ++rep)
     for (int k = 0; k < 2; ++k) {
+      const bench::PinnedTo pin(rep);
       const Run r = run_once(mus[k]);
       if (rep == 0) {
         best[k] = r;
@@ -114,6 +118,6 @@ int main(int argc, char** argv) {
                       B.ns_per_particle_step / base.ns_per_particle_step, best[k].steps, best[k].seconds));
     }
   out("# ratio: against the frictionless run's same band; Z: pair contacts per particle (mean over the "
-      "band); the fastest of five alternated runs per band; run_s: the fastest whole run\n");
+      "band); the fastest of six alternated runs per band, each round pinned to the next processor; run_s: the fastest whole run\n");
   log.write(dir, "friction");
 }
