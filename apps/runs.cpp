@@ -227,7 +227,7 @@ io::CurveFile compaction_curve(const CompactArgs& a, const Packing& packing, con
                                   r.tessellations, r.voronoi_seconds, r.refreshes_skipped,
                                   r.voronoi_exact_fallbacks == 0
                                       ? std::string()
-                                      : fmt::format("; {} by CGAL, voro++'s cells not tiling the box",
+                                      : fmt::format("; {} by CGAL, voro++'s cells not tiling the box or one empty",
                                                     r.voronoi_exact_fallbacks)));
   f.meta.emplace_back("rho_drift_at_refresh", fmt::format("max {:.2e} rms {:.2e} mean {:+.2e} (rho of the new cells minus the "
                                                           "rho the law read; {} first-order updates in between)",
@@ -261,7 +261,7 @@ VoronoiCells voronoi_cells(const Packing& p, const std::string& packing_name, co
   f.meta = provenance;
   f.meta.emplace_back("packing", packing_name);
   std::string how = res.backend == voronoi::Backend::voro ? "voro++ (radical cells)" : "CGAL regular triangulation";
-  if (res.backend != backend) how += " (voro++'s cells did not tile the box)";
+  if (res.backend != backend) how += " (voro++'s cells did not tile the box, or one came out empty)";
   f.meta.emplace_back("tessellation", "power (radical) Voronoi, weights R^2, " + how);
   f.meta.emplace_back("threads", std::to_string(threads));
   f.meta.emplace_back("box_volume_m3", fmt::format("{:.10g}", (p.hi - p.lo).prod()));

@@ -144,7 +144,7 @@ struct CompactionResult {
   CycleSummary cycle;  // press cycles only
   double wall_seconds = 0.0;
   long steps = 0, tessellations = 0, neighbour_builds = 0;
-  long voronoi_exact_fallbacks = 0;  // tessellations by CGAL where voro++'s cells did not tile
+  long voronoi_exact_fallbacks = 0;  // tessellations by CGAL: voro++'s cells did not tile, or one was empty
   long refreshes_skipped = 0;  // steps whose refresh the policy asked for but the rho0 bound
                                // made unnecessary (every cell certainly below rho0)
   // How far the rho the law read had drifted from the truth when a tessellation refreshed it

@@ -33,7 +33,7 @@ struct DensityPolicy {
 // The drift of rho at refreshes and the work done, for the result and the curve metadata.
 struct DensityStats {
   long tessellations = 0, predictions = 0, refreshes_skipped = 0;
-  long exact_fallbacks = 0;  // tessellations CGAL made because voro++'s cells did not tile
+  long exact_fallbacks = 0;  // tessellations CGAL made: voro++'s cells did not tile, or one was empty
   double seconds = 0.0;
   double jump_max = 0.0, jump_rms = 0.0, jump_mean = 0.0;
 };

@@ -67,7 +67,8 @@ struct VoronoiResult {
   std::vector<double> volume;   // power-cell volume per particle [m^3]
   std::vector<double> surface;  // its surface area [m^2] (bounds how fast it can shrink)
   double total = 0.0;          // their sum (equals the box volume)
-  // The backend whose cells these are: CGAL when voro++'s did not tile the box (power_cells).
+  // The backend whose cells these are: CGAL when voro++'s did not tile the box or one came out
+  // empty (power_cells).
   Backend backend = Backend::voro;
   int images = 0;              // image points inserted
   double needed_margin = 0.0;  // the image layer the certificate asked for [m]
