@@ -14,6 +14,11 @@ inline int chunk_count(int threads, std::size_t n) {
   return std::max(1, std::min<int>(threads, static_cast<int>(n / 512) + 1));
 }
 
+// Where chunk k of `count` contiguous chunks of [0, n) starts (chunk k ends where k + 1 starts).
+inline std::size_t chunk_start(std::size_t n, int k, int count) {
+  return n * static_cast<std::size_t>(k) / static_cast<std::size_t>(count);
+}
+
 // Runs f(t, begin, end) on `count` contiguous chunks of [0, n), one per thread; one chunk
 // calls f directly, with no OpenMP overhead.
 template <class F>
@@ -22,14 +27,14 @@ void for_static_chunks(int count, std::size_t n, F&& f) {
     f(0, std::size_t{0}, n);
     return;
   }
-  const auto c = static_cast<std::size_t>(count);
 #pragma omp parallel for num_threads(count) schedule(static, 1)
-  for (int t = 0; t < count; ++t) f(t, n * static_cast<std::size_t>(t) / c, n * static_cast<std::size_t>(t + 1) / c);
+  for (int t = 0; t < count; ++t) f(t, chunk_start(n, t, count), chunk_start(n, t + 1, count));
 }
 
-// chunk_count(threads, n) chunks, one per thread (the force pass's integration, and work that
-// sets up state per thread, as the tessellation's containers); partial results kept per chunk
-// and combined in chunk order keep a run deterministic for a thread count.
+// chunk_count(threads, n) chunks, one per thread (the integration, split as the force pass's
+// reduction, and work that sets up state per thread, as the tessellation's containers); partial
+// results kept per chunk and combined in chunk order keep a run deterministic for a thread
+// count.
 template <class F>
 void for_chunks(int threads, std::size_t n, F&& f) {
   for_static_chunks(chunk_count(threads, n), n, std::forward<F>(f));
@@ -42,14 +47,12 @@ void for_chunks(int threads, std::size_t n, F&& f) {
 template <class F>
 void for_chunks_dynamic(int threads, std::size_t n, int chunks, F&& f) {
   chunks = std::max(1, chunks);
-  const auto k_count = static_cast<std::size_t>(chunks);
   if (threads <= 1 || chunks == 1) {
-    for (std::size_t k = 0; k < k_count; ++k) f(static_cast<int>(k), n * k / k_count, n * (k + 1) / k_count);
+    for (int k = 0; k < chunks; ++k) f(k, chunk_start(n, k, chunks), chunk_start(n, k + 1, chunks));
     return;
   }
 #pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
-  for (int k = 0; k < chunks; ++k)
-    f(k, n * static_cast<std::size_t>(k) / k_count, n * static_cast<std::size_t>(k + 1) / k_count);
+  for (int k = 0; k < chunks; ++k) f(k, chunk_start(n, k, chunks), chunk_start(n, k + 1, chunks));
 }
 
 // The chunks of one of the engine's light passes over n particles that read what no thread

@@ -281,7 +281,7 @@ void force_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
                  ForceSums& acc, const std::vector<char>* hidden, const FrictionInputs& fr,
                  std::vector<Spring>* springs, std::vector<laws::StateSlot>* states) {
   using State = typename Law::template State<double>;
-  constexpr bool kStateful = !std::is_empty_v<State>;
+  constexpr bool kStateful = laws::has_state<Law>;
   const Eigen::Vector3d L_box = box.size();
   // Scalar sums in locals, not through `acc` (whose stores the compiler cannot keep in
   // registers next to the force array's).
@@ -489,7 +489,7 @@ class Compaction {
     box_ = {packing.lo, packing.hi, packing.periodic, packing.periodic[0]};
     nb_.skin = opt.skin * p_.r_min;
     nb_.track_springs = Friction;
-    nb_.track_states = !std::is_empty_v<typename Law::template State<double>>;
+    nb_.track_states = laws::has_state<Law>;
     DensityPolicy policy{opt.voronoi_displacement, opt.voronoi_volume, opt.voronoi_predict,
                          opt.voronoi_every, opt.voronoi_skip_below_rho0, Law::rho_threshold(params),
                          opt.voronoi_backend, Law::reads_rho};

@@ -9,6 +9,26 @@
 
 namespace densa::engine {
 
+namespace {
+
+// An array for the new build, in the last build's buffer (its pages warm), holding n zeros.
+template <class T>
+std::vector<T> from_spare(std::vector<T>& spare, std::size_t n) {
+  std::vector<T> v;
+  v.swap(spare);
+  v.assign(n, T{});
+  return v;
+}
+
+// The new array becomes the live one; the old one the next build's buffer.
+template <class T>
+void keep_new(std::vector<T>& live, std::vector<T>& fresh, std::vector<T>& spare) {
+  live.swap(fresh);
+  spare = std::move(fresh);
+}
+
+}  // namespace
+
 // Particles in Morton order of a grid of cells 2 R_max wide: neighbours sit close in memory,
 // so the force pass reads positions from cache (input order is arbitrary, e.g. a packer's).
 std::vector<int> spatial_order(const Packing& p) {
@@ -43,9 +63,7 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
                           std::vector<Eigen::Vector3d>& carried) {
   // The new list is written into the last build's (its pages warm: writing a fresh allocation
   // of the list was a third of the search's time, in page faults and write misses).
-  std::vector<Contact> fresh;
-  fresh.swap(spare_contacts_);
-  fresh.clear();
+  std::vector<Contact> fresh = from_spare(spare_contacts_, 0);
   const Eigen::Vector3d L = box.size();
   const int n = static_cast<int>(p.x.size());
   // Wrap periodic positions into the box (the grid needs it), and keep the contacts' image
@@ -119,8 +137,8 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
       std::vector<int> fill(start.begin(), start.end() - 1);
       for (int i = 0; i < n; ++i) order[fill[cell[i]]++] = i;
     }
-    // The centres and radii (plus the skin) in the grid's order: the sweep reads each cell's
-    // particles in a run, not scattered; the cutoff is the same sum, (r_i + r_j) + skin.
+    // The centres and radii in the grid's order: the sweep reads each cell's particles in a
+    // run, not scattered; the cutoff is the same sum as before, (r_i + r_j) + skin.
     std::vector<Eigen::Vector3d> xs(n);
     std::vector<double> rs(n);
     for (int k = 0; k < n; ++k) xs[k] = p.x[order[k]], rs[k] = p.r[order[k]];
@@ -133,8 +151,9 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
       out.clear();
       // Particle i's pairs as keys j * 27 + image (the image's shift (s0, s1, s2), each in
       // -1..1 on a grid of at least 3 cells, as 9 (s0 + 1) + 3 (s1 + 1) + (s2 + 1)): their
-      // order is the contacts' order (j, then shift), and a candidate is written whether it
-      // is kept or not, the count moving by the test (no branch to mispredict per candidate).
+      // order is the contacts' order (j, then shift), so eight-byte keys are sorted rather
+      // than contacts. A candidate is written whether it is kept or not, the count moving by
+      // the test (as fast as a branch per candidate in the runs measured, not slower).
       std::vector<std::int64_t> keys(64);
       for (int i = static_cast<int>(b); i < static_cast<int>(e); ++i) {
         // The list comes out sorted (by i, then j and shift) without a global sort: the
@@ -200,12 +219,8 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
     std::sort(fresh.begin(), fresh.end());
   }
   // Carry the history (states, springs) of pairs that stay (both lists are sorted).
-  std::vector<Spring> fresh_springs;
-  fresh_springs.swap(spare_springs_);
-  fresh_springs.assign(track_springs ? fresh.size() : 0, Spring{});
-  std::vector<laws::StateSlot> fresh_states;
-  fresh_states.swap(spare_states_);
-  fresh_states.assign(track_states ? fresh.size() : 0, laws::StateSlot{});
+  std::vector<Spring> fresh_springs = from_spare(spare_springs_, track_springs ? fresh.size() : 0);
+  std::vector<laws::StateSlot> fresh_states = from_spare(spare_states_, track_states ? fresh.size() : 0);
   std::size_t k = 0;
   for (std::size_t m = 0; m < fresh.size(); ++m) {
     auto& c = fresh[m];
@@ -217,12 +232,9 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
     }
   }
   // The old list, springs and states are the next build's buffers.
-  contacts.swap(fresh);
-  spare_contacts_ = std::move(fresh);
-  springs.swap(fresh_springs);
-  spare_springs_ = std::move(fresh_springs);
-  states.swap(fresh_states);
-  spare_states_ = std::move(fresh_states);
+  keep_new(contacts, fresh, spare_contacts_);
+  keep_new(springs, fresh_springs, spare_springs_);
+  keep_new(states, fresh_states, spare_states_);
   x_build = p.x;
   r_build = p.r;
   reach_build = 2 * (r_build.empty() ? 0.0 : *std::max_element(r_build.begin(), r_build.end())) + skin;

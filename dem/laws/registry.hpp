@@ -191,6 +191,11 @@ inline std::string law_names() {
   return s;
 }
 
+// Whether a law keeps a per-contact state (Storakers, Harthong; not Hertz, Hooke): only then
+// does the engine store one beside each contact.
+template <class Law>
+inline constexpr bool has_state = !std::is_empty_v<typename Law::template State<double>>;
+
 // A law's per-contact state in and out of the engine's slot (a zeroed slot is a new contact).
 template <class S>
 S load_state(const StateSlot& slot) {
