@@ -17,21 +17,32 @@
 
 namespace densa::bench {
 
+// The processors the calling thread may use (its affinity mask), in order; empty if unknown.
+inline std::vector<int> allowed_cpu_list() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  std::vector<int> cpus;
+  if (sched_getaffinity(0, sizeof set, &set) != 0) return cpus;
+  for (int c = 0; c < CPU_SETSIZE; ++c)
+    if (CPU_ISSET(c, &set)) cpus.push_back(c);
+  return cpus;
+}
+
 // Pins the calling thread to the k-th processor it may use (k taken modulo their count) while
 // it lives, and restores its mask after; k < 0 pins nothing.
 class PinnedTo {
  public:
   explicit PinnedTo(int k) {
-    if (k < 0 || sched_getaffinity(0, sizeof old_, &old_) != 0) return;
-    std::vector<int> cpus;
-    for (int c = 0; c < CPU_SETSIZE; ++c)
-      if (CPU_ISSET(c, &old_)) cpus.push_back(c);
-    if (cpus.empty()) return;
+    const std::vector<int> cpus = allowed_cpu_list();
+    if (k < 0 || cpus.empty() || sched_getaffinity(0, sizeof old_, &old_) != 0) return;
+    cpu_ = cpus[static_cast<std::size_t>(k) % cpus.size()];
     cpu_set_t one;
     CPU_ZERO(&one);
-    CPU_SET(cpus[static_cast<std::size_t>(k) % cpus.size()], &one);
+    CPU_SET(cpu_, &one);
     pinned_ = sched_setaffinity(0, sizeof one, &one) == 0;
   }
+  bool pinned() const { return pinned_; }
+  int cpu() const { return cpu_; }
   PinnedTo(const PinnedTo&) = delete;
   PinnedTo& operator=(const PinnedTo&) = delete;
   ~PinnedTo() {
@@ -40,6 +51,7 @@ class PinnedTo {
 
  private:
   cpu_set_t old_{};
+  int cpu_ = -1;
   bool pinned_ = false;
 };
 
@@ -62,16 +74,11 @@ class BenchLog {
   // the fastest. This machine's processors are virtual and at times differ by a third (the
   // host's load): two-thread ratios read beside it. Called at the start and at the end.
   void processor_speeds(const char* when) {
-    cpu_set_t allowed;
-    CPU_ZERO(&allowed);
-    if (sched_getaffinity(0, sizeof allowed, &allowed) != 0) return;
     std::vector<std::pair<int, double>> ms;
-    for (int c = 0; c < CPU_SETSIZE; ++c) {
-      if (!CPU_ISSET(c, &allowed)) continue;
-      cpu_set_t one;
-      CPU_ZERO(&one);
-      CPU_SET(c, &one);
-      if (sched_setaffinity(0, sizeof one, &one) != 0) continue;
+    const int count = static_cast<int>(allowed_cpu_list().size());
+    for (int which = 0; which < count; ++which) {
+      const PinnedTo pin(which);
+      if (!pin.pinned()) continue;
       std::vector<double> reps;
       for (int rep = 0; rep < 5; ++rep) {  // the median of five: a preemption is not the processor
         const auto t0 = std::chrono::steady_clock::now();
@@ -83,9 +90,8 @@ class BenchLog {
         reps.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       }
       std::sort(reps.begin(), reps.end());
-      ms.emplace_back(c, reps[2]);
+      ms.emplace_back(pin.cpu(), reps[2]);
     }
-    sched_setaffinity(0, sizeof allowed, &allowed);
     if (ms.empty()) return;
     double fastest = 1e30;
     for (const auto& [c, t] : ms) fastest = std::min(fastest, t);
@@ -111,15 +117,13 @@ class BenchLog {
  private:
   // "0,1 of 2", from the affinity mask: a run pinned with taskset says so in its log.
   static std::string allowed_cpus() {
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    if (sched_getaffinity(0, sizeof set, &set) != 0) return "unknown";
+    const std::vector<int> cpus = allowed_cpu_list();
+    if (cpus.empty()) return "unknown";
     std::string list;
-    for (int c = 0; c < CPU_SETSIZE; ++c)
-      if (CPU_ISSET(c, &set)) {
-        if (!list.empty()) list += ',';
-        list += std::to_string(c);
-      }
+    for (int c : cpus) {
+      if (!list.empty()) list += ',';
+      list += std::to_string(c);
+    }
     return fmt::format("{} of {}", list, sysconf(_SC_NPROCESSORS_ONLN));
   }
   std::string program_, date_, text_;

@@ -71,9 +71,13 @@ AtomicTextWriter::AtomicTextWriter(const std::string& path) : path_(path), part_
   buf_.reserve(kFlushAt);
 }
 
-void AtomicTextWriter::flush() {
-  if (!buf_.empty() && std::fwrite(buf_.data(), 1, buf_.size(), f_) != buf_.size())
+void AtomicTextWriter::write_out(std::string_view s) {
+  if (!s.empty() && std::fwrite(s.data(), 1, s.size(), f_) != s.size())
     throw InputError(fmt::format("{}: write failed", path_));
+}
+
+void AtomicTextWriter::flush() {
+  write_out(buf_);
   buf_.clear();
 }
 
@@ -81,8 +85,8 @@ void AtomicTextWriter::append_long(std::string_view s) {
   flush();
   if (s.size() < kFlushAt) {
     buf_.append(s);
-  } else if (std::fwrite(s.data(), 1, s.size(), f_) != s.size()) {
-    throw InputError(fmt::format("{}: write failed", path_));
+  } else {
+    write_out(s);
   }
 }
 

@@ -56,6 +56,7 @@ class AtomicTextWriter {
 
  private:
   static constexpr std::size_t kFlushAt = std::size_t{1} << 16;
+  void write_out(std::string_view s);  // to the .part file, or InputError
   void flush();
   void append_long(std::string_view s);  // the buffer written first; a long piece directly
   std::string path_, part_, buf_;
