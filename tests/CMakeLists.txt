@@ -26,7 +26,7 @@ catch_discover_tests(densa_fe_tests TEST_PREFIX "fe:")  # so that ctest -R fe se
 
 add_executable(densa_dem_tests dem/test_engine.cpp dem/test_voronoi.cpp dem/test_stability.cpp
                dem/test_integrity.cpp dem/test_dense.cpp dem/test_friction.cpp
-               dem/test_press_cycle.cpp dem/test_neighbours.cpp)
+               dem/test_press_cycle.cpp dem/test_neighbours.cpp dem/test_tangential_lanes.cpp)
 target_link_libraries(densa_dem_tests PRIVATE densa_engine densa_unitcell Catch2::Catch2WithMain densa_warnings)
 target_include_directories(densa_dem_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # support/dem_scenes.hpp
 catch_discover_tests(densa_dem_tests)

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <numeric>
 
@@ -20,6 +21,7 @@
 #include "dem/io/checkpoint.hpp"
 #include "dem/engine/local_density.hpp"
 #include "dem/engine/neighbours.hpp"
+#include "dem/engine/tangential_lanes.hpp"
 #include "dem/common/parallel.hpp"
 #include "dem/laws/tangential.hpp"
 
@@ -42,6 +44,7 @@ struct alignas(64) ForceSums {
   double contact_work = 0.0, friction_work = 0.0;
   int pair_contacts = 0;
   long capped = 0;  // contacts that read rho at the law's cap
+  std::unique_ptr<struct FrictionScratch> scratch;  // the frictional pass's chunk buffers
   // Rows from `first` on zeroed (a thread whose contacts start at particle `first` touches no
   // row below it: j >= i in the half list); the rows below are not read.
   void reset(std::size_t n, bool friction, std::size_t first = 0) {
@@ -213,80 +216,256 @@ struct FrictionInputs {
   std::array<double, 3> remap{};    // 1/lambda - 1 of each axis's last affine remap (periodic)
 };
 
-// A solid sphere's translation and rotation both load a tangential spring k_t: the coupled
-// mode's stiffness over the mass is k_t (1/m + r^2/I) = 3.5 k_t / m.
-constexpr double kTangentialModeFactor = 1.0 + 1.0 / 0.4;
 
-// One contact's tangential spring: the contact point's displacement since the last step
-// (translation, rotation about each centre, the periodic cell's affine remap), the kernel at
-// the law's contact radius, and what the bodies get: F_t on i (-F_t on j) at lever li (lj) from
-// each centre along n, the stiffness each body sees, the work and friction work.
+// What the sums get from a contact's tangential spring: F_t on i (-F_t on j), n x F_t (each
+// torque is its lever times it), the stiffness each body sees, the work and friction work.
 struct TangentialPiece {
-  Eigen::Vector3d f = Eigen::Vector3d::Zero();
-  double stiffness = 0.0, work = 0.0, dissipated = 0.0, lever_i = 0.0, lever_j = 0.0;
+  Eigen::Vector3d f = Eigen::Vector3d::Zero(), nxf = Eigen::Vector3d::Zero();
+  double stiffness = 0.0, work = 0.0, dissipated = 0.0;
 };
+
+// A wall contact's spring (a rigid wall, the mirror rule): the sphere alone is compliant, so
+// the wall contact is the mirror pair sliding by 2 du (G* twice the pair's), its work half the
+// pair's; the lever is the centre's distance D to the wall. Pairs run in lanes
+// (tangential_lanes); a wall contact is one of a few, taken as it comes.
 template <class Law>
-TangentialPiece tangential_piece(const Particles& p, const Contact& c, laws::Vec3<double>& xi,
-                                 const Eigen::Vector3d& n, double D,
-                                 const laws::ContactGeometry<double>& g,
-                                 const typename Law::template State<double>& state, double f_n,
-                                 const typename Law::template Params<double>& params,
-                                 const FrictionInputs& fr, int axis) {
+TangentialPiece wall_tangential_piece(const Particles& p, const Contact& c, laws::Vec3<double>& xi,
+                                      const Eigen::Vector3d& n, double D,
+                                      const laws::ContactGeometry<double>& g,
+                                      const typename Law::template State<double>& state, double f_n,
+                                      const typename Law::template Params<double>& params,
+                                      const FrictionInputs& fr, int axis) {
   TangentialPiece t;
-  const bool pair = c.j >= 0;
-  const double mu = pair ? fr.mu_pair : fr.mu_wall[axis];
+  const double mu = fr.mu_wall[axis];
   if (!(mu > 0.0 && f_n > 0.0)) {  // nothing to slide against: the spring is dropped
     xi = {};
     return t;
   }
-  const int i = c.i;
-  Eigen::Vector3d du;
-  if (pair) {
-    // To the middle of the overlap (as LAMMPS `granular`; the radical plane for equal radii).
-    t.lever_i = p.r[i] - 0.5 * g.delta;
-    t.lever_j = D - t.lever_i;
-    // w_i x (l_i n) + w_j x (l_j n), as one cross product.
-    const auto &si = p.vw[i], &sj = p.vw[c.j];  // (v, w) of each
-    const Eigen::Vector3d wl(t.lever_i * si[3] + t.lever_j * sj[3], t.lever_i * si[4] + t.lever_j * sj[4],
-                             t.lever_i * si[5] + t.lever_j * sj[5]);
-    du = (Eigen::Vector3d(si[0] - sj[0], si[1] - sj[1], si[2] - sj[2]) + wl.cross(n)) * fr.dt;
-    for (int a = 0; a < 3; ++a) du[a] += fr.remap[a] * D * n[a];  // d_before - d_after
-  } else {
-    // A rigid wall (the mirror rule): the sphere alone is compliant, so the wall contact is
-    // the mirror pair sliding by 2 du (G* twice the pair's), its work half the pair's.
-    t.lever_i = D;
-    const auto& si = p.vw[i];
-    const Eigen::Vector3d v(si[0], si[1], si[2]), w(si[3], si[4], si[5]);
-    du = 2.0 * (v + w.cross(t.lever_i * n)) * fr.dt;
-  }
+  const auto& si = p.vw[c.i];
+  const Eigen::Vector3d v(si[0], si[1], si[2]), w(si[3], si[4], si[5]);
+  const Eigen::Vector3d du = 2.0 * (v + w.cross(D * n)) * fr.dt;
   laws::TangentialState<double> s{xi, 0.0};
   const double a = Law::contact_radius(g, params, state);
   const auto o = laws::tangential<double>({n[0], n[1], n[2]}, {du[0], du[1], du[2]}, f_n, a,
                                           {mu, fr.g_star}, s);
   xi = s.xi;
-  const double share = pair ? 1.0 : 0.5;
   t.f = {o.force[0], o.force[1], o.force[2]};
-  t.stiffness = kTangentialModeFactor * o.stiffness * (pair ? 1.0 : 2.0);
-  t.work = share * o.work;
-  t.dissipated = share * o.dissipated;
+  t.nxf = n.cross(t.f);
+  t.stiffness = kTangentialModeFactor * o.stiffness * 2.0;
+  t.work = 0.5 * o.work;
+  t.dissipated = 0.5 * o.dissipated;
   return t;
 }
 
-// Contact forces of contacts [begin, end) for law L: geometry -> law kernel -> sums; with
-// friction, the tangential spring and the torques too.
-template <class Law, bool Friction>
-void force_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
-                 const std::vector<double>& rho_local, const typename Law::template Params<double>& params,
-                 double viscous, double dt, long step, std::size_t begin, std::size_t end,
-                 ForceSums& acc, const std::vector<char>* hidden, const FrictionInputs& fr,
-                 std::vector<Spring>* springs, std::vector<laws::StateSlot>* states) {
+// The frictional force pass takes the contacts in chunks of kLaneChunk: the normal part of each
+// (scalar, as the frictionless pass), then the tangential springs of the chunk's pairs across
+// contacts in SIMD lanes (tangential_lanes.hpp), then every sum in the list's order. One long
+// loop left a contact's dependency chain (root, division, law, normal, spring rotation, root,
+// division, torques) too long for the processor to overlap the next contact's; the lanes have
+// no chain across contacts, and the sums, added in the same order as before, give the same bits.
+
+// One chunk's contacts that add to a sum (they touch, or their normal work is not 0), in order.
+struct ChunkRow {
+  Eigen::Vector3d n;
+  double force = 0.0, k = 0.0, branch_len = 0.0, work = 0.0, lever_i = 0.0, lever_j = 0.0;
+  int i = 0, j = 0, axis = -1;
+  int lane = -1;  // >= 0: its spring's results in the lanes; kWallPiece: in the row's wall piece
+  bool touching = false, has_work = false;
+  TangentialPiece wall;
+};
+constexpr int kWallPiece = -2;
+
+struct FrictionScratch {
+  TangentialLanes lanes;
+  std::array<ChunkRow, kLaneChunk> rows;
+};
+
+// A contact's normal part: geometry, the law, the work of its normal force. Returns false for
+// a contact that carries no force this step (with friction, its spring is dropped); otherwise
+// `out` holds what the sums and the spring need. add_work(w) is called at most once, with the
+// contact's normal work, where it has one.
+template <class Law>
+struct NormalPart {
+  Eigen::Vector3d n;  // unit normal, from i towards j (or the wall)
+  laws::ContactGeometry<double> g;
+  typename Law::template State<double> state{};
+  double force = 0.0, k = 0.0, branch_len = 0.0;
+  int axis = -1;
+};
+template <class Law, bool Friction, class AddWork>
+[[gnu::always_inline]] inline bool normal_part(Particles& p, const Box& box, const Eigen::Vector3d& L_box,
+                                               Contact& c, std::size_t ci,
+                                               const std::vector<double>& rho_local,
+                                               const typename Law::template Params<double>& params,
+                                               double viscous, double dt, long step,
+                                               const std::vector<char>* hidden, std::vector<Spring>* springs,
+                                               std::vector<laws::StateSlot>* states, long& capped,
+                                               AddWork&& add_work, NormalPart<Law>& out) {
   using State = typename Law::template State<double>;
   constexpr bool kStateful = laws::has_state<Law>;
+  const int i = c.i;
+  Eigen::Vector3d& n = out.n;
+  double& branch_len = out.branch_len;
+  double rho = 0.0;
+  laws::ContactGeometry<double>& g = out.g;
+  int& axis = out.axis;
+  Eigen::Vector3d d;
+  if (c.j >= 0) {
+    d = branch_vector(p, L_box, c);
+    const double d2 = d.squaredNorm(), reach = p.r[i] + p.r[c.j];
+    // A pair certainly apart (by more than the root's rounding) of a law whose force vanishes
+    // there, radii fixed: no root. Its work adds 0 unless it just opened; the squared distance
+    // is kept for the trapezoid of the step it closes (last_overlap).
+    if constexpr (laws::free_when_open<Law>()) {
+      if (!hidden && d2 > reach * reach * (1.0 + 1e-12)) {
+        auto& h = c.history;
+        if (h.last == ContactHistory::Last::overlap && h.last_force != 0.0)
+          add_work(0.5 * (0.0 + h.last_force) * ((reach - std::sqrt(d2)) - h.last_delta));
+        h.last = ContactHistory::Last::distance_sq;
+        h.last_delta = d2;
+        h.last_force = 0.0;
+        if constexpr (Friction) (*springs)[ci] = {};  // an open contact loses its spring
+        return false;
+      }
+    }
+    branch_len = std::sqrt(d2);  // d.norm(), bit for bit
+    g.delta = reach - branch_len;  // laws::pair_geometry's, as it computes it
+  } else {  // wall: mirror rule
+    const WallSide ws = wall_side(p, box, c);
+    axis = ws.axis;
+    n = ws.n;
+    g = laws::wall_geometry(p.r[i], ws.gap);
+    if constexpr (Law::reads_rho) rho = rho_local[i];
+    branch_len = ws.gap;
+  }
+  // Apart, and not taken above (a wall, volume-conserving radii, a pair within rounding of
+  // touching): a law whose force vanishes there (free_when_open) is not called, nor is the
+  // normal or r* computed (two divisions); the bookkeeping is the general path's for a
+  // force of 0.
+  if constexpr (laws::free_when_open<Law>()) {
+    if (!(g.delta > 0.0)) {
+      if (c.history.last != ContactHistory::Last::none)
+        add_work((c.j >= 0 ? 0.5 : 0.25) * (0.0 + c.history.last_force) * (g.delta - last_overlap(p, c)));
+      c.history.last = ContactHistory::Last::overlap;
+      c.history.last_delta = g.delta;
+      c.history.last_force = 0.0;
+      if constexpr (Friction) (*springs)[ci] = {};  // an open contact loses its spring
+      return false;
+    }
+  }
+  if (c.j >= 0) {
+    g = laws::pair_geometry(p.r[i], p.r[c.j], branch_len);
+    n = d / branch_len;
+    if constexpr (Law::reads_rho) rho = 0.5 * (rho_local[i] + rho_local[c.j]);
+  }
+  // A contact hidden behind another of its particle's (volume-conserving radii only) touches
+  // nothing: the geometry of the cut particle says so.
+  if (hidden && (*hidden)[ci]) g.delta = std::min(g.delta, 0.0);
+  const double delta = g.delta;
+  State& state = out.state;
+  if constexpr (kStateful) state = laws::load_state<State>((*states)[ci]);
+  const auto o = Law::evaluate(g, rho, params, state);
+  if constexpr (kStateful) laws::store_state((*states)[ci], state);
+  double force = o.force;
+  const double k = o.critical_stiffness;
+  capped += o.rho_capped;
+  // Work done on the contact (stored elastically or dissipated plastically), trapezoid in
+  // delta; a wall contact is half of its mirror pair (delta = 2 delta_w).
+  if (c.history.last != ContactHistory::Last::none)
+    add_work((c.j >= 0 ? 0.5 : 0.25) * (force + c.history.last_force) * (delta - last_overlap(p, c)));
+  c.history.last = ContactHistory::Last::overlap;
+  c.history.last_delta = delta;
+  c.history.last_force = force;
+  if (force <= 0.0 && delta <= 0.0) {
+    if constexpr (Friction) (*springs)[ci] = {};  // an open contact loses its spring
+    return false;
+  }
+  // Overlaps beyond 1.5 R (centres nearly crossing) only come from an unstable step. A
+  // volume-conserving particle (hidden != null) is cut deeper, its free radius growing where it
+  // is free: near rho 0.98 in a die a wall plane comes to 0.25 R of the centre (delta = 1.5 R)
+  // smoothly, the radii and the kinetic energy steady (bench/logs/vc-dem-2026-12-16.txt);
+  // there the limit is the centre at 0.05 R of the plane.
+  const double limit = hidden ? 1.9 : 1.5;
+  const double r_small = std::min(p.r[i], c.j >= 0 ? p.r[c.j] : p.r[i]);  // R of delta/R below
+  if (delta > limit * r_small || !std::isfinite(force))
+    throw SimulationError(fmt::format(
+        "step {}: contact {}-{}{} has overlap delta/R = {:.3f} (R the smaller radius) and force {:.3g} N (stiffness {:.3g} "
+        "N/m, dt {:.3g} s): the run is unstable; lower dt_safety or the strain per step",
+        step, p.original[i], c.j >= 0 ? std::to_string(p.original[c.j]) : "wall" + std::to_string(-c.j - 1),
+        // which periodic image of the partner, when it is not the particle itself
+        c.shift == std::array<int, 3>{0, 0, 0}
+            ? std::string()
+            : fmt::format(" (image {},{},{})", c.shift[0], c.shift[1], c.shift[2]),
+        delta / r_small, force, k, dt));
+  if (viscous > 0 && c.j >= 0 && delta > 0) {  // viscous normal damping, fraction of critical
+    const double m_eff = p.m[i] * p.m[c.j] / (p.m[i] + p.m[c.j]);
+    const double vn = (p.v[c.j] - p.v[i]).dot(n);
+    force = std::max(0.0, force - 2.0 * viscous * std::sqrt(m_eff * k) * vn);
+  }
+  out.force = force;
+  out.k = k;
+  return true;
+}
+
+// The frictionless pass over contacts [begin, end): each contact's normal part, added as it
+// comes.
+template <class Law>
+void frictionless_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
+                        const std::vector<double>& rho_local, const typename Law::template Params<double>& params,
+                        double viscous, double dt, long step, std::size_t begin, std::size_t end,
+                        ForceSums& acc, const std::vector<char>* hidden, std::vector<laws::StateSlot>* states) {
   const Eigen::Vector3d L_box = box.size();
   // Scalar sums in locals, not through `acc` (whose stores the compiler cannot keep in
   // registers next to the force array's).
-  Eigen::Vector3d* const fo = Friction ? nullptr : acc.f.data();
-  ForceTorque* const ft = Friction ? acc.ft.data() : nullptr;
+  Eigen::Vector3d* const fo = acc.f.data();
+  double* const ko = acc.stiffness.data();
+  std::array<double, 6> wall_force{};
+  std::array<double, 3> love_weber{};
+  double contact_work = 0.0;
+  int pair_contacts = 0;
+  long capped = 0;
+  for (std::size_t ci = begin; ci < end; ++ci) {
+    auto& c = contacts[ci];
+    NormalPart<Law> np;
+    if (!normal_part<Law, false>(p, box, L_box, c, ci, rho_local, params, viscous, dt, step, hidden, nullptr,
+                                 states, capped, [&](double w) { contact_work += w; }, np))
+      continue;
+    const int i = c.i;
+    const double force = np.force, k = np.k;
+    const Eigen::Vector3d& n = np.n;
+    fo[i] -= force * n;
+    ko[i] += k;
+    if (c.j >= 0) {
+      fo[c.j] += force * n;
+      ko[c.j] += k;
+      for (int a = 0; a < 3; ++a) love_weber[a] += force * n[a] * n[a] * np.branch_len;
+      if (force > 0) ++pair_contacts;
+    } else {
+      wall_force[-c.j - 1] += force;
+      love_weber[np.axis] += force * np.branch_len;
+    }
+  }
+  for (int w = 0; w < 6; ++w) acc.wall_force[w] += wall_force[w];
+  for (int a = 0; a < 3; ++a) acc.love_weber[a] += love_weber[a];
+  acc.contact_work += contact_work;
+  acc.pair_contacts += pair_contacts;
+  acc.capped += capped;
+}
+
+// The frictional pass over contacts [begin, end), in chunks (kLaneChunk): normal parts, the
+// pairs' springs in lanes, then the sums in the list's order (each contact's normal force and
+// stiffness, then its spring's force, torques and stiffness, as one contact at a time did).
+template <class Law>
+void frictional_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
+                      const std::vector<double>& rho_local, const typename Law::template Params<double>& params,
+                      double viscous, double dt, long step, std::size_t begin, std::size_t end,
+                      ForceSums& acc, const std::vector<char>* hidden, const FrictionInputs& fr,
+                      std::vector<Spring>& springs, std::vector<laws::StateSlot>* states) {
+  const Eigen::Vector3d L_box = box.size();
+  if (!acc.scratch) acc.scratch = std::make_unique<FrictionScratch>();
+  TangentialLanes& lanes = acc.scratch->lanes;
+  auto& rows = acc.scratch->rows;
+  ForceTorque* const ft = acc.ft.data();
   double* const ko = acc.stiffness.data();
   std::array<double, 6> wall_force{};
   std::array<double, 3> love_weber{};
@@ -294,156 +473,123 @@ void force_range(Particles& p, const Box& box, std::vector<Contact>& contacts,
   std::array<std::array<double, 3>, 6> wall_shear{};
   int pair_contacts = 0;
   long capped = 0;
-  for (std::size_t ci = begin; ci < end; ++ci) {
-    auto& c = contacts[ci];
-    const int i = c.i;
-    Eigen::Vector3d n;  // unit normal, from i towards j (or the wall)
-    double branch_len, rho = 0.0;
-    laws::ContactGeometry<double> g;
-    int axis = -1;
-    Eigen::Vector3d d;
-    if (c.j >= 0) {
-      d = branch_vector(p, L_box, c);
-      const double d2 = d.squaredNorm(), reach = p.r[i] + p.r[c.j];
-      // A pair certainly apart (by more than the root's rounding) of a law whose force vanishes
-      // there, radii fixed: no root. Its work adds 0 unless it just opened; the squared distance
-      // is kept for the trapezoid of the step it closes (last_overlap).
-      if constexpr (laws::free_when_open<Law>()) {
-        if (!hidden && d2 > reach * reach * (1.0 + 1e-12)) {
-          auto& h = c.history;
-          if (h.last == ContactHistory::Last::overlap && h.last_force != 0.0)
-            contact_work += 0.5 * (0.0 + h.last_force) * ((reach - std::sqrt(d2)) - h.last_delta);
-          h.last = ContactHistory::Last::distance_sq;
-          h.last_delta = d2;
-          h.last_force = 0.0;
-          if constexpr (Friction) (*springs)[ci] = {};  // an open contact loses its spring
-          continue;
+  for (std::size_t chunk = begin; chunk < end; chunk += kLaneChunk) {
+    const std::size_t chunk_end = std::min(end, chunk + kLaneChunk);
+    int row_count = 0, lane_count = 0;
+    // 1. Normal parts; the springs' inputs into the lanes (pairs) or taken now (walls).
+    for (std::size_t ci = chunk; ci < chunk_end; ++ci) {
+      auto& c = contacts[ci];
+      ChunkRow& r = rows[row_count];
+      r.has_work = false;
+      NormalPart<Law> np;
+      const bool touching = normal_part<Law, true>(
+          p, box, L_box, c, ci, rho_local, params, viscous, dt, step, hidden, &springs, states, capped,
+          [&](double w) {
+            r.work = w;
+            r.has_work = true;
+          },
+          np);
+      if (!touching) {
+        if (r.has_work && r.work != 0.0) {  // a 0 adds nothing to the sum
+          r.touching = false;
+          ++row_count;
         }
-      }
-      branch_len = std::sqrt(d2);  // d.norm(), bit for bit
-      g.delta = reach - branch_len;  // laws::pair_geometry's, as it computes it
-    } else {  // wall: mirror rule
-      const WallSide ws = wall_side(p, box, c);
-      axis = ws.axis;
-      n = ws.n;
-      g = laws::wall_geometry(p.r[i], ws.gap);
-      if constexpr (Law::reads_rho) rho = rho_local[i];
-      branch_len = ws.gap;
-    }
-    // Apart, and not taken above (a wall, volume-conserving radii, a pair within rounding of
-    // touching): a law whose force vanishes there (free_when_open) is not called, nor is the
-    // normal or r* computed (two divisions); the bookkeeping is the general path's for a
-    // force of 0.
-    if constexpr (laws::free_when_open<Law>()) {
-      if (!(g.delta > 0.0)) {
-        if (c.history.last != ContactHistory::Last::none)
-          contact_work += (c.j >= 0 ? 0.5 : 0.25) * (0.0 + c.history.last_force) *
-                          (g.delta - last_overlap(p, c));
-        c.history.last = ContactHistory::Last::overlap;
-        c.history.last_delta = g.delta;
-        c.history.last_force = 0.0;
-        if constexpr (Friction) (*springs)[ci] = {};  // an open contact loses its spring
         continue;
       }
-    }
-    if (c.j >= 0) {
-      g = laws::pair_geometry(p.r[i], p.r[c.j], branch_len);
-      n = d / branch_len;
-      if constexpr (Law::reads_rho) rho = 0.5 * (rho_local[i] + rho_local[c.j]);
-    }
-    // A contact hidden behind another of its particle's (volume-conserving radii only) touches
-    // nothing: the geometry of the cut particle says so.
-    if (hidden && (*hidden)[ci]) g.delta = std::min(g.delta, 0.0);
-    const double delta = g.delta;
-    State state{};
-    if constexpr (kStateful) state = laws::load_state<State>((*states)[ci]);
-    const auto o = Law::evaluate(g, rho, params, state);
-    if constexpr (kStateful) laws::store_state((*states)[ci], state);
-    double force = o.force;
-    const double k = o.critical_stiffness;
-    capped += o.rho_capped;
-    // Work done on the contact (stored elastically or dissipated plastically), trapezoid in
-    // delta; a wall contact is half of its mirror pair (delta = 2 delta_w).
-    if (c.history.last != ContactHistory::Last::none)
-      contact_work += (c.j >= 0 ? 0.5 : 0.25) * (force + c.history.last_force) *
-                      (delta - last_overlap(p, c));
-    c.history.last = ContactHistory::Last::overlap;
-    c.history.last_delta = delta;
-    c.history.last_force = force;
-    if (force <= 0.0 && delta <= 0.0) {
-      if constexpr (Friction) (*springs)[ci] = {};  // an open contact loses its spring
-      continue;
-    }
-    // Overlaps beyond 1.5 R (centres nearly crossing) only come from an unstable step. A
-    // volume-conserving particle (hidden != null) is cut deeper, its free radius growing where it
-    // is free: near rho 0.98 in a die a wall plane comes to 0.25 R of the centre (delta = 1.5 R)
-    // smoothly, the radii and the kinetic energy steady (bench/logs/vc-dem-2026-12-16.txt);
-    // there the limit is the centre at 0.05 R of the plane.
-    const double limit = hidden ? 1.9 : 1.5;
-    const double r_small = std::min(p.r[i], c.j >= 0 ? p.r[c.j] : p.r[i]);  // R of delta/R below
-    if (delta > limit * r_small || !std::isfinite(force))
-      throw SimulationError(fmt::format(
-          "step {}: contact {}-{}{} has overlap delta/R = {:.3f} (R the smaller radius) and force {:.3g} N (stiffness {:.3g} "
-          "N/m, dt {:.3g} s): the run is unstable; lower dt_safety or the strain per step",
-          step, p.original[i], c.j >= 0 ? std::to_string(p.original[c.j]) : "wall" + std::to_string(-c.j - 1),
-          // which periodic image of the partner, when it is not the particle itself
-          c.shift == std::array<int, 3>{0, 0, 0}
-              ? std::string()
-              : fmt::format(" (image {},{},{})", c.shift[0], c.shift[1], c.shift[2]),
-          delta / r_small, force, k, dt));
-    if (viscous > 0 && c.j >= 0 && delta > 0) {  // viscous normal damping, fraction of critical
-      const double m_eff = p.m[i] * p.m[c.j] / (p.m[i] + p.m[c.j]);
-      const double vn = (p.v[c.j] - p.v[i]).dot(n);
-      force = std::max(0.0, force - 2.0 * viscous * std::sqrt(m_eff * k) * vn);
-    }
-    if constexpr (Friction) {
-      add3(ft[i], 0, -force * n);
-    } else {
-      fo[i] -= force * n;
-    }
-    ko[i] += k;
-    if (c.j >= 0) {
-      if constexpr (Friction) {
-        add3(ft[c.j], 0, force * n);
-      } else {
-        fo[c.j] += force * n;
+      r.touching = true;
+      r.i = c.i;
+      r.j = c.j;
+      r.axis = np.axis;
+      r.n = np.n;
+      r.force = np.force;
+      r.k = np.k;
+      r.branch_len = np.branch_len;
+      r.lane = -1;
+      ++row_count;
+      if (c.j < 0) {
+        r.wall = wall_tangential_piece<Law>(p, c, springs[ci], np.n, np.branch_len, np.g, np.state, np.force,
+                                            params, fr, np.axis);
+        if (r.wall.stiffness != 0.0) r.lane = kWallPiece;
+        r.lever_i = np.branch_len;
+        continue;
       }
-      ko[c.j] += k;
-      for (int a = 0; a < 3; ++a) love_weber[a] += force * n[a] * n[a] * branch_len;
-      if (force > 0) ++pair_contacts;
-    } else {
-      wall_force[-c.j - 1] += force;
-      love_weber[axis] += force * branch_len;
+      const double a = Law::contact_radius(np.g, params, np.state);
+      if (!(fr.mu_pair > 0.0 && np.force > 0.0) || !(laws::tangential_stiffness(fr.g_star, a) > 0.0)) {
+        springs[ci] = {};  // nothing to slide against, or no area: the spring is dropped
+        continue;
+      }
+      // To the middle of the overlap (as LAMMPS `granular`; the radical plane for equal radii).
+      r.lever_i = p.r[c.i] - 0.5 * np.g.delta;
+      r.lever_j = np.branch_len - r.lever_i;
+      const int l = r.lane = lane_count++;
+      const auto &si = p.vw[c.i], &sj = p.vw[c.j];  // (v, w) of each
+      for (int q = 0; q < 3; ++q) {
+        lanes.n[q][l] = np.n[q];
+        lanes.dv[q][l] = si[q] - sj[q];
+        lanes.wl[q][l] = r.lever_i * si[3 + q] + r.lever_j * sj[3 + q];
+        lanes.xi[q][l] = springs[ci][q];
+      }
+      lanes.D[l] = np.branch_len;
+      lanes.f_n[l] = np.force;
+      lanes.a[l] = a;
+      lanes.contact[l] = ci;
     }
-    if constexpr (Friction) {
-      const TangentialPiece t =
-          tangential_piece<Law>(p, c, (*springs)[ci], n, branch_len, g, state, force, params, fr, axis);
-      if (t.stiffness == 0.0) continue;
+    // 2. The pairs' springs.
+    tangential_lanes(lanes, lane_count, {fr.mu_pair, fr.g_star, fr.dt, fr.remap});
+    for (int l = 0; l < lane_count; ++l) springs[lanes.contact[l]] = {lanes.xi[0][l], lanes.xi[1][l], lanes.xi[2][l]};
+    // 3. The sums, contact by contact.
+    for (int k_row = 0; k_row < row_count; ++k_row) {
+      const ChunkRow& r = rows[k_row];
+      if (r.has_work) contact_work += r.work;
+      if (!r.touching) continue;
+      const int i = r.i;
+      const double force = r.force;
+      const Eigen::Vector3d& n = r.n;
+      add3(ft[i], 0, -force * n);
+      ko[i] += r.k;
+      if (r.j >= 0) {
+        add3(ft[r.j], 0, force * n);
+        ko[r.j] += r.k;
+        for (int a = 0; a < 3; ++a) love_weber[a] += force * n[a] * n[a] * r.branch_len;
+        if (force > 0) ++pair_contacts;
+      } else {
+        wall_force[-r.j - 1] += force;
+        love_weber[r.axis] += force * r.branch_len;
+      }
+      if (r.lane == -1) continue;
+      TangentialPiece t;
+      if (r.lane == kWallPiece) {
+        t = r.wall;
+      } else {
+        const int l = r.lane;
+        t.f = {lanes.f[0][l], lanes.f[1][l], lanes.f[2][l]};
+        t.nxf = {lanes.nxf[0][l], lanes.nxf[1][l], lanes.nxf[2][l]};
+        t.stiffness = lanes.stiffness[l];
+        t.work = lanes.work[l];
+        t.dissipated = lanes.dissipated[l];
+      }
       add3(ft[i], 0, t.f);
-      const Eigen::Vector3d nxf = n.cross(t.f);  // each torque is its lever times n x F_t
-      add3(ft[i], 3, t.lever_i * nxf);
+      add3(ft[i], 3, r.lever_i * t.nxf);
       ko[i] += t.stiffness;
       contact_work += t.work;
       friction_work += t.dissipated;
-      if (c.j >= 0) {
-        add3(ft[c.j], 0, -t.f);
-        add3(ft[c.j], 3, t.lever_j * nxf);
-        ko[c.j] += t.stiffness;
+      if (r.j >= 0) {
+        add3(ft[r.j], 0, -t.f);
+        add3(ft[r.j], 3, r.lever_j * t.nxf);
+        ko[r.j] += t.stiffness;
         // -F_t is the force on j, d = D n the branch vector: trace-free, the pressure keeps.
-        for (int a = 0; a < 3; ++a) love_weber[a] -= t.f[a] * n[a] * branch_len;
+        for (int a = 0; a < 3; ++a) love_weber[a] -= t.f[a] * n[a] * r.branch_len;
       } else {
-        for (int a = 0; a < 3; ++a) wall_shear[-c.j - 1][a] -= t.f[a];
+        for (int a = 0; a < 3; ++a) wall_shear[-r.j - 1][a] -= t.f[a];
       }
     }
   }
   for (int w = 0; w < 6; ++w) acc.wall_force[w] += wall_force[w];
   for (int a = 0; a < 3; ++a) acc.love_weber[a] += love_weber[a];
   acc.contact_work += contact_work;
-  if constexpr (Friction) {
-    for (int w = 0; w < 6; ++w)
-      for (int a = 0; a < 3; ++a) acc.wall_shear[w][a] += wall_shear[w][a];
-    acc.friction_work += friction_work;
-  }
+  for (int w = 0; w < 6; ++w)
+    for (int a = 0; a < 3; ++a) acc.wall_shear[w][a] += wall_shear[w][a];
+  acc.friction_work += friction_work;
   acc.pair_contacts += pair_contacts;
   acc.capped += capped;
 }
@@ -823,11 +969,15 @@ class Compaction {
     for (int t = 0; t < t_count; ++t) {
       sums_[t].reset(n, Friction, first[t]);
       try {
-        force_range<Law, Friction>(p_, box_, nb_.contacts, density_.rho(), params_,
-                                   opt_.viscous_damping, clock_.dt, clock_.step, nc * t / t_count,
-                                   nc * (t + 1) / t_count, sums_[t],
-                                   law_.volume_conserving ? &hidden_ : nullptr, fr_,
-                                   Friction ? &nb_.springs : nullptr, &nb_.states);
+        const std::size_t b = nc * t / t_count, e = nc * (t + 1) / t_count;
+        const auto* hidden = law_.volume_conserving ? &hidden_ : nullptr;
+        if constexpr (Friction) {
+          frictional_range<Law>(p_, box_, nb_.contacts, density_.rho(), params_, opt_.viscous_damping, clock_.dt,
+                                clock_.step, b, e, sums_[t], hidden, fr_, nb_.springs, &nb_.states);
+        } else {
+          frictionless_range<Law>(p_, box_, nb_.contacts, density_.rho(), params_, opt_.viscous_damping,
+                                  clock_.dt, clock_.step, b, e, sums_[t], hidden, &nb_.states);
+        }
       } catch (const std::exception& e) {
         errors[t] = e.what();
       }

@@ -94,6 +94,16 @@ T tangential_stiffness(const T& g_star, const T& a) {
   return T(8.0) * g_star * a;
 }
 
+// take ? a : b, for a double or a Jet. The kernel below picks with it instead of branching: every
+// quantity is computed and the result chosen, so that the engine can run it across contacts in
+// SIMD lanes (engine.cpp, tangential_lanes) and a contact's sliding, which changes from contact
+// to contact with no pattern, costs no mispredicted branch. The picked values are the same
+// bits as the branches'.
+template <class T>
+[[gnu::always_inline]] inline T pick(bool take, const T& a, const T& b) {
+  return take ? a : b;
+}
+
 // xi rotated into the plane of unit normal n, its length kept (Luding 2008, eq. 17).
 // inv_len2 = 1 / |xi|^2, taken by the caller from the stored spring alone (it does not wait for
 // n): the rescale then needs no division after n is known, which it is last of all.
@@ -101,22 +111,25 @@ template <class T>
 [[gnu::always_inline]] inline Vec3<T> rotate_into_plane(const Vec3<T>& xi, const Vec3<T>& n, const T& inv_len2) {
   using std::sqrt;
   const T along = dot3(xi, n);
-  Vec3<T> r{xi[0] - along * n[0], xi[1] - along * n[1], xi[2] - along * n[2]};
+  const Vec3<T> r{xi[0] - along * n[0], xi[1] - along * n[1], xi[2] - along * n[2]};
   // sqrt(old / new) = (1 - s)^(-1/2), s = along^2 / |xi|^2 the squared sine of the spring's tilt
   // out of the plane. A step tilts a contact by little: for s < 1e-4 the series to s^3 is the
-  // root to within 35 s^4 / 128 < 3e-17, below one rounding, with no division or root (and a
-  // branch the predictor gets right: the other side is a contact turned by 0.01 rad in a step).
+  // root to within 35 s^4 / 128 < 3e-17, below one rounding; the root is for a contact turned by
+  // more than 0.01 rad in a step.
   const T s = along * along * inv_len2;
-  T scale;
-  if (scalar_of(s) < 1e-4) {
-    scale = T(1.0) + s * (T(0.5) + s * (T(0.375) + s * T(0.3125)));
-  } else {
-    const T new_len2 = dot3(r, r);
-    // xi along n (a 90 degree turn in one step): no direction left in the plane, the spring is lost.
-    if (!(scalar_of(new_len2) > 0.0)) return {T(0.0), T(0.0), T(0.0)};
-    scale = sqrt(T(1.0) / (inv_len2 * new_len2));
-  }
-  return {r[0] * scale, r[1] * scale, r[2] * scale};
+  const bool small = scalar_of(s) < 1e-4;
+  const T series = T(1.0) + s * (T(0.5) + s * (T(0.375) + s * T(0.3125)));
+  const T new_len2 = dot3(r, r);
+  const T root = sqrt(T(1.0) / (inv_len2 * new_len2));
+  // xi along n (a 90 degree turn in one step): no direction left in the plane, the spring is
+  // lost. "Along n" to within 1e-12 of its length: below that, r is the rounding of xi - along n,
+  // not a direction in the plane: rescaled to |xi|, it stood out of the plane
+  // (tests/dem/test_tangential_lanes.cpp checks the force lies in it).
+  const bool lost = !small && !(scalar_of(new_len2 * inv_len2) > 1e-24);
+  const T scale = pick(small, series, root);
+  Vec3<T> out;
+  for (int c = 0; c < 3; ++c) out[c] = pick(lost, T(0.0), r[c] * scale);
+  return out;
 }
 
 // One step: n the current unit normal, du the relative displacement increment of i w.r.t. j
@@ -129,45 +142,48 @@ template <class T>
                                                              const T& a, const TangentialParams<T>& p,
                                                              TangentialState<T>& s) {
   using std::sqrt;
-  TangentialOutput<T> out{{T(0.0), T(0.0), T(0.0)}, T(0.0), T(0.0), T(0.0), false};
+  const T zero(0.0);
   const T k = tangential_stiffness(p.g_star, a);
   // No contact area or no normal force: no spring, nothing to slide against (the history is
   // dropped, as a contact that opens loses it).
-  if (!(scalar_of(k) > 0.0) || !(scalar_of(f_n) > 0.0)) {
-    s.xi = {T(0.0), T(0.0), T(0.0)};
-    return out;
-  }
-  out.stiffness = k;
+  const bool on = (scalar_of(k) > 0.0) & (scalar_of(f_n) > 0.0);
   const T limit = p.mu * f_n;  // Coulomb: |F_t| <= mu F_n
   const T xi_max = limit / k;  // the spring length on the Coulomb cone, mu F_n / k
   const T len2_stored = dot3(s.xi, s.xi);
-  Vec3<T> xi = s.xi;  // a new contact's spring (0) has no plane to leave
-  if (scalar_of(len2_stored) > 0.0) xi = rotate_into_plane(s.xi, n, T(1.0) / len2_stored);
+  // A new contact's spring (0) has no plane to leave.
+  const bool has_plane = scalar_of(len2_stored) > 0.0;
+  const Vec3<T> turned = rotate_into_plane(s.xi, n, T(1.0) / len2_stored);
+  Vec3<T> xi, du_t;
+  for (int c = 0; c < 3; ++c) xi[c] = pick(has_plane, turned[c], s.xi[c]);
   const Vec3<T> xi_start = xi;
   const T du_n = dot3(du, n);
-  Vec3<T> du_t;
   for (int c = 0; c < 3; ++c) {
     du_t[c] = du[c] - du_n * n[c];
     xi[c] += du_t[c];
   }
 
   const T len2 = dot3(xi, xi);
-  // Squared, so that a sticking spring needs no square root; against xi_max, which was ready
-  // before the spring was, so that only the root and one division follow the test.
-  if (scalar_of(len2) > scalar_of(xi_max * xi_max)) {
-    const T len = sqrt(len2);
-    const T scale = xi_max / len;
-    for (auto& c : xi) c *= scale;
-    // The slip is the part of the trial spring that did not stay elastic; the force along it
-    // is mu F_n, so that is the work turned into heat.
-    out.dissipated = limit * (len - xi_max);
-    out.sliding = true;
+  // Squared, against xi_max, which was ready before the spring was.
+  const bool slides = scalar_of(len2) > scalar_of(xi_max * xi_max);
+  const T len = sqrt(len2);
+  const T scale = pick(slides, xi_max / len, T(1.0));
+  for (auto& c : xi) c *= scale;
+  // The slip is the part of the trial spring that did not stay elastic; the force along it
+  // is mu F_n, so that is the work turned into heat.
+  const T dissipated = pick(slides, limit * (len - xi_max), zero);
+
+  TangentialOutput<T> out;
+  for (int c = 0; c < 3; ++c) {
+    s.xi[c] = pick(on, xi[c], zero);
+    out.force[c] = pick(on, -k * xi[c], zero);
   }
-  s.xi = xi;
+  out.stiffness = pick(on, k, zero);
+  out.dissipated = pick(on, dissipated, zero);
   s.dissipated += out.dissipated;
-  for (int c = 0; c < 3; ++c) out.force[c] = -k * xi[c];
   // -0.5 (F_start + F_end).du_t with F = -k xi: exact while the spring sticks at constant k.
-  out.work = T(0.5) * k * dot3(Vec3<T>{xi_start[0] + xi[0], xi_start[1] + xi[1], xi_start[2] + xi[2]}, du_t);
+  out.work = pick(on, T(0.5) * k * dot3(Vec3<T>{xi_start[0] + xi[0], xi_start[1] + xi[1], xi_start[2] + xi[2]}, du_t),
+                  zero);
+  out.sliding = on & slides;
   return out;
 }
 

@@ -1,0 +1,39 @@
+#include "dem/engine/tangential_lanes.hpp"
+
+#include "dem/laws/tangential.hpp"
+
+namespace densa::engine {
+
+// One clone for each vector width on x86-64 (GCC); the loader picks the widest the processor has.
+// Elsewhere, the compiler's default vectors. No `omp simd`:
+// it keeps the kernel's small arrays in memory, one per lane; left to itself GCC takes them apart
+// and vectorizes the loop (checked with -fopt-info-vec), since this file is built without
+// trapping floating point: both sides of a pick may be computed.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+[[gnu::target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")]]
+#endif
+void tangential_lanes(TangentialLanes& L, int count, const LaneInputs& in) {
+  const double dt = in.dt, m0 = in.remap[0], m1 = in.remap[1], m2 = in.remap[2];
+  for (int l = 0; l < count; ++l) {
+    const double n0 = L.n[0][l], n1 = L.n[1][l], n2 = L.n[2][l], D = L.D[l];
+    const double w0 = L.wl[0][l], w1 = L.wl[1][l], w2 = L.wl[2][l];
+    // (v_i - v_j + wl x n) dt + remap D n
+    const laws::Vec3<double> du{(L.dv[0][l] + (w1 * n2 - w2 * n1)) * dt + m0 * D * n0,
+                                (L.dv[1][l] + (w2 * n0 - w0 * n2)) * dt + m1 * D * n1,
+                                (L.dv[2][l] + (w0 * n1 - w1 * n0)) * dt + m2 * D * n2};
+    laws::TangentialState<double> s{{L.xi[0][l], L.xi[1][l], L.xi[2][l]}, 0.0};
+    const auto o = laws::tangential<double>({n0, n1, n2}, du, L.f_n[l], L.a[l], {in.mu, in.g_star}, s);
+    for (int c = 0; c < 3; ++c) {
+      L.xi[c][l] = s.xi[c];
+      L.f[c][l] = o.force[c];
+    }
+    L.nxf[0][l] = n1 * o.force[2] - n2 * o.force[1];
+    L.nxf[1][l] = n2 * o.force[0] - n0 * o.force[2];
+    L.nxf[2][l] = n0 * o.force[1] - n1 * o.force[0];
+    L.stiffness[l] = kTangentialModeFactor * o.stiffness;
+    L.work[l] = o.work;
+    L.dissipated[l] = o.dissipated;
+  }
+}
+
+}  // namespace densa::engine
