@@ -7,6 +7,9 @@
 #include <cstring>
 #include <filesystem>
 #include <malloc.h>
+#include <cstdlib>
+#include <cstdint>
+#include <sys/mman.h>
 #include <string>
 #include <unistd.h>
 #include <vector>
@@ -30,6 +33,29 @@ int hand_over(int argc, char** argv) {
   return 4;
 }
 
+// The heap in 2 MB pages where the kernel offers them (transparent huge pages in "madvise"
+// mode, Debian's default): the first touch of a 2 MB page is one fault where 512 small pages
+// are 512 (4 MB: 0.3 ms against 10 ms on this VM). The heap's top is moved to a 2 MB boundary
+// by a block that is kept and never touched (no memory, only addresses), and the 8 MB beyond it
+// are marked. Without huge pages nothing changes.
+void heap_in_huge_pages() {
+  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  mallopt(M_TOP_PAD, 8 << 20);  // each extension of the heap 8 MB beyond what was asked
+  void* probe = std::malloc(kHuge);  // where the top starts (the heap grows by it and the pad)
+  if (!probe) return;
+  const auto start = reinterpret_cast<std::uintptr_t>(probe);
+  // Past the probe's end, where malloc wrote the next chunk's header: a 2 MB range with one
+  // small page touched already stays in small pages.
+  const auto lo = (start + kHuge + 64 + kHuge - 1) & ~(kHuge - 1);
+  std::free(probe);
+  // [start, lo): kept for the process's life, so that the next blocks start at lo (volatile:
+  // a block that is never read is otherwise not allocated at all).
+  [[maybe_unused]] static void* volatile filler = nullptr;
+  filler = std::malloc(lo - start - 32);
+  const auto hi = reinterpret_cast<std::uintptr_t>(sbrk(0)) & ~(kHuge - 1);
+  if (hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -41,6 +67,7 @@ int main(int argc, char** argv) {
   // before, so a large run's peak memory does not move.
   mallopt(M_MMAP_THRESHOLD, 4 << 20);
   mallopt(M_TRIM_THRESHOLD, 8 << 20);
+  heap_in_huge_pages();
   if (argc > 1)
     for (const auto& c : densa::apps::kFitCommands)
       if (std::strcmp(argv[1], c.name) == 0) return hand_over(argc, argv);
