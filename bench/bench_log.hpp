@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <fmt/format.h>
+#include <filesystem>
 #include <fstream>
 #include <sched.h>
 #include <string>
@@ -108,7 +109,9 @@ class BenchLog {
   // Writes <dir>/<stem>-<date>.txt and returns its path.
   std::string write(const std::string& dir, const std::string& stem) {
     processor_speeds("end");
-    const std::string file = fmt::format("{}/{}-{}.txt", dir, stem, date_);
+    // A log of the same bench and day is kept: this one is <stem>-<date>-2.txt, -3, ...
+    std::string file = fmt::format("{}/{}-{}.txt", dir, stem, date_);
+    for (int k = 2; std::filesystem::exists(file); ++k) file = fmt::format("{}/{}-{}-{}.txt", dir, stem, date_, k);
     std::ofstream(file) << text_;
     std::printf("written %s\n", file.c_str());
     return file;

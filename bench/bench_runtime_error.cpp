@@ -183,6 +183,6 @@ int main(int argc, char** argv) {
   out("# max_dev: largest relative deviation of szz from the (mean) reference over rho 0.6-0.95 "
       "(400 periodic: 0.7-0.95, unjammed below); "
       "seed_spread: largest deviation of one seed's reference from the mean reference\n");
-  log.write(dir, "runtime-error");
-  io::plot(fmt::format("{}/runtime-error-{}.png", dir, log.date()), spec);
+  const std::string written = log.write(dir, "runtime-error");
+  io::plot(written.substr(0, written.size() - 4) + ".png", spec);  // beside its log, same name
 }
