@@ -10,6 +10,17 @@ import time
 import numpy as np
 
 
+def new_log_path(folder, stem):
+    """<folder>/<stem>.txt, or <stem>-2.txt, -3, ... when a log of that name exists: an earlier
+    run's log of the same day is kept, not overwritten."""
+    path = os.path.join(folder, stem + ".txt")
+    k = 2
+    while os.path.exists(path):
+        path = os.path.join(folder, "%s-%d.txt" % (stem, k))
+        k += 1
+    return path
+
+
 def find_exe(path, name):
     """PATH if given and executable, else NAME on PATH; None when neither."""
     exe = path or shutil.which(name)
