@@ -216,7 +216,6 @@ struct FrictionInputs {
   std::array<double, 3> remap{};    // 1/lambda - 1 of each axis's last affine remap (periodic)
 };
 
-
 // What the sums get from a contact's tangential spring: F_t on i (-F_t on j), n x F_t (each
 // torque is its lever times it), the stiffness each body sees, the work and friction work.
 struct TangentialPiece {

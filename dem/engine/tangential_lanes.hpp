@@ -13,7 +13,7 @@ namespace densa::engine {
 // mode's stiffness over the mass is k_t (1/m + r^2/I) = 3.5 k_t / m.
 inline constexpr double kTangentialModeFactor = 1.0 + 1.0 / 0.4;
 
-// Contacts a chunk holds: its lanes' arrays (about 30 kB) stay in the first-level cache.
+// Contacts a chunk holds: its lanes' arrays take about 26 kB (chunks of 64 were no faster).
 inline constexpr int kLaneChunk = 128;
 
 // A frictional pair contact's spring inputs and results, struct of arrays (one lane each).
