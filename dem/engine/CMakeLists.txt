@@ -9,7 +9,7 @@ target_link_libraries(densa_engine PUBLIC densa_common densa_io densa_voronoi fm
 target_compile_options(densa_engine PRIVATE -fno-math-errno)
 # The tangential springs' lanes: without trapping floating point (Densa never unmasks the
 # exceptions) the compiler may compute both sides of a pick and choose, which the loop needs to
-# become SIMD; without fused multiply-adds its AVX clones round as the SSE2 one and the scalar
+# become SIMD; without fused multiply-adds its AVX copies round as the SSE2 one and the scalar
 # kernel do. Neither changes a bit. Both stay off the rest of the engine: no trapping math on
 # engine.cpp made the frictionless bench scene 5 % slower (three alternated pinned runs).
 set_source_files_properties(tangential_lanes.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-ffp-contract=off")

@@ -2,18 +2,21 @@
 
 #include "dem/laws/tangential.hpp"
 
+#include <vector>
+
 namespace densa::engine {
 
-// One clone for each vector width on x86-64 (GCC); the loader picks the widest the processor has.
-// Elsewhere, the compiler's default vectors. No `omp simd`:
-// it keeps the kernel's small arrays in memory, one per lane; left to itself GCC takes them apart
-// and vectorizes the loop (checked with -fopt-info-vec), since this file is built without
-// trapping floating point: both sides of a pick may be computed.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-[[gnu::target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")]]
-#endif
-void tangential_lanes(TangentialLanes& L, int count, const LaneInputs& in) {
-  const double dt = in.dt, m0 = in.remap[0], m1 = in.remap[1], m2 = in.remap[2];
+namespace {
+
+// The loop, inlined into one copy for each vector width: the copies differ in instructions,
+// not in arithmetic. No `omp simd`: it keeps the kernel's small arrays in memory, one per lane;
+// left to itself GCC takes them apart and vectorizes the loop (checked with -fopt-info-vec),
+// since this file is built without trapping floating point: both sides of a pick may be
+// computed.
+[[gnu::always_inline]] inline void lanes_loop(TangentialLanes& L, int count, const LaneInputs& in) {
+  // Read once, before the loop: read in it, they could alias the lanes' stores as far as the
+  // compiler knows, and the loop would not vectorize.
+  const double dt = in.dt, mu = in.mu, g_star = in.g_star, m0 = in.remap[0], m1 = in.remap[1], m2 = in.remap[2];
   for (int l = 0; l < count; ++l) {
     const double n0 = L.n[0][l], n1 = L.n[1][l], n2 = L.n[2][l], D = L.D[l];
     const double w0 = L.wl[0][l], w1 = L.wl[1][l], w2 = L.wl[2][l];
@@ -22,7 +25,7 @@ void tangential_lanes(TangentialLanes& L, int count, const LaneInputs& in) {
                                 (L.dv[1][l] + (w2 * n0 - w0 * n2)) * dt + m1 * D * n1,
                                 (L.dv[2][l] + (w0 * n1 - w1 * n0)) * dt + m2 * D * n2};
     laws::TangentialState<double> s{{L.xi[0][l], L.xi[1][l], L.xi[2][l]}, 0.0};
-    const auto o = laws::tangential<double>({n0, n1, n2}, du, L.f_n[l], L.a[l], {in.mu, in.g_star}, s);
+    const auto o = laws::tangential<double>({n0, n1, n2}, du, L.f_n[l], L.a[l], {mu, g_star}, s);
     for (int c = 0; c < 3; ++c) {
       L.xi[c][l] = s.xi[c];
       L.f[c][l] = o.force[c];
@@ -34,6 +37,37 @@ void tangential_lanes(TangentialLanes& L, int count, const LaneInputs& in) {
     L.work[l] = o.work;
     L.dissipated[l] = o.dissipated;
   }
+}
+
+void lanes_baseline(TangentialLanes& L, int count, const LaneInputs& in) { lanes_loop(L, count, in); }
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define DENSA_LANE_WIDTHS 1
+[[gnu::target("arch=x86-64-v3")]] void lanes_avx2(TangentialLanes& L, int count, const LaneInputs& in) {
+  lanes_loop(L, count, in);
+}
+[[gnu::target("arch=x86-64-v4")]] void lanes_avx512(TangentialLanes& L, int count, const LaneInputs& in) {
+  lanes_loop(L, count, in);
+}
+#endif
+
+}  // namespace
+
+std::vector<LaneVariant> tangential_lanes_variants() {
+  std::vector<LaneVariant> v;
+#ifdef DENSA_LANE_WIDTHS
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("x86-64-v4")) v.push_back({"AVX-512 (x86-64-v4)", lanes_avx512});
+  if (__builtin_cpu_supports("x86-64-v3")) v.push_back({"AVX2 (x86-64-v3)", lanes_avx2});
+  v.push_back({"SSE2 (x86-64)", lanes_baseline});
+#else
+  v.push_back({"the compiler's default", lanes_baseline});
+#endif
+  return v;
+}
+
+void tangential_lanes(TangentialLanes& lanes, int count, const LaneInputs& in) {
+  static const LaneVariant::Fn widest = tangential_lanes_variants().front().run;
+  widest(lanes, count, in);
 }
 
 }  // namespace densa::engine

@@ -6,6 +6,7 @@
 // multiply-add (the source is built with -ffp-contract=off) and picks for branches.
 #include <array>
 #include <cstddef>
+#include <vector>
 
 namespace densa::engine {
 
@@ -38,8 +39,17 @@ struct LaneInputs {
 
 // The springs of lanes [0, count): the contact point's displacement since the last step
 // (translation; rotation about each centre at its lever; the periodic cell's affine remap of
-// the branch vector, d_before - d_after), then the kernel at the law's contact radius. Built
-// for the machine's widest vectors (AVX-512, AVX2 or SSE2), chosen when the program loads.
+// the branch vector, d_before - d_after), then the kernel at the law's contact radius. Runs
+// the widest variant the processor has (on x86-64 AVX-512, AVX2 or SSE2, the same bits).
 void tangential_lanes(TangentialLanes& lanes, int count, const LaneInputs& in);
+
+// Every variant this processor can run, widest first: the tests hold each against the scalar
+// kernel.
+struct LaneVariant {
+  using Fn = void (*)(TangentialLanes&, int, const LaneInputs&);
+  const char* name;
+  Fn run;
+};
+std::vector<LaneVariant> tangential_lanes_variants();
 
 }  // namespace densa::engine

@@ -24,6 +24,12 @@ Eigen::Vector3d unit(std::mt19937_64& rng) {
 }  // namespace
 
 TEST_CASE("Tangential lanes: every lane is the scalar kernel's contact, bit for bit", "[dem][friction][lanes]") {
+  // Every vector width this processor runs (on x86-64: AVX-512, AVX2, SSE2), each on the same
+  // contacts; the run takes the widest.
+  const auto variants = tangential_lanes_variants();
+  REQUIRE(!variants.empty());
+  for (const auto& variant : variants) {
+  INFO("variant " << variant.name);
   std::mt19937_64 rng(12);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const LaneInputs in{0.3, 20e9, 2e-8, {1e-6, -2e-6, 3e-7}};
@@ -55,7 +61,7 @@ TEST_CASE("Tangential lanes: every lane is the scalar kernel's contact, bit for 
       L.a[l] = 1e-6 * (0.5 + u(rng));
     }
     const TangentialLanes before = L;
-    tangential_lanes(L, count, in);
+    variant.run(L, count, in);
     for (int l = 0; l < count; ++l) {
       const Eigen::Vector3d n(before.n[0][l], before.n[1][l], before.n[2][l]);
       const Eigen::Vector3d dv(before.dv[0][l], before.dv[1][l], before.dv[2][l]);
@@ -100,4 +106,30 @@ TEST_CASE("Tangential lanes: every lane is the scalar kernel's contact, bit for 
   }
   // Every branch of the kernel was taken.
   for (int k = 0; k < 6; ++k) CHECK(kinds[k] > 20);
+  }
+}
+
+TEST_CASE("Tangential lanes: the run takes the widest variant", "[dem][friction][lanes]") {
+  // The same contacts through tangential_lanes and through the first variant: the same bits
+  // (and, on x86-64 GCC builds, three variants where the processor has AVX-512).
+  TangentialLanes a{}, b{};
+  for (int l = 0; l < 16; ++l) {
+    for (int c = 0; c < 3; ++c) {
+      a.n[c][l] = c == 2 ? 1.0 : 0.0;
+      a.dv[c][l] = 1e-3 * (l + 1) * (c == 0 ? 1.0 : -0.5);
+      a.xi[c][l] = c == 1 ? 1e-10 * l : 0.0;
+    }
+    a.D[l] = 2e-4;
+    a.f_n[l] = 1e-4 * (l + 1);
+    a.a[l] = 1e-6;
+  }
+  b = a;
+  const LaneInputs in{0.3, 20e9, 1e-8, {0.0, 0.0, 0.0}};
+  tangential_lanes(a, 16, in);
+  tangential_lanes_variants().front().run(b, 16, in);
+  for (int l = 0; l < 16; ++l)
+    for (int c = 0; c < 3; ++c) {
+      CHECK(a.f[c][l] == b.f[c][l]);
+      CHECK(a.xi[c][l] == b.xi[c][l]);
+    }
 }
