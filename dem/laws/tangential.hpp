@@ -1,6 +1,7 @@
 #pragma once
 // Tangential contact with history: a Mindlin-type linear elastic spring with Coulomb sliding,
-// integrated incrementally (issue #13; the engine integration comes separately).
+// integrated incrementally (issue #13). The engine runs it for each wall contact as it comes
+// and across the pair contacts in SIMD lanes (dem/engine/tangential_lanes.cpp).
 //
 //   k_t = 8 G* a,   1/G* = 2 (2 - nu_i)(1 + nu_i)/E_i + 2 (2 - nu_j)(1 + nu_j)/E_j
 //   each step:  xi <- rotate(xi, n)  (into the current contact plane, length kept)
