@@ -14,6 +14,7 @@
 
 #include "bench/bench_log.hpp"
 #include "dem/engine/engine.hpp"
+#include "dem/engine/tangential_lanes.hpp"
 
 using namespace densa;
 
@@ -34,6 +35,9 @@ int main(int argc, char** argv) {
                                   "0.45 to 0.72, strain 5e-5 a step, 1 thread; seed 1",
                                   n));
   auto out = [&](const std::string& s) { log.out(s); };
+  // The frictional run's cost depends on the vector width the tangential lanes run at.
+  out(fmt::format("# tangential lanes: {} (the widest of this processor's variants)\n",
+                  engine::tangential_lanes_variants().front().name));
   const Material copper{"copper", 500e6, 3.33, 120e9, 0.34, 8960, "bench"};
   engine::PackOptions po;
   po.count = n;
