@@ -36,8 +36,8 @@ int main(int argc, char** argv) {
                                   n));
   auto out = [&](const std::string& s) { log.out(s); };
   // The frictional run's cost depends on the vector width the tangential lanes run at.
-  out(fmt::format("# tangential lanes: {} (the widest of this processor's variants)\n",
-                  engine::tangential_lanes_variants().front().name));
+  out(fmt::format("# tangential lanes: {} (the widest of this processor's: {}; DENSA_LANES picks another)\n",
+                  engine::tangential_lanes_in_use().name, engine::tangential_lanes_variants().front().name));
   const Material copper{"copper", 500e6, 3.33, 120e9, 0.34, 8960, "bench"};
   engine::PackOptions po;
   po.count = n;

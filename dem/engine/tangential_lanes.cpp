@@ -2,6 +2,10 @@
 
 #include "dem/laws/tangential.hpp"
 
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
 #include <vector>
 
 namespace densa::engine {
@@ -56,18 +60,37 @@ std::vector<LaneVariant> tangential_lanes_variants() {
   std::vector<LaneVariant> v;
 #ifdef DENSA_LANE_WIDTHS
   __builtin_cpu_init();
-  if (__builtin_cpu_supports("x86-64-v4")) v.push_back({"AVX-512 (x86-64-v4)", lanes_avx512});
-  if (__builtin_cpu_supports("x86-64-v3")) v.push_back({"AVX2 (x86-64-v3)", lanes_avx2});
-  v.push_back({"SSE2 (x86-64)", lanes_baseline});
+  if (__builtin_cpu_supports("x86-64-v4")) v.push_back({"avx512", "AVX-512 (x86-64-v4)", lanes_avx512});
+  if (__builtin_cpu_supports("x86-64-v3")) v.push_back({"avx2", "AVX2 (x86-64-v3)", lanes_avx2});
+  v.push_back({"sse2", "SSE2 (x86-64)", lanes_baseline});
 #else
-  v.push_back({"the compiler's default", lanes_baseline});
+  v.push_back({"default", "the compiler's default", lanes_baseline});
 #endif
   return v;
 }
 
+const LaneVariant& tangential_lanes_in_use() {
+  static const LaneVariant chosen = [] {
+    const auto variants = tangential_lanes_variants();
+    // DENSA_LANES names a narrower width to run (benchmarks of what a processor without the
+    // wider one would see); the results are the same bits at every width.
+    const char* want = std::getenv("DENSA_LANES");
+    if (!want || !*want) return variants.front();
+    std::string keys;
+    for (const auto& v : variants) {
+      if (std::strcmp(v.key, want) == 0) return v;
+      keys += (keys.empty() ? "" : ", ") + std::string(v.key);
+    }
+    std::fprintf(stderr, "densa: DENSA_LANES=%s is not one of this processor's lane widths (%s); running %s\n",
+                 want, keys.c_str(), variants.front().key);
+    return variants.front();
+  }();
+  return chosen;
+}
+
 void tangential_lanes(TangentialLanes& lanes, int count, const LaneInputs& in) {
-  static const LaneVariant::Fn widest = tangential_lanes_variants().front().run;
-  widest(lanes, count, in);
+  static const LaneVariant::Fn run = tangential_lanes_in_use().run;
+  run(lanes, count, in);
 }
 
 }  // namespace densa::engine

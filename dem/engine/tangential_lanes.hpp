@@ -40,16 +40,21 @@ struct LaneInputs {
 // The springs of lanes [0, count): the contact point's displacement since the last step
 // (translation; rotation about each centre at its lever; the periodic cell's affine remap of
 // the branch vector, d_before - d_after), then the kernel at the law's contact radius. Runs
-// the widest variant the processor has (on x86-64 AVX-512, AVX2 or SSE2, the same bits).
+// tangential_lanes_in_use() (on x86-64 AVX-512, AVX2 or SSE2, the same bits).
 void tangential_lanes(TangentialLanes& lanes, int count, const LaneInputs& in);
 
 // Every variant this processor can run, widest first: the tests hold each against the scalar
 // kernel.
 struct LaneVariant {
   using Fn = void (*)(TangentialLanes&, int, const LaneInputs&);
+  const char* key;   // avx512, avx2, sse2 (default off x86-64)
   const char* name;
   Fn run;
 };
 std::vector<LaneVariant> tangential_lanes_variants();
+
+// The variant a run uses: the widest, or the one the environment's DENSA_LANES names (a key
+// above; another value is said on stderr and the widest runs), fixed at first use.
+const LaneVariant& tangential_lanes_in_use();
 
 }  // namespace densa::engine
