@@ -406,6 +406,42 @@ template <class Law, bool Friction, class AddWork>
   return true;
 }
 
+// A range's scalar sums, in locals, not through `ForceSums` (whose stores the compiler cannot
+// keep in registers next to the force array's), added to it at the range's end.
+struct RangeSums {
+  std::array<double, 6> wall_force{};
+  std::array<double, 3> love_weber{};
+  double contact_work = 0.0;
+  int pair_contacts = 0;
+  long capped = 0;
+
+  // A touching contact's normal force F along n: -F n on i and F n on j (add_force(particle,
+  // vector) adds to its row), or F on the wall; its stiffness k on both; its share of the
+  // Love-Weber sum at branch length D.
+  template <class AddForce>
+  [[gnu::always_inline]] void add_normal(int i, int j, int axis, const Eigen::Vector3d& n, double force, double k,
+                                         double D, double* ko, AddForce&& add_force) {
+    add_force(i, -force * n);
+    ko[i] += k;
+    if (j >= 0) {
+      add_force(j, force * n);
+      ko[j] += k;
+      for (int a = 0; a < 3; ++a) love_weber[a] += force * n[a] * n[a] * D;
+      if (force > 0) ++pair_contacts;
+    } else {
+      wall_force[-j - 1] += force;
+      love_weber[axis] += force * D;
+    }
+  }
+  void add_into(ForceSums& acc) const {
+    for (int w = 0; w < 6; ++w) acc.wall_force[w] += wall_force[w];
+    for (int a = 0; a < 3; ++a) acc.love_weber[a] += love_weber[a];
+    acc.contact_work += contact_work;
+    acc.pair_contacts += pair_contacts;
+    acc.capped += capped;
+  }
+};
+
 // The frictionless pass over contacts [begin, end): each contact's normal part, added as it
 // comes.
 template <class Law>
@@ -414,41 +450,19 @@ void frictionless_range(Particles& p, const Box& box, std::vector<Contact>& cont
                         double viscous, double dt, long step, std::size_t begin, std::size_t end,
                         ForceSums& acc, const std::vector<char>* hidden, std::vector<laws::StateSlot>* states) {
   const Eigen::Vector3d L_box = box.size();
-  // Scalar sums in locals, not through `acc` (whose stores the compiler cannot keep in
-  // registers next to the force array's).
   Eigen::Vector3d* const fo = acc.f.data();
   double* const ko = acc.stiffness.data();
-  std::array<double, 6> wall_force{};
-  std::array<double, 3> love_weber{};
-  double contact_work = 0.0;
-  int pair_contacts = 0;
-  long capped = 0;
+  RangeSums sums;
   for (std::size_t ci = begin; ci < end; ++ci) {
     auto& c = contacts[ci];
     NormalPart<Law> np;
     if (!normal_part<Law, false>(p, box, L_box, c, ci, rho_local, params, viscous, dt, step, hidden, nullptr,
-                                 states, capped, [&](double w) { contact_work += w; }, np))
+                                 states, sums.capped, [&](double w) { sums.contact_work += w; }, np))
       continue;
-    const int i = c.i;
-    const double force = np.force, k = np.k;
-    const Eigen::Vector3d& n = np.n;
-    fo[i] -= force * n;
-    ko[i] += k;
-    if (c.j >= 0) {
-      fo[c.j] += force * n;
-      ko[c.j] += k;
-      for (int a = 0; a < 3; ++a) love_weber[a] += force * n[a] * n[a] * np.branch_len;
-      if (force > 0) ++pair_contacts;
-    } else {
-      wall_force[-c.j - 1] += force;
-      love_weber[np.axis] += force * np.branch_len;
-    }
+    sums.add_normal(c.i, c.j, np.axis, np.n, np.force, np.k, np.branch_len, ko,
+                    [&](int q, const Eigen::Vector3d& v) { fo[q] += v; });
   }
-  for (int w = 0; w < 6; ++w) acc.wall_force[w] += wall_force[w];
-  for (int a = 0; a < 3; ++a) acc.love_weber[a] += love_weber[a];
-  acc.contact_work += contact_work;
-  acc.pair_contacts += pair_contacts;
-  acc.capped += capped;
+  sums.add_into(acc);
 }
 
 // The frictional pass over contacts [begin, end), in chunks (kLaneChunk): normal parts, the
@@ -466,12 +480,9 @@ void frictional_range(Particles& p, const Box& box, std::vector<Contact>& contac
   auto& rows = acc.scratch->rows;
   ForceTorque* const ft = acc.ft.data();
   double* const ko = acc.stiffness.data();
-  std::array<double, 6> wall_force{};
-  std::array<double, 3> love_weber{};
-  double contact_work = 0.0, friction_work = 0.0;
+  RangeSums sums;
+  double friction_work = 0.0;
   std::array<std::array<double, 3>, 6> wall_shear{};
-  int pair_contacts = 0;
-  long capped = 0;
   for (std::size_t chunk = begin; chunk < end; chunk += kLaneChunk) {
     const std::size_t chunk_end = std::min(end, chunk + kLaneChunk);
     int row_count = 0, lane_count = 0;
@@ -482,7 +493,7 @@ void frictional_range(Particles& p, const Box& box, std::vector<Contact>& contac
       r.has_work = false;
       NormalPart<Law> np;
       const bool touching = normal_part<Law, true>(
-          p, box, L_box, c, ci, rho_local, params, viscous, dt, step, hidden, &springs, states, capped,
+          p, box, L_box, c, ci, rho_local, params, viscous, dt, step, hidden, &springs, states, sums.capped,
           [&](double w) {
             r.work = w;
             r.has_work = true;
@@ -539,22 +550,12 @@ void frictional_range(Particles& p, const Box& box, std::vector<Contact>& contac
     // 3. The sums, contact by contact.
     for (int k_row = 0; k_row < row_count; ++k_row) {
       const ChunkRow& r = rows[k_row];
-      if (r.has_work) contact_work += r.work;
+      if (r.has_work) sums.contact_work += r.work;
       if (!r.touching) continue;
       const int i = r.i;
-      const double force = r.force;
       const Eigen::Vector3d& n = r.n;
-      add3(ft[i], 0, -force * n);
-      ko[i] += r.k;
-      if (r.j >= 0) {
-        add3(ft[r.j], 0, force * n);
-        ko[r.j] += r.k;
-        for (int a = 0; a < 3; ++a) love_weber[a] += force * n[a] * n[a] * r.branch_len;
-        if (force > 0) ++pair_contacts;
-      } else {
-        wall_force[-r.j - 1] += force;
-        love_weber[r.axis] += force * r.branch_len;
-      }
+      sums.add_normal(i, r.j, r.axis, n, r.force, r.k, r.branch_len, ko,
+                      [&](int q, const Eigen::Vector3d& v) { add3(ft[q], 0, v); });
       if (r.lane == -1) continue;
       TangentialPiece t;
       if (r.lane == kWallPiece) {
@@ -570,27 +571,23 @@ void frictional_range(Particles& p, const Box& box, std::vector<Contact>& contac
       add3(ft[i], 0, t.f);
       add3(ft[i], 3, r.lever_i * t.nxf);
       ko[i] += t.stiffness;
-      contact_work += t.work;
+      sums.contact_work += t.work;
       friction_work += t.dissipated;
       if (r.j >= 0) {
         add3(ft[r.j], 0, -t.f);
         add3(ft[r.j], 3, r.lever_j * t.nxf);
         ko[r.j] += t.stiffness;
         // -F_t is the force on j, d = D n the branch vector: trace-free, the pressure keeps.
-        for (int a = 0; a < 3; ++a) love_weber[a] -= t.f[a] * n[a] * r.branch_len;
+        for (int a = 0; a < 3; ++a) sums.love_weber[a] -= t.f[a] * n[a] * r.branch_len;
       } else {
         for (int a = 0; a < 3; ++a) wall_shear[-r.j - 1][a] -= t.f[a];
       }
     }
   }
-  for (int w = 0; w < 6; ++w) acc.wall_force[w] += wall_force[w];
-  for (int a = 0; a < 3; ++a) acc.love_weber[a] += love_weber[a];
-  acc.contact_work += contact_work;
+  sums.add_into(acc);
   for (int w = 0; w < 6; ++w)
     for (int a = 0; a < 3; ++a) acc.wall_shear[w][a] += wall_shear[w][a];
   acc.friction_work += friction_work;
-  acc.pair_contacts += pair_contacts;
-  acc.capped += capped;
 }
 
 // Every input that changes a result, as name = value lines: the checkpoint's key.
