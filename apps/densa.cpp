@@ -59,8 +59,12 @@ void heap_in_huge_pages() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // Blocks up to 4 MB come from the heap and stay there when freed (up to 8 MB of free top),
-  // for the next allocation to reuse: glibc would map each block above 128 kB on its own and
+  if (argc > 1)
+    for (const auto& c : densa::apps::kFitCommands)
+      if (std::strcmp(argv[1], c.name) == 0) return hand_over(argc, argv);
+  // The heap, for the commands densa runs itself (not for those it hands over). Blocks up to
+  // 4 MB come from the heap and stay there when freed (up to 8 MB of free top), for the next
+  // allocation to reuse: glibc would map each block above 128 kB on its own and
   // unmap it when freed, and a fresh page costs a fault (10 us a 4 kB page on this VM). For
   // `densa voronoi` of 4000 spheres that was 120 of its 600 faults (the file's text freed, the
   // output's allocated). Larger blocks (the lists of millions of particles) are mapped as
@@ -68,9 +72,6 @@ int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 4 << 20);
   mallopt(M_TRIM_THRESHOLD, 8 << 20);
   heap_in_huge_pages();
-  if (argc > 1)
-    for (const auto& c : densa::apps::kFitCommands)
-      if (std::strcmp(argv[1], c.name) == 0) return hand_over(argc, argv);
   const auto app = densa::apps::make_app();
   const densa::apps::Context ctx{densa::io::command_line(argc, argv)};
   // The fitting commands are listed in --help, in the order of before; never parsed here.
