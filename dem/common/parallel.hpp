@@ -56,9 +56,10 @@ void for_chunks_dynamic(int threads, std::size_t n, int chunks, F&& f) {
 }
 
 // The chunks of one of the engine's light passes over n particles that read what no thread
-// just wrote (the rebuild test, the cell's remap, the time step's maximum): one a thread, of at
-// least 4096 particles each. Lighter chunks cost more to hand out than they save: at 4000
-// particles these passes took 1.5-2 times as long on two threads as on one (bench/README.md);
+// just wrote (the local density's checks; the rebuild test before the first step): one a
+// thread, of at least 4096 particles each. Lighter chunks cost more to hand out than they
+// save: at 4000 particles such passes took 1.5-2 times as long on two threads as on one
+// (bench/README.md);
 // a share handed out as threads come free was slower still. The integration is not one of
 // them: split as the force pass, it reads the rows where that pass's threads left them (on one
 // thread it took 1.5 times as long).

@@ -88,7 +88,7 @@ struct Clock {
 };
 
 // A pair contact's branch vector, from i to j's periodic image (L: the box edges).
-inline Eigen::Vector3d branch_vector(const Particles& p, const Eigen::Vector3d& L, const Contact& c) {
+[[gnu::always_inline]] inline Eigen::Vector3d branch_vector(const Particles& p, const Eigen::Vector3d& L, const Contact& c) {
   return p.x[c.j] + Eigen::Vector3d(c.shift[0] * L[0], c.shift[1] * L[1], c.shift[2] * L[2]) - p.x[c.i];
 }
 
@@ -678,8 +678,8 @@ class Compaction {
       free_radii();
       local_density();
       forces();
-      integrate();
       move_boundary();
+      integrate();
       advance_clock();
       if (!observe()) break;
       measure_if_due();
@@ -849,7 +849,11 @@ class Compaction {
 
   // 1. Neighbours: rebuilt on displacement (neighbours.hpp).
   void neighbours() {
-    if (nb_.needs_rebuild(p_, box_, clock_.strain, opt_.threads))
+    // The largest move since the build comes from the last integration; before the first
+    // step (and after a resume) a pass of its own.
+    const double moved_sq = moved_sq_ >= 0 ? moved_sq_ : nb_.largest_move_sq(p_, opt_.threads);
+    moved_sq_ = -1.0;
+    if (nb_.needs_rebuild(moved_sq, box_, clock_.strain))
       nb_.build(p_, box_, clock_.strain, opt_.threads, density_.tessellated_positions());
   }
 
@@ -980,19 +984,10 @@ class Compaction {
     }
     for (const auto& e : errors)
       if (!e.empty()) throw SimulationError(e);
+    // The rows of the threads after the first are added to the first's by the integration,
+    // which reads them next (one pass over the rows, not two).
     ForceSums& total = sums_[0];
-    if (t_count > 1)
-      for_chunks(opt_.threads, n, [&](int, std::size_t b, std::size_t e) {
-        for (int t = 1; t < t_count; ++t)
-          for (std::size_t i = std::max(b, first[t]); i < e; ++i) {
-            if constexpr (Friction) {
-              for (int q = 0; q < 6; ++q) total.ft[i][q] += sums_[t].ft[i][q];
-            } else {
-              total.f[i] += sums_[t].f[i];
-            }
-            total.stiffness[i] += sums_[t].stiffness[i];
-          }
-      });
+    row_first_ = std::move(first);
     for (int t = 1; t < t_count; ++t) {
       for (int w = 0; w < 6; ++w) total.wall_force[w] += sums_[t].wall_force[w];
       if constexpr (Friction) {
@@ -1015,17 +1010,12 @@ class Compaction {
       t_.wall_shear = total.wall_shear;
       t_.friction_work += total.friction_work;
     }
-    if (law_.volume_conserving)
-      for (std::size_t i = 0; i < n; ++i) p_.stiffness[i] *= 1.0 + gain_[i];
     t_.wall_force = total.wall_force;
     t_.love_weber = total.love_weber;
     t_.contact_work += total.contact_work;
     t_.pair_contacts = total.pair_contacts;
     t_.capped = total.capped;
     count_capped();
-    if (!clock_.have_contact)
-      for (double k : p_.stiffness)
-        if (k > 0) clock_.have_contact = true;
   }
 
   // Contacts that read rho at the law's cap: counted, and said once on stderr.
@@ -1042,45 +1032,125 @@ class Compaction {
                    clock_.step, t_.capped);
   }
 
-  // 4. Integration: semi-implicit Euler with Cundall's local damping (on the torques too,
-  // with friction).
+  // 5. Integration, one pass over the particles in the force pass's chunks, so that a chunk's
+  // rows stay in its thread's cache: the force rows of the pass's later threads added to the
+  // first's; semi-implicit Euler with Cundall's local damping (on the torques too, with
+  // friction); the periodic cell's remap decided by move_boundary; and what the next stages
+  // read of the new state (the largest move since the neighbour build, the critical stiffness,
+  // whether any contact touches). Each part does what its own pass over the particles did,
+  // operation by operation (the same bits); four passes a step cost two threads more in hand-
+  // overs and in rows read from the other core than the work they split (bench/README.md).
   void integrate() {
-    const int n = p_.size();
-    const int chunks = chunk_count(opt_.threads, n);
-    std::vector<double> damping(chunks, 0.0);
-    std::vector<int> bad(chunks, -1);
-    const double dt = clock_.dt;
-    const double c = opt_.local_damping;
-    static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double));  // x, v, f as flat arrays
-    for_chunks(opt_.threads, n, [&](int t, std::size_t b, std::size_t e) {
-      // Plain pointers that cannot alias and no branch on the data, in free functions that GCC
-      // vectorizes: the particles' updates are independent (the loop was bound by the latency
-      // of their divisions). The arithmetic is the same, operation by operation; only the
-      // damping's work is summed in another order (by lane).
-      double* const x = p_.x[b].data();
-      double* const v = p_.v[b].data();
-      double work = 0.0;
-      bool finite = true;
-      if constexpr (Friction)
-        work = integrate_rotating(x, v, p_.w[b].data(), p_.ft[b].data(), p_.vw[b].data(), &p_.m[b],
-                                  &p_.inv_inertia[b], e - b, dt, c, finite);
-      else if (uniform_mass_)  // one mass: over 3 n components
-        work = integrate_equal_masses(x, v, p_.f[b].data(), 3 * (e - b), p_.m[0], dt, c, finite);
-      else
-        work = integrate_particles(x, v, p_.f[b].data(), &p_.m[b], e - b, dt, c, finite);
-      if (!finite)  // the first particle that went, for the message
-        for (std::size_t i = b; i < e && bad[t] < 0; ++i)
-          if (!p_.x[i].allFinite()) bad[t] = static_cast<int>(i);
-      damping[t] = work;
+    const int chunks = chunk_count(opt_.threads, p_.size());
+    std::vector<ChunkEnd> ends(chunks);
+    for_chunks(opt_.threads, p_.size(), [&](int t, std::size_t b, std::size_t e) {
+      add_thread_rows(b, e);
+      ends[t].damping = integrate_chunk(b, e, ends[t].bad);
+      if (remap_.any) remap_chunk(b, e);
+      chunk_extremes(b, e, ends[t]);
     });
-    for (int t = 0; t < chunks; ++t) {
-      if (bad[t] >= 0)
+    moved_sq_ = 0.0;
+    critical_ = uniform_mass_ ? 0.0 : std::numeric_limits<double>::infinity();
+    for (const ChunkEnd& end : ends) {
+      if (end.bad >= 0)
         throw SimulationError(fmt::format("step {}: particle {} has a non-finite position (dt {:.3g} s, "
                                           "stiffness {:.3g} N/m)",
-                                          clock_.step, p_.original[bad[t]], dt, p_.stiffness[bad[t]]));
-      t_.damping_work += damping[t];
+                                          clock_.step, p_.original[end.bad], clock_.dt, p_.stiffness[end.bad]));
+      t_.damping_work += end.damping;
+      moved_sq_ = std::max(moved_sq_, end.moved_sq);
+      critical_ = uniform_mass_ ? std::max(critical_, end.critical) : std::min(critical_, end.critical);
+      clock_.have_contact = clock_.have_contact || end.touching;
     }
-    fr_.dt = dt;  // what the tangential springs read next step
+    fr_.dt = clock_.dt;  // what the tangential springs read next step
+  }
+  struct ChunkEnd {
+    double damping = 0.0, moved_sq = 0.0, critical = 0.0;
+    int bad = -1;  // the first particle with a non-finite position
+    bool touching = false;
+  };
+
+  // The force pass's later threads' rows [b, e) onto the first's (now p_'s), in thread order;
+  // a volume-conserving particle's stiffness raised by its radius's response after.
+  void add_thread_rows(std::size_t b, std::size_t e) {
+    for (std::size_t t = 1; t < row_first_.size(); ++t)
+      for (std::size_t i = std::max(b, row_first_[t]); i < e; ++i) {
+        if constexpr (Friction) {
+          for (int q = 0; q < 6; ++q) p_.ft[i][q] += sums_[t].ft[i][q];
+        } else {
+          p_.f[i] += sums_[t].f[i];
+        }
+        p_.stiffness[i] += sums_[t].stiffness[i];
+      }
+    if (law_.volume_conserving)
+      for (std::size_t i = b; i < e; ++i) p_.stiffness[i] *= 1.0 + gain_[i];
+  }
+
+  // Euler and damping of particles [b, e); returns the damping's work, `bad` the first particle
+  // with a non-finite position. Plain pointers that cannot alias and no branch on the data, in
+  // free functions that GCC vectorizes: the particles' updates are independent (the loop was
+  // bound by the latency of their divisions). The arithmetic is the same, operation by
+  // operation; only the damping's work is summed in another order (by lane).
+  double integrate_chunk(std::size_t b, std::size_t e, int& bad) {
+    static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double));  // x, v, f as flat arrays
+    const double dt = clock_.dt, c = opt_.local_damping;
+    double* const x = p_.x[b].data();
+    double* const v = p_.v[b].data();
+    double work = 0.0;
+    bool finite = true;
+    if constexpr (Friction)
+      work = integrate_rotating(x, v, p_.w[b].data(), p_.ft[b].data(), p_.vw[b].data(), &p_.m[b],
+                                &p_.inv_inertia[b], e - b, dt, c, finite);
+    else if (uniform_mass_)  // one mass: over 3 n components
+      work = integrate_equal_masses(x, v, p_.f[b].data(), 3 * (e - b), p_.m[0], dt, c, finite);
+    else
+      work = integrate_particles(x, v, p_.f[b].data(), &p_.m[b], e - b, dt, c, finite);
+    if (!finite)  // the first particle that went, for the message
+      for (std::size_t i = b; i < e && bad < 0; ++i)
+        if (!p_.x[i].allFinite()) bad = static_cast<int>(i);
+    return work;
+  }
+
+  // The periodic cell's affine remap x_a -> lo_a + (x_a - lo_a) lambda_a of every position kept
+  // of particles [b, e) (the particle, the neighbour list's last build, the last tessellation
+  // when a law reads it), over the axes that moved.
+  void remap_chunk(std::size_t b, std::size_t e) {
+    auto& x_tess = density_.tessellated_positions();
+    const bool tess = !x_tess.empty();
+    const Eigen::Vector3d lo = box_.lo;
+    const auto& [lambda, moved, any] = remap_;
+    if (moved[0] && moved[1] && moved[2]) {  // isostatic: the same operations, in SIMD lanes
+      remap_every_axis(p_.x[b].data(), e - b, lo, lambda);
+      remap_every_axis(nb_.x_build[b].data(), e - b, lo, lambda);
+      if (tess) remap_every_axis(x_tess[b].data(), e - b, lo, lambda);
+      return;
+    }
+    for (std::size_t i = b; i < e; ++i)
+      for (int a = 0; a < 3; ++a) {
+        if (!moved[a]) continue;
+        p_.x[i][a] = lo[a] + (p_.x[i][a] - lo[a]) * lambda[a];
+        nb_.x_build[i][a] = lo[a] + (nb_.x_build[i][a] - lo[a]) * lambda[a];
+        if (tess) x_tess[i][a] = lo[a] + (x_tess[i][a] - lo[a]) * lambda[a];
+      }
+  }
+
+  // What the next stages read of particles [b, e): the largest move since the neighbour build
+  // (as NeighbourList::largest_move_sq), the critical stiffness (the largest K, or with masses
+  // of their own the smallest m / K), and whether any contact touches.
+  void chunk_extremes(std::size_t b, std::size_t e, ChunkEnd& end) const {
+    double moved = 0.0, k_max = 0.0, ratio = std::numeric_limits<double>::infinity();
+    bool touching = false;
+    for (std::size_t i = b; i < e; ++i) {
+      moved = std::max(moved, nb_.move_sq(p_, i));
+      const double k = p_.stiffness[i];
+      touching = touching || k > 0;
+      if (uniform_mass_)
+        k_max = std::max(k_max, k);
+      else if (k > 0)
+        ratio = std::min(ratio, p_.m[i] / k);
+    }
+    end.moved_sq = moved;
+    end.critical = uniform_mass_ ? k_max : ratio;
+    end.touching = touching;
   }
 
   // The (v, w) rows of the tangential pass from v and w (start, resume; the integration keeps
@@ -1121,8 +1191,8 @@ class Compaction {
     return strain;
   }
 
-  // 5. Boundary: the walls move in, or the periodic cell shrinks with an affine remap of every
-  // position kept (particles, last build, last tessellation); the boundary's work.
+  // 4. Boundary: the walls move in, or the periodic cell shrinks (its affine remap of every
+  // position kept is applied by the integration's pass, remap_chunk); the boundary's work.
   void move_boundary() {
     const std::array<double, 3> strain = axis_strain();
     fr_.remap = {};
@@ -1152,34 +1222,8 @@ class Compaction {
         t_.wall_work += (t_.wall_force[2 * a] + t_.wall_force[2 * a + 1]) * move;
       }
     }
-    if (remap) affine_remap(lambda_of, moved);
+    remap_ = {lambda_of, moved, remap};
     clock_.strain += largest;  // bounds wall motion
-  }
-
-  // The periodic cell's affine remap x_a -> lo_a + (x_a - lo_a) lambda_a of every position kept
-  // (particles, the neighbour list's last build, the last tessellation when a law reads it), in
-  // one pass over the axes that moved.
-  void affine_remap(const std::array<double, 3>& lambda, const std::array<bool, 3>& moved) {
-    auto& x_tess = density_.tessellated_positions();
-    const bool tess = !x_tess.empty();
-    const Eigen::Vector3d lo = box_.lo;
-    if (moved[0] && moved[1] && moved[2]) {  // isostatic: the same operations, in SIMD lanes
-      for_pass(opt_.threads, p_.size(), [&](int, std::size_t b, std::size_t e) {
-        remap_every_axis(p_.x[b].data(), e - b, lo, lambda);
-        remap_every_axis(nb_.x_build[b].data(), e - b, lo, lambda);
-        if (tess) remap_every_axis(x_tess[b].data(), e - b, lo, lambda);
-      });
-      return;
-    }
-    for_pass(opt_.threads, p_.size(), [&](int, std::size_t b, std::size_t e) {
-      for (std::size_t i = b; i < e; ++i)
-        for (int a = 0; a < 3; ++a) {
-          if (!moved[a]) continue;
-          p_.x[i][a] = lo[a] + (p_.x[i][a] - lo[a]) * lambda[a];
-          nb_.x_build[i][a] = lo[a] + (nb_.x_build[i][a] - lo[a]) * lambda[a];
-          if (tess) x_tess[i][a] = lo[a] + (x_tess[i][a] - lo[a]) * lambda[a];
-        }
-    });
   }
 
   // 6. Time: the step taken, and the next step from the largest critical stiffness per
@@ -1188,19 +1232,11 @@ class Compaction {
     clock_.time += clock_.dt;
     ++clock_.step;
     if (opt_.fixed_dt > 0) return;
-    const double inf = std::numeric_limits<double>::infinity();
-    double ratio = inf;
-    if (uniform_mass_) {
-      // Equal masses: min_i m / K_i is m / max_i K_i bit for bit (a correctly rounded division
-      // is monotonic in K), one division a step instead of one a particle.
-      const double k_max = largest_of(opt_.threads, p_.size(), 0.0, [&](std::size_t i) { return p_.stiffness[i]; });
-      if (k_max > 0) ratio = p_.m[0] / k_max;
-    } else {
-      ratio = largest_of(
-          opt_.threads, p_.size(), inf,
-          [&](std::size_t i) { return p_.stiffness[i] > 0 ? p_.m[i] / p_.stiffness[i] : inf; },
-          /*smallest=*/true);
-    }
+    // From the integration's pass (chunk_extremes). Equal masses: min_i m / K_i is m / max_i
+    // K_i bit for bit (a correctly rounded division is monotonic in K), one division a step
+    // instead of one a particle.
+    double ratio = critical_;
+    if (uniform_mass_) ratio = critical_ > 0 ? p_.m[0] / critical_ : std::numeric_limits<double>::infinity();
     const double target = std::isfinite(ratio) ? std::min(dt_ceiling_, opt_.dt_safety * std::sqrt(ratio)) : dt_ceiling_;
     clock_.dt = std::min(target, 1.1 * clock_.dt);
   }
@@ -1373,6 +1409,14 @@ class Compaction {
   Tallies t_;
   Clock clock_;
   std::vector<ForceSums> sums_;
+  std::vector<std::size_t> row_first_;  // the first row each force-pass thread touches
+  struct CellRemap {  // this step's affine remap of the periodic cell (move_boundary)
+    std::array<double, 3> lambda{1.0, 1.0, 1.0};
+    std::array<bool, 3> moved{};
+    bool any = false;
+  } remap_;
+  double moved_sq_ = -1.0;  // the largest |x - x_build|^2 after the integration (-1: not known)
+  double critical_ = 0.0;   // the largest K (equal masses) or smallest m / K, after it
   Eigen::Vector3d box_at_peak_ = Eigen::Vector3d::Ones();  // press cycle: the box at the peak
   FrictionInputs fr_;  // frictional scenes: coefficients, and the last step's motion
   std::array<bool, 3> loaded_{};

@@ -12,17 +12,19 @@
 //      in between;
 //   3. contact forces: geometry -> the law's kernel (dem/laws/registry.hpp) -> sums; walls by
 //      the mirror rule;
-//   4. integration: semi-implicit Euler with Cundall's local (non-viscous) damping, optional
-//      viscous damping and mass scaling; a non-finite position stops the run;
-//   5. boundary: the walls move or the periodic cell shrinks (affine remap) by a fixed strain
+//   4. boundary: the walls move or the periodic cell shrinks (affine remap) by a fixed strain
 //      per step (isostatic servo: shared among the axes so that their stresses stay equal);
+//   5. integration: semi-implicit Euler with Cundall's local (non-viscous) damping, optional
+//      viscous damping and mass scaling; a non-finite position stops the run. One pass over
+//      the particles also adds the force pass's threads' rows, applies the cell's remap and
+//      takes what stages 1 and 6 read (the largest move since the build, the stiffness);
 //   6. time step from the largest critical stiffness per particle: dt = safety sqrt(m_i / K_i);
 //      an overlap beyond 1.5 R or a non-finite force stops the run with the contact and step;
 //   7. measurement at density intervals; checkpoints (dem/io/checkpoint.hpp) on wall time.
 // A press cycle (CompactionOptions::cycle) runs the same stages through its phases (Phase):
 // after the compression the walls hold, then move back (stop_reached -> cycle_phase).
 // Friction (CompactionOptions::friction, wall_friction, punch_friction > 0): the tangential
-// spring of laws/tangential.hpp on every contact in stage 3, and rotation in stage 4; a
+// spring of laws/tangential.hpp on every contact in stage 3, and rotation in stage 5; a
 // frictionless scene compiles neither (Compaction<Law, false>) and keeps its numbers.
 #include <Eigen/Core>
 #include <array>

@@ -243,11 +243,12 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
   ++builds;
 }
 
-bool NeighbourList::needs_rebuild(const Particles& p, const Box& box, double strain,
-                                  int threads) const {
-  const double worst = std::sqrt(largest_of(threads, p.x.size(), 0.0, [&](std::size_t i) {
-    return (p.x[i] - x_build[i]).squaredNorm();
-  }));
+double NeighbourList::largest_move_sq(const Particles& p, int threads) const {
+  return largest_of(threads, p.x.size(), 0.0, [&](std::size_t i) { return move_sq(p, i); });
+}
+
+bool NeighbourList::needs_rebuild(double largest_move_sq, const Box& box, double strain) const {
+  const double worst = std::sqrt(largest_move_sq);
   // Walls moved by (strain since the build) x (box size) at most. A periodic cell instead
   // remaps every position (and x_build) affinely, so p.x - x_build is the non-affine motion
   // alone, and the affine part brings a pair at the cutoff c = r_i + r_j + skin of the build

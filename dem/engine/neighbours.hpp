@@ -35,7 +35,15 @@ struct NeighbourList {
              std::vector<Eigen::Vector3d>& carried);
   // A particle moved, or the boundary moved (strain since the build x box size), by more than
   // half the skin, the growth of the radii counted as motion.
-  bool needs_rebuild(const Particles& p, const Box& box, double strain, int threads) const;
+  bool needs_rebuild(const Particles& p, const Box& box, double strain, int threads) const {
+    return needs_rebuild(largest_move_sq(p, threads), box, strain);
+  }
+  // The same test from the largest |x - x_build|^2, where a pass over the particles has it
+  // already (the engine's integration).
+  bool needs_rebuild(double largest_move_sq, const Box& box, double strain) const;
+  double largest_move_sq(const Particles& p, int threads) const;
+  // One particle's |x - x_build|^2, as largest_move_sq reads it.
+  double move_sq(const Particles& p, std::size_t i) const { return (p.x[i] - x_build[i]).squaredNorm(); }
 
  private:
   // The last build's list, springs and states, and the search's per-chunk lists: the next
