@@ -58,6 +58,24 @@ std::vector<int> spatial_order(const Packing& p) {
   return order;
 }
 
+// The history (states, springs) of the new contacts [begin, end) that the last build had (both
+// lists are sorted; the old list is searched from the first of them, so ranges can go apart).
+void NeighbourList::carry_history(std::vector<Contact>& fresh, std::vector<Spring>& fresh_springs,
+                                  std::vector<laws::StateSlot>& fresh_states, std::size_t begin,
+                                  std::size_t end) const {
+  if (begin == end) return;
+  auto k = static_cast<std::size_t>(std::lower_bound(contacts.begin(), contacts.end(), fresh[begin]) - contacts.begin());
+  for (std::size_t m = begin; m < end; ++m) {
+    auto& c = fresh[m];
+    while (k < contacts.size() && contacts[k] < c) ++k;
+    if (k < contacts.size() && contacts[k].same_pair(c)) {
+      c.history = contacts[k].history;
+      if (track_springs && k < springs.size()) fresh_springs[m] = springs[k];
+      if (track_states && k < states.size()) fresh_states[m] = states[k];
+    }
+  }
+}
+
 // Candidate contacts within r_i + r_j + skin, and walls within r + skin; history carried over.
 void NeighbourList::build(Particles& p, const Box& box, double strain, int threads,
                           std::vector<Eigen::Vector3d>& carried) {
@@ -212,29 +230,34 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
         }
       }
     });
-    for (std::size_t t = 1; t < parts_.size(); ++t) fresh.insert(fresh.end(), parts_[t].begin(), parts_[t].end());
+    // The chunks joined in order, each copied to its place and its history carried on the
+    // chunk's thread (one thread doing both took 15 % of a two-thread build).
+    std::vector<std::size_t> at(parts_.size() + 1, fresh.size());
+    at[0] = 0;
+    for (std::size_t t = 1; t < parts_.size(); ++t) at[t + 1] = at[t] + parts_[t].size();
+    fresh.resize(at.back());
+    std::vector<Spring> fresh_springs = from_spare(spare_springs_, track_springs ? fresh.size() : 0);
+    std::vector<laws::StateSlot> fresh_states = from_spare(spare_states_, track_states ? fresh.size() : 0);
+    for_chunks_dynamic(threads, static_cast<std::size_t>(n), static_cast<int>(parts_.size()),
+                       [&](int t, std::size_t, std::size_t) {
+                         if (t > 0)
+                           std::copy(parts_[t].begin(), parts_[t].end(), fresh.begin() + static_cast<std::ptrdiff_t>(at[t]));
+                         carry_history(fresh, fresh_springs, fresh_states, at[t], at[t + 1]);
+                       });
+    keep_new(springs, fresh_springs, spare_springs_);
+    keep_new(states, fresh_states, spare_states_);
   }
   if (!grid) {
     for (int i = 0; i < n; ++i) try_walls(i, fresh);
     std::sort(fresh.begin(), fresh.end());
-  }
-  // Carry the history (states, springs) of pairs that stay (both lists are sorted).
-  std::vector<Spring> fresh_springs = from_spare(spare_springs_, track_springs ? fresh.size() : 0);
-  std::vector<laws::StateSlot> fresh_states = from_spare(spare_states_, track_states ? fresh.size() : 0);
-  std::size_t k = 0;
-  for (std::size_t m = 0; m < fresh.size(); ++m) {
-    auto& c = fresh[m];
-    while (k < contacts.size() && contacts[k] < c) ++k;
-    if (k < contacts.size() && contacts[k].same_pair(c)) {
-      c.history = contacts[k].history;
-      if (track_springs && k < springs.size()) fresh_springs[m] = springs[k];
-      if (track_states && k < states.size()) fresh_states[m] = states[k];
-    }
+    std::vector<Spring> fresh_springs = from_spare(spare_springs_, track_springs ? fresh.size() : 0);
+    std::vector<laws::StateSlot> fresh_states = from_spare(spare_states_, track_states ? fresh.size() : 0);
+    carry_history(fresh, fresh_springs, fresh_states, 0, fresh.size());
+    keep_new(springs, fresh_springs, spare_springs_);
+    keep_new(states, fresh_states, spare_states_);
   }
   // The old list, springs and states are the next build's buffers.
   keep_new(contacts, fresh, spare_contacts_);
-  keep_new(springs, fresh_springs, spare_springs_);
-  keep_new(states, fresh_states, spare_states_);
   x_build = p.x;
   r_build = p.r;
   reach_build = 2 * (r_build.empty() ? 0.0 : *std::max_element(r_build.begin(), r_build.end())) + skin;

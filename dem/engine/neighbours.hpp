@@ -46,6 +46,8 @@ struct NeighbourList {
   double move_sq(const Particles& p, std::size_t i) const { return (p.x[i] - x_build[i]).squaredNorm(); }
 
  private:
+  void carry_history(std::vector<Contact>& fresh, std::vector<Spring>& fresh_springs,
+                     std::vector<laws::StateSlot>& fresh_states, std::size_t begin, std::size_t end) const;
   // The last build's list, springs and states, and the search's per-chunk lists: the next
   // build's buffers (the peak is the same two lists as without them; no checkpoint field).
   std::vector<Contact> spare_contacts_;
