@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sched.h>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 #include <unistd.h>
@@ -99,6 +100,51 @@ class BenchLog {
     std::string line = fmt::format("# processor speeds at the {} (a fixed loop pinned to each, median of five, fastest = 1):", when);
     for (const auto& [c, t] : ms) line += fmt::format(" cpu{} {:.2f}", c, fastest / t);
     out(line + "\n");
+    processors_busy(when, count);
+  }
+  // One line: a loop of independent chains (bound by the arithmetic units, not by one chain's
+  // latency) on each processor alone, then on all at once, against the fastest alone. The
+  // dependent chain above does not show a host that shares a processor's core with other
+  // work: such a processor has read 0.55-0.65 in this loop while the chain read 0.97-1.00.
+  void processors_busy(const char* when, int count) {
+    if (count < 2) return;
+    // The mean of ten, not the median: a host that takes the processor for some milliseconds
+    // at a time slows a run by its share, which one short loop can miss.
+    auto run = [](double& ms) {
+      const auto t0 = std::chrono::steady_clock::now();
+      for (int rep = 0; rep < 10; ++rep) independent_chains();
+      ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / 10;
+    };
+    std::vector<double> alone(count), busy(count);
+    for (int which = 0; which < count; ++which) {
+      const PinnedTo pin(which);
+      run(alone[which]);
+    }
+    std::vector<std::thread> threads;
+    for (int which = 0; which < count; ++which)
+      threads.emplace_back([&, which] {
+        const PinnedTo pin(which);
+        run(busy[which]);
+      });
+    for (auto& t : threads) t.join();
+    const double fastest = *std::min_element(alone.begin(), alone.end());
+    const std::vector<int> cpus = allowed_cpu_list();
+    std::string line = fmt::format("# independent chains at the {} (mean of ten, the fastest alone = 1): alone", when);
+    auto cpu = [&](int which) { return cpus[static_cast<std::size_t>(which) % cpus.size()]; };
+    for (int which = 0; which < count; ++which) line += fmt::format(" cpu{} {:.2f}", cpu(which), fastest / alone[which]);
+    line += "; all busy at once";
+    for (int which = 0; which < count; ++which) line += fmt::format(" cpu{} {:.2f}", cpu(which), fastest / busy[which]);
+    out(line + "\n");
+  }
+  // 16 scalar chains, about 16 ms on this machine's faster processor (scalar: the host's
+  // sharing showed in them, and not in the same loop in SIMD lanes over 2 ms).
+  [[gnu::optimize("no-tree-vectorize")]] static void independent_chains() {
+    double a[16];
+    for (int q = 0; q < 16; ++q) a[q] = 1.0 + q;
+    for (int k = 0; k < 3000000; ++k)
+      for (double& x : a) x = x * 0.9999999 + 1e-7;
+    volatile double sink = a[0] + a[15];
+    (void)sink;
   }
   void out(const std::string& s) {
     std::fputs(s.c_str(), stdout);
