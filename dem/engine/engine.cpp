@@ -1032,14 +1032,15 @@ class Compaction {
                    clock_.step, t_.capped);
   }
 
-  // 5. Integration, one pass over the particles in the force pass's chunks, so that a chunk's
-  // rows stay in its thread's cache: the force rows of the pass's later threads added to the
-  // first's; semi-implicit Euler with Cundall's local damping (on the torques too, with
-  // friction); the periodic cell's remap decided by move_boundary; and what the next stages
-  // read of the new state (the largest move since the neighbour build, the critical stiffness,
-  // whether any contact touches). Each part does what its own pass over the particles did,
-  // operation by operation (the same bits); four passes a step cost two threads more in hand-
-  // overs and in rows read from the other core than the work they split (bench/README.md).
+  // 5. Integration, one pass over the particles in one chunk a thread, each part reading what
+  // the part before it just wrote on the same core: the force rows of the force pass's later
+  // threads added to the first's; semi-implicit Euler with Cundall's local damping (on the
+  // torques too, with friction); the periodic cell's remap decided by move_boundary; and what
+  // the next stages read of the new state (the largest move since the neighbour build, the
+  // critical stiffness, whether any contact touches). Each part does what its own pass over
+  // the particles did, operation by operation (the same bits); four passes a step cost two
+  // threads more in hand-overs and in rows read from the other core than the work they split
+  // (bench/README.md).
   void integrate() {
     const int chunks = chunk_count(opt_.threads, p_.size());
     std::vector<ChunkEnd> ends(chunks);
@@ -1117,7 +1118,8 @@ class Compaction {
     auto& x_tess = density_.tessellated_positions();
     const bool tess = !x_tess.empty();
     const Eigen::Vector3d lo = box_.lo;
-    const auto& [lambda, moved, any] = remap_;
+    const auto& lambda = remap_.lambda;
+    const auto& moved = remap_.moved;
     if (moved[0] && moved[1] && moved[2]) {  // isostatic: the same operations, in SIMD lanes
       remap_every_axis(p_.x[b].data(), e - b, lo, lambda);
       remap_every_axis(nb_.x_build[b].data(), e - b, lo, lambda);

@@ -290,6 +290,35 @@ TEST_CASE("Two threads give the one-thread result", "[dem]") {
   }
 }
 
+TEST_CASE("Two threads give the one-thread result in a die, with a law that keeps a state", "[dem]") {
+  // Walls (contacts with j < 0 among the pairs) and Storakers's per-contact state: each thread's
+  // rows must start from zero wherever the split of the list puts them, and the wall forces
+  // and the state must be summed and carried alike. An intermediate version that left the
+  // second thread's rows below its first uncleared ran away in exactly this scene.
+  PackOptions po;
+  po.count = 1500;
+  po.radius = 0.1e-3;
+  po.density = 0.42;
+  po.seed = 3;
+  const auto p = random_packing(po);
+  std::array<double, 6> wall[2];
+  double lw[2][3];
+  for (int threads : {1, 2}) {
+    CompactionOptions o = quick(PathKind::die, 0.95);
+    o.threads = threads;
+    o.strain_per_step = 5e-5;
+    o.max_steps = 1200;
+    const auto r = run_compaction(p, lead, law_of(laws::kind_of<laws::Storakers>), o);
+    REQUIRE(r.curve.back().coordination > 1.0);
+    REQUIRE(r.neighbour_builds > 1);
+    wall[threads - 1] = r.curve.back().wall_stress;
+    for (int a = 0; a < 3; ++a) lw[threads - 1][a] = r.curve.back().love_weber[a];
+  }
+  CHECK(wall[0][5] > 0);
+  for (int w = 0; w < 6; ++w) CHECK(wall[1][w] == Approx(wall[0][w]).epsilon(1e-8));
+  for (int a = 0; a < 3; ++a) CHECK(lw[1][a] == Approx(lw[0][a]).epsilon(1e-8));
+}
+
 TEST_CASE("Skipping Voronoi refreshes below rho0 saves tessellations and keeps the curve", "[dem]") {
   // rho0 = 0.7: the law ignores rho until the cells pass it, so the refreshes asked for by the
   // volume change can go while the bound proves every cell below it. A 3x3x3 periodic lattice
