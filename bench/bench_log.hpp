@@ -129,11 +129,15 @@ class BenchLog {
     for (auto& t : threads) t.join();
     const double fastest = *std::min_element(alone.begin(), alone.end());
     const std::vector<int> cpus = allowed_cpu_list();
-    std::string line = fmt::format("# independent chains at the {} (mean of ten, the fastest alone = 1): alone", when);
     auto cpu = [&](int which) { return cpus[static_cast<std::size_t>(which) % cpus.size()]; };
-    for (int which = 0; which < count; ++which) line += fmt::format(" cpu{} {:.2f}", cpu(which), fastest / alone[which]);
-    line += "; all busy at once";
-    for (int which = 0; which < count; ++which) line += fmt::format(" cpu{} {:.2f}", cpu(which), fastest / busy[which]);
+    auto speeds = [&](const std::vector<double>& ms) {
+      std::string s;
+      for (int which = 0; which < count; ++which) s += fmt::format(" cpu{} {:.2f}", cpu(which), fastest / ms[which]);
+      return s;
+    };
+    const std::string line = fmt::format("# independent chains at the {} (mean of ten, the fastest alone = 1): "
+                                         "alone{}; all busy at once{}",
+                                         when, speeds(alone), speeds(busy));
     out(line + "\n");
   }
   // 16 scalar chains, about 16 ms on this machine's faster processor (scalar: the host's

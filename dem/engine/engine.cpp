@@ -88,7 +88,8 @@ struct Clock {
 };
 
 // A pair contact's branch vector, from i to j's periodic image (L: the box edges).
-[[gnu::always_inline]] inline Eigen::Vector3d branch_vector(const Particles& p, const Eigen::Vector3d& L, const Contact& c) {
+[[gnu::always_inline]] inline Eigen::Vector3d branch_vector(const Particles& p, const Eigen::Vector3d& L,
+                                                          const Contact& c) {
   return p.x[c.j] + Eigen::Vector3d(c.shift[0] * L[0], c.shift[1] * L[1], c.shift[2] * L[2]) - p.x[c.i];
 }
 

@@ -64,7 +64,8 @@ void NeighbourList::carry_history(std::vector<Contact>& fresh, std::vector<Sprin
                                   std::vector<laws::StateSlot>& fresh_states, std::size_t begin,
                                   std::size_t end) const {
   if (begin == end) return;
-  auto k = static_cast<std::size_t>(std::lower_bound(contacts.begin(), contacts.end(), fresh[begin]) - contacts.begin());
+  const auto first = std::lower_bound(contacts.begin(), contacts.end(), fresh[begin]);
+  auto k = static_cast<std::size_t>(first - contacts.begin());
   for (std::size_t m = begin; m < end; ++m) {
     auto& c = fresh[m];
     while (k < contacts.size() && contacts[k] < c) ++k;
@@ -132,12 +133,17 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
       if (p.x[i][a] - box.lo[a] < p.r[i] + skin) out.push_back({i, -(2 * a + 1), {0, 0, 0}, {}});
     }
   };
+  // Where each chunk's contacts start in the joined list (the last entry: its size).
+  std::vector<std::size_t> at{0, 0};
   if (!grid) {
     for (int i = 0; i < n; ++i)
       for (int j = i; j < n; ++j)
         for (int a = -layers[0]; a <= layers[0]; ++a)
           for (int b = -layers[1]; b <= layers[1]; ++b)
             for (int c = -layers[2]; c <= layers[2]; ++c) try_pair(i, j, {a, b, c}, fresh);
+    for (int i = 0; i < n; ++i) try_walls(i, fresh);
+    std::sort(fresh.begin(), fresh.end());
+    at[1] = fresh.size();
   } else {
     // Cells as one array sorted by cell (counting sort); the candidate search runs in chunks
     // of particles, each into its own list, joined in chunk order.
@@ -230,34 +236,25 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
         }
       }
     });
-    // The chunks joined in order, each copied to its place and its history carried on the
-    // chunk's thread (one thread doing both took 15 % of a two-thread build).
-    std::vector<std::size_t> at(parts_.size() + 1, fresh.size());
+    at.assign(parts_.size() + 1, fresh.size());
     at[0] = 0;
     for (std::size_t t = 1; t < parts_.size(); ++t) at[t + 1] = at[t] + parts_[t].size();
     fresh.resize(at.back());
-    std::vector<Spring> fresh_springs = from_spare(spare_springs_, track_springs ? fresh.size() : 0);
-    std::vector<laws::StateSlot> fresh_states = from_spare(spare_states_, track_states ? fresh.size() : 0);
-    for_chunks_dynamic(threads, static_cast<std::size_t>(n), static_cast<int>(parts_.size()),
-                       [&](int t, std::size_t, std::size_t) {
-                         if (t > 0)
-                           std::copy(parts_[t].begin(), parts_[t].end(), fresh.begin() + static_cast<std::ptrdiff_t>(at[t]));
-                         carry_history(fresh, fresh_springs, fresh_states, at[t], at[t + 1]);
-                       });
-    keep_new(springs, fresh_springs, spare_springs_);
-    keep_new(states, fresh_states, spare_states_);
   }
-  if (!grid) {
-    for (int i = 0; i < n; ++i) try_walls(i, fresh);
-    std::sort(fresh.begin(), fresh.end());
-    std::vector<Spring> fresh_springs = from_spare(spare_springs_, track_springs ? fresh.size() : 0);
-    std::vector<laws::StateSlot> fresh_states = from_spare(spare_states_, track_states ? fresh.size() : 0);
-    carry_history(fresh, fresh_springs, fresh_states, 0, fresh.size());
-    keep_new(springs, fresh_springs, spare_springs_);
-    keep_new(states, fresh_states, spare_states_);
-  }
+  // The chunks joined in order, each copied to its place and its history carried on the
+  // chunk's thread (one thread doing both took an eighth of a two-thread build).
+  std::vector<Spring> fresh_springs = from_spare(spare_springs_, track_springs ? fresh.size() : 0);
+  std::vector<laws::StateSlot> fresh_states = from_spare(spare_states_, track_states ? fresh.size() : 0);
+  const int chunks = static_cast<int>(at.size()) - 1;
+  for_chunks_dynamic(threads, static_cast<std::size_t>(n), chunks, [&](int t, std::size_t, std::size_t) {
+    if (t > 0)
+      std::copy(parts_[t].begin(), parts_[t].end(), fresh.begin() + static_cast<std::ptrdiff_t>(at[t]));
+    carry_history(fresh, fresh_springs, fresh_states, at[t], at[t + 1]);
+  });
   // The old list, springs and states are the next build's buffers.
   keep_new(contacts, fresh, spare_contacts_);
+  keep_new(springs, fresh_springs, spare_springs_);
+  keep_new(states, fresh_states, spare_states_);
   x_build = p.x;
   r_build = p.r;
   reach_build = 2 * (r_build.empty() ? 0.0 : *std::max_element(r_build.begin(), r_build.end())) + skin;
