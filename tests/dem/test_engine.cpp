@@ -54,6 +54,17 @@ std::vector<double> unit_cell_szz(const CompactionResult& r, laws::LawKind k, Pa
   return s;
 }
 
+// A random packing of spheres of radius 0.1 mm.
+Packing random_spheres(int count, double density, unsigned seed, bool periodic) {
+  PackOptions po;
+  po.count = count;
+  po.radius = 0.1e-3;
+  po.density = density;
+  po.periodic = {periodic, periodic, periodic};
+  po.seed = seed;
+  return random_packing(po);
+}
+
 CompactionOptions quick(PathKind load, double rho_max) {
   CompactionOptions o;
   o.loading = load;
@@ -260,13 +271,7 @@ TEST_CASE("Two threads give the one-thread result", "[dem]") {
   // the order of floating-point sums, which a short run keeps small (a long run of a granular
   // packing amplifies it chaotically, so no long run is compared). 1200 spheres: every pass
   // (forces, integration, neighbour search, rebuild and step checks) splits at 512 per thread.
-  PackOptions po;
-  po.count = 1200;
-  po.radius = 0.1e-3;
-  po.density = 0.55;
-  po.periodic = {true, true, true};
-  po.seed = 9;
-  const auto p = random_packing(po);
+  const auto p = random_spheres(1200, 0.55, 9, true);
   for (double mu : {0.0, 0.3}) {  // with friction, the torques and the springs too
     INFO("friction " << mu);
     double lw[2][3], friction_work[2], kinetic[2];
@@ -295,12 +300,7 @@ TEST_CASE("Two threads give the one-thread result in a die, with a law that keep
   // rows must start from zero wherever the split of the list puts them, and the wall forces
   // and the state must be summed and carried alike. An intermediate version that left the
   // second thread's rows below its first uncleared ran away in exactly this scene.
-  PackOptions po;
-  po.count = 1500;
-  po.radius = 0.1e-3;
-  po.density = 0.42;
-  po.seed = 3;
-  const auto p = random_packing(po);
+  const auto p = random_spheres(1500, 0.42, 3, false);
   std::array<double, 6> wall[2];
   double lw[2][3];
   for (int threads : {1, 2}) {
