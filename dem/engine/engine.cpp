@@ -1048,7 +1048,7 @@ class Compaction {
     for_chunks(opt_.threads, p_.size(), [&](int t, std::size_t b, std::size_t e) {
       add_thread_rows(b, e);
       ends[t].damping = integrate_chunk(b, e, ends[t].bad);
-      if (remap_.any) remap_chunk(b, e);
+      if (remap_.any()) remap_chunk(b, e);
       chunk_extremes(b, e, ends[t]);
     });
     moved_sq_ = 0.0;
@@ -1199,10 +1199,8 @@ class Compaction {
   void move_boundary() {
     const std::array<double, 3> strain = axis_strain();
     fr_.remap = {};
+    remap_ = {};
     double largest = 0.0;
-    std::array<double, 3> lambda_of{1.0, 1.0, 1.0};
-    std::array<bool, 3> moved{false, false, false};
-    bool remap = false;
     for (int a = 0; a < 3; ++a) {
       largest = std::max(largest, std::abs(strain[a]));
       if (!loaded_[a] && strain[a] == 0.0) continue;
@@ -1210,8 +1208,8 @@ class Compaction {
       if (box_.is_periodic) fr_.remap[a] = 1.0 / lambda - 1.0;
       const double L = box_.hi[a] - box_.lo[a];
       if (box_.is_periodic) {
-        lambda_of[a] = lambda;
-        moved[a] = remap = true;
+        remap_.lambda[a] = lambda;
+        remap_.moved[a] = true;
         box_.hi[a] = box_.lo[a] + L * lambda;
         t_.wall_work += t_.love_weber[a] * (1.0 - lambda);  // stress x volume change
       } else if (opt_.single_action && a == 2) {  // the bottom punch stays
@@ -1225,7 +1223,6 @@ class Compaction {
         t_.wall_work += (t_.wall_force[2 * a] + t_.wall_force[2 * a + 1]) * move;
       }
     }
-    remap_ = {lambda_of, moved, remap};
     clock_.strain += largest;  // bounds wall motion
   }
 
@@ -1416,7 +1413,7 @@ class Compaction {
   struct CellRemap {  // this step's affine remap of the periodic cell (move_boundary)
     std::array<double, 3> lambda{1.0, 1.0, 1.0};
     std::array<bool, 3> moved{};
-    bool any = false;
+    bool any() const { return moved[0] || moved[1] || moved[2]; }
   } remap_;
   double moved_sq_ = -1.0;  // the largest |x - x_build|^2 after the integration (-1: not known)
   double critical_ = 0.0;   // the largest K (equal masses) or smallest m / K, after it
