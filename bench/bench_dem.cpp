@@ -1,6 +1,7 @@
 // Benchmark: DEM throughput (particle-steps and contact-steps per second) against N, loose and
 // dense, frictionless Hertz, periodic isotropic compaction, 1 and 2 threads; the cost of one
-// power-Voronoi tessellation (loose and dense) against N; peak memory. N = 1000 x 4^k up to
+// power-Voronoi tessellation (loose and dense) against N; peak memory; the host's two-thread
+// ceiling (two half-size one-thread runs at once) beside the two-thread rows. N = 1000 x 4^k up to
 // the largest N, plus 1e5 and 1e6 when the largest N reaches them. Writes bench/logs/dem-DATE.txt.
 // Usage: bench_dem [log folder] [largest N] [one N alone, first 400 steps]
 #include <fmt/format.h>
@@ -11,6 +12,8 @@
 #include <ctime>
 #include <fstream>
 #include <string>
+#include <thread>
+#include <tuple>
 
 #include "bench/bench_log.hpp"
 #include "dem/engine/engine.hpp"
@@ -75,66 +78,111 @@ int main(int argc, char** argv) {
     struct Row {
       Band loose, dense;
       double tess_ms = 1e30, tess_dense_ms = 1e30, tess_pct = 0;
+      double step_seconds = 0;  // the run's mean time a step
     };
+    // One run: its fastest loose and dense bands; with `tess`, the two tessellations too.
+    auto measure = [&](const Packing& pk, int threads, bool sorted, bool tess) {
+      const double count = double(pk.centres.size());
+      Row row;
+      // One tessellation of the loose packing, on the run's threads.
+      const double t0 = now();
+      if (tess)
+        voronoi::power_cells(pk.centres, pk.radii, {pk.lo, pk.hi, pk.periodic},
+                             {.threads = threads});
+      row.tess_ms = (now() - t0) * 1e3;
+      double tess_dense_ms = 0.0;
+      engine::CompactionOptions o;
+      o.threads = threads;
+      o.sort_particles = sorted;
+      o.rho_max = 0.72;
+      o.strain_per_step = 5e-5;
+      o.output_drho = only > 0 ? 0.01 : 0.05;
+      if (only > 0) o.max_steps = 400;
+      o.progress_seconds = 0;
+      LawOptions law;
+      law.kind = laws::kind_of<laws::Hertz>;
+      std::vector<std::pair<double, long>> marks;  // (wall time, step) at each measurement
+      std::vector<double> coord, dens;
+      engine::RunHooks hooks;
+      hooks.on_measure = [&](const engine::Measurement& m, const auto& x, const auto& r, const auto&) {
+        marks.emplace_back(now(), m.step);
+        coord.push_back(m.coordination);
+        dens.push_back(m.density);
+        // One tessellation of the dense state (cube box from the origin), outside the timing.
+        if (tess && sorted && m.density >= o.rho_max) {
+          const double L = std::cbrt(pk.solid_volume() / m.density);
+          std::vector<Eigen::Vector3d> w = x;
+          for (auto& q : w)
+            for (int a = 0; a < 3; ++a) q[a] -= L * std::floor(q[a] / L);
+          const double t2 = now();
+          voronoi::power_cells(w, r, {Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(L), pk.periodic},
+                               {.threads = threads});
+          tess_dense_ms = (now() - t2) * 1e3;  // after the last mark: not in any band
+        }
+      };
+      const double t1 = now();
+      engine::run_compaction(pk, copper, law, o, hooks);
+      const double run = now() - t1 - tess_dense_ms * 1e-3;
+      for (std::size_t k = 1; k < marks.size(); ++k) {
+        const bool loose = k == 1, dense = k + 1 == marks.size();
+        if (!loose && !dense) continue;
+        const double dt = marks[k].first - marks[k - 1].first;
+        const double steps = double(marks[k].second - marks[k - 1].second);
+        const double z = 0.5 * (coord[k] + coord[k - 1]);
+        Band& band = loose ? row.loose : row.dense;
+        if (count * steps / dt > band.part_steps)
+          band = {fmt::format("{:.2f}-{:.2f}", dens[k - 1], dens[k]), count * steps / dt, 0.5 * z * count * steps / dt, z};
+      }
+      row.tess_dense_ms = tess_dense_ms;
+      row.step_seconds = run / double(marks.back().second);
+      return row;
+    };
+    auto keep_best = [](Row& best_row, const Row& row) {
+      for (auto [b, r] : {std::pair{&best_row.loose, &row.loose}, std::pair{&best_row.dense, &row.dense}})
+        if (r->part_steps > b->part_steps) *b = *r;
+      best_row.tess_ms = std::min(best_row.tess_ms, row.tess_ms);
+      best_row.tess_dense_ms = std::min(best_row.tess_dense_ms, row.tess_dense_ms);
+      // The shortest tessellations against the latest run's steps.
+      best_row.tess_pct = 100 * std::max(best_row.tess_ms, best_row.tess_dense_ms) * 1e-3 / (row.step_seconds * 2000);
+    };
+    // The host's two-thread ceiling: two one-thread runs of half the spheres at once, one
+    // pinned to each of two processors. Their summed rate against the best one-thread run of
+    // all the spheres is what a split of one run over two threads could reach now if it cost
+    // nothing: this VM's processors slow each other down at times, or one of them (two copies
+    // of the whole 4000-sphere scene as processes at once: 1.98 x one alone in one hour, 1.81
+    // in the next), and two copies of the whole scene would also share the cache between twice
+    // the data.
+    const bool pair = reps > 1 && bench::allowed_cpu_list().size() >= 2;
+    engine::PackOptions half_po = po;
+    half_po.count = n / 2;
+    const auto half = pair ? engine::random_packing(half_po) : Packing{};
+    Row pair_best;
     std::vector<Row> best(runs.size());
-    for (int rep = 0; rep < reps; ++rep)
+    for (int rep = 0; rep < reps; ++rep) {
       for (std::size_t ri = 0; ri < runs.size(); ++ri) {
         const int threads = runs[ri].first;
-        const bool sorted = runs[ri].second;
         const bench::PinnedTo pin(threads == 1 && reps > 1 ? rep : -1);
-        // One tessellation of the loose packing, on the run's threads.
-        const double t0 = now();
-        voronoi::power_cells(packing.centres, packing.radii, {packing.lo, packing.hi, packing.periodic},
-                             {.threads = threads});
-        const double tess_ms = (now() - t0) * 1e3;
-        double tess_dense_ms = 0.0;
-        engine::CompactionOptions o;
-        o.threads = threads;
-        o.sort_particles = sorted;
-        o.rho_max = 0.72;
-        o.strain_per_step = 5e-5;
-        o.output_drho = only > 0 ? 0.01 : 0.05;
-        if (only > 0) o.max_steps = 400;
-        o.progress_seconds = 0;
-        LawOptions law;
-        law.kind = laws::kind_of<laws::Hertz>;
-        std::vector<std::pair<double, long>> marks;  // (wall time, step) at each measurement
-        std::vector<double> coord, dens;
-        engine::RunHooks hooks;
-        hooks.on_measure = [&](const engine::Measurement& m, const auto& x, const auto& r, const auto&) {
-          marks.emplace_back(now(), m.step);
-          coord.push_back(m.coordination);
-          dens.push_back(m.density);
-          // One tessellation of the dense state (cube box from the origin), outside the timing.
-          if (sorted && m.density >= o.rho_max) {
-            const double L = std::cbrt(packing.solid_volume() / m.density);
-            std::vector<Eigen::Vector3d> w = x;
-            for (auto& q : w)
-              for (int a = 0; a < 3; ++a) q[a] -= L * std::floor(q[a] / L);
-            const double t2 = now();
-            voronoi::power_cells(w, r, {Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(L), packing.periodic},
-                                 {.threads = threads});
-            tess_dense_ms = (now() - t2) * 1e3;  // after the last mark: not in any band
-          }
-        };
-        const double t1 = now();
-        engine::run_compaction(packing, copper, law, o, hooks);
-        const double run = now() - t1 - tess_dense_ms * 1e-3;
-        Row& row = best[ri];
-        for (std::size_t k = 1; k < marks.size(); ++k) {
-          const bool loose = k == 1, dense = k + 1 == marks.size();
-          if (!loose && !dense) continue;
-          const double dt = marks[k].first - marks[k - 1].first;
-          const double steps = double(marks[k].second - marks[k - 1].second);
-          const double z = 0.5 * (coord[k] + coord[k - 1]);
-          Band& band = loose ? row.loose : row.dense;
-          if (n * steps / dt > band.part_steps)
-            band = {fmt::format("{:.2f}-{:.2f}", dens[k - 1], dens[k]), n * steps / dt, 0.5 * z * n * steps / dt, z};
-        }
-        row.tess_ms = std::min(row.tess_ms, tess_ms);
-        row.tess_dense_ms = std::min(row.tess_dense_ms, tess_dense_ms);
-        row.tess_pct = 100 * std::max(row.tess_ms, row.tess_dense_ms) * 1e-3 / (run / double(marks.back().second) * 2000);
+        keep_best(best[ri], measure(packing, threads, runs[ri].second, true));
       }
+      if (!pair) continue;
+      Row second;
+      std::thread other([&] {
+        const bench::PinnedTo pin(1);
+        second = measure(half, 1, true, false);
+      });
+      Row first;
+      {
+        const bench::PinnedTo pin(0);
+        first = measure(half, 1, true, false);
+      }
+      other.join();
+      Row both;
+      for (auto [b, x, y] : {std::tuple{&both.loose, &first.loose, &second.loose},
+                             std::tuple{&both.dense, &first.dense, &second.dense}})
+        *b = {x->name, x->part_steps + y->part_steps, x->contact_steps + y->contact_steps, x->z};
+      both.tess_ms = both.tess_dense_ms = 0;
+      keep_best(pair_best, both);
+    }
     for (std::size_t ri = 0; ri < runs.size(); ++ri) {
       const Row& row = best[ri];
       for (const Band* band : {&row.loose, &row.dense}) {
@@ -145,6 +193,16 @@ int main(int argc, char** argv) {
                         band->contact_steps, band->z, row.tess_ms, row.tess_dense_ms, row.tess_pct,
                         double(peak_kib()) / 1024.0, double(peak_kib()) * 1024.0 / n));
       }
+    }
+    if (pair) {
+      const Row& one = best[0];
+      out(fmt::format("# {} spheres, two one-thread runs of {} at once (processors 0 and 1), summed: {:.3e} / "
+                      "{:.3e} particle-steps/s loose / dense, {:.2f} / {:.2f} x the best one-thread run of {}: "
+                      "the host's two-thread ceiling now; two threads reach {:.0f} % / {:.0f} % of it\n",
+                      n, half.centres.size(), pair_best.loose.part_steps, pair_best.dense.part_steps,
+                      pair_best.loose.part_steps / one.loose.part_steps, pair_best.dense.part_steps / one.dense.part_steps, n,
+                      100 * best[1].loose.part_steps / pair_best.loose.part_steps,
+                      100 * best[1].dense.part_steps / pair_best.dense.part_steps));
     }
     if (reps > 1)
       out(fmt::format("# {} spheres: each row the best of {} alternated runs (fastest band, shortest "

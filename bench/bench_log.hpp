@@ -1,6 +1,7 @@
 #pragma once
 // What every benchmark program shares: lines printed and kept for the dated log file.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -101,6 +102,41 @@ class BenchLog {
     for (const auto& [c, t] : ms) line += fmt::format(" cpu{} {:.2f}", c, fastest / t);
     out(line + "\n");
     processors_busy(when, count);
+    line_hand_over(when, count);
+  }
+  // One line: a cache line handed back and forth between the first two processors (one writes,
+  // the other waits to see it and writes back), the median of five rounds of 1e5 hand-overs.
+  // A two-thread step hands rows and positions between the cores; this time has read 230-250
+  // ns one way on this VM (a core of another chiplet's, or of another socket's, distance).
+  void line_hand_over(const char* when, int count) {
+    if (count < 2) return;
+    constexpr long kTrips = 100000;
+    std::vector<double> ns;
+    for (int round = 0; round < 5; ++round) {
+      alignas(64) std::atomic<long> line{0};
+      std::thread other([&] {
+        const PinnedTo pin(1);
+        for (long k = 1; k < 2 * kTrips; k += 2) {
+          while (line.load(std::memory_order_acquire) != k) {
+          }
+          line.store(k + 1, std::memory_order_release);
+        }
+      });
+      const PinnedTo pin(0);
+      const auto t0 = std::chrono::steady_clock::now();
+      for (long k = 0; k < 2 * kTrips; k += 2) {
+        while (line.load(std::memory_order_acquire) != k) {
+        }
+        line.store(k + 1, std::memory_order_release);
+      }
+      other.join();
+      ns.push_back(std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() /
+                   (2.0 * kTrips));
+    }
+    std::sort(ns.begin(), ns.end());
+    out(fmt::format("# a cache line handed between cpu0 and cpu1 at the {}: {:.0f} ns one way (median of "
+                    "five rounds of 1e5; {:.0f}-{:.0f})\n",
+                    when, ns[2], ns[0], ns[4]));
   }
   // One line: a loop of independent chains (bound by the arithmetic units, not by one chain's
   // latency) on each processor alone, then on all at once, against the fastest alone. The
