@@ -1,7 +1,8 @@
 // Benchmark: DEM throughput (particle-steps and contact-steps per second) against N, loose and
 // dense, frictionless Hertz, periodic isotropic compaction, 1 and 2 threads; the cost of one
 // power-Voronoi tessellation (loose and dense) against N; peak memory; the host's two-thread
-// ceiling (two half-size one-thread runs at once) beside the two-thread rows. N = 1000 x 4^k up to
+// ceiling (each processor's one-thread rate, alone and busy) beside the two-thread rows.
+// N = 1000 x 4^k up to
 // the largest N, plus 1e5 and 1e6 when the largest N reaches them. Writes bench/logs/dem-DATE.txt.
 // Usage: bench_dem [log folder] [largest N] [one N alone, first 400 steps]
 #include <fmt/format.h>
@@ -13,7 +14,6 @@
 #include <fstream>
 #include <string>
 #include <thread>
-#include <tuple>
 
 #include "bench/bench_log.hpp"
 #include "dem/engine/engine.hpp"
@@ -81,8 +81,9 @@ int main(int argc, char** argv) {
       double step_seconds = 0;  // the run's mean time a step
     };
     // One run: its fastest loose and dense bands; with `tess`, the two tessellations too.
-    auto measure = [&](const Packing& pk, int threads, bool sorted, bool tess) {
-      const double count = double(pk.centres.size());
+    auto measure = [&](int threads, bool sorted, bool tess) {
+      const Packing& pk = packing;
+      const double count = double(n);
       Row row;
       // One tessellation of the loose packing, on the run's threads.
       const double t0 = now();
@@ -145,43 +146,40 @@ int main(int argc, char** argv) {
       // The shortest tessellations against the latest run's steps.
       best_row.tess_pct = 100 * std::max(best_row.tess_ms, best_row.tess_dense_ms) * 1e-3 / (row.step_seconds * 2000);
     };
-    // The host's two-thread ceiling: two one-thread runs of half the spheres at once, one
-    // pinned to each of two processors. Their summed rate against the best one-thread run of
-    // all the spheres is what a split of one run over two threads could reach now if it cost
-    // nothing: this VM's processors slow each other down at times, or one of them (two copies
-    // of the whole 4000-sphere scene as processes at once: 1.98 x one alone in one hour, 1.81
-    // in the next), and two copies of the whole scene would also share the cache between twice
-    // the data.
-    const bool pair = reps > 1 && bench::allowed_cpu_list().size() >= 2;
-    engine::PackOptions half_po = po;
-    half_po.count = n / 2;
-    const auto half = pair ? engine::random_packing(half_po) : Packing{};
-    Row pair_best;
+    // The host's two-thread ceiling: the one-thread run on each processor alone (the runs
+    // pinned in turn), and two copies of it at once, one pinned to each of two processors.
+    // Their summed rate against the best one-thread run is what a split of one run over two
+    // threads could reach now if it cost nothing and followed the processors' speeds. This
+    // VM's processors differ on this scene at times, alone as much as busy (cpu0 0.71 of cpu1
+    // in one hour, 1.00 in another), where the fixed loops of the log's processor lines read
+    // them alike; two copies hold twice the data, so they also show the caches' contention.
+    const std::vector<int> cpus = bench::allowed_cpu_list();  // before any pinning
+    const bool pair = reps > 1 && cpus.size() >= 2;
+    Row pair_rows[2];
+    Row alone_rows[2];  // the one-thread sorted run's best on each processor
     std::vector<Row> best(runs.size());
     for (int rep = 0; rep < reps; ++rep) {
       for (std::size_t ri = 0; ri < runs.size(); ++ri) {
         const int threads = runs[ri].first;
         const bench::PinnedTo pin(threads == 1 && reps > 1 ? rep : -1);
-        keep_best(best[ri], measure(packing, threads, runs[ri].second, true));
+        const Row row = measure(threads, runs[ri].second, true);
+        keep_best(best[ri], row);
+        // PinnedTo(rep) takes processor rep % count of the allowed ones: the first two's bests.
+        const std::size_t which = static_cast<std::size_t>(rep) % cpus.size();
+        if (ri == 0 && pin.pinned() && which < 2) keep_best(alone_rows[which], row);
       }
       if (!pair) continue;
-      Row second;
+      Row copy[2];
       std::thread other([&] {
         const bench::PinnedTo pin(1);
-        second = measure(half, 1, true, false);
+        copy[1] = measure(1, true, false);
       });
-      Row first;
       {
         const bench::PinnedTo pin(0);
-        first = measure(half, 1, true, false);
+        copy[0] = measure(1, true, false);
       }
       other.join();
-      Row both;
-      for (auto [b, x, y] : {std::tuple{&both.loose, &first.loose, &second.loose},
-                             std::tuple{&both.dense, &first.dense, &second.dense}})
-        *b = {x->name, x->part_steps + y->part_steps, x->contact_steps + y->contact_steps, x->z};
-      both.tess_ms = both.tess_dense_ms = 0;
-      keep_best(pair_best, both);
+      for (int c = 0; c < 2; ++c) keep_best(pair_rows[c], copy[c]);
     }
     for (std::size_t ri = 0; ri < runs.size(); ++ri) {
       const Row& row = best[ri];
@@ -195,14 +193,24 @@ int main(int argc, char** argv) {
       }
     }
     if (pair) {
+      // Each processor's rate against the best one-thread run, loose / dense.
       const Row& one = best[0];
-      out(fmt::format("# {} spheres, two one-thread runs of {} at once (processors 0 and 1), summed: {:.3e} / "
-                      "{:.3e} particle-steps/s loose / dense, {:.2f} / {:.2f} x the best one-thread run of {}: "
-                      "the host's two-thread ceiling now; two threads reach {:.0f} % / {:.0f} % of it\n",
-                      n, half.centres.size(), pair_best.loose.part_steps, pair_best.dense.part_steps,
-                      pair_best.loose.part_steps / one.loose.part_steps, pair_best.dense.part_steps / one.dense.part_steps, n,
-                      100 * best[1].loose.part_steps / pair_best.loose.part_steps,
-                      100 * best[1].dense.part_steps / pair_best.dense.part_steps));
+      auto part = [&](const Row& r) {
+        return fmt::format("{:.2f} / {:.2f}", r.loose.part_steps / one.loose.part_steps,
+                           r.dense.part_steps / one.dense.part_steps);
+      };
+      auto sum = [&](const Row* r, bool dense) {
+        return ((dense ? r[0].dense : r[0].loose).part_steps + (dense ? r[1].dense : r[1].loose).part_steps) /
+               (dense ? one.dense : one.loose).part_steps;
+      };
+      out(fmt::format("# {} spheres, the one-thread run on each processor, loose / dense, against the best: "
+                      "alone cpu{} {}, cpu{} {}; two copies at once cpu{} {}, cpu{} {}\n",
+                      n, cpus[0], part(alone_rows[0]), cpus[1], part(alone_rows[1]), cpus[0], part(pair_rows[0]),
+                      cpus[1], part(pair_rows[1])));
+      out(fmt::format("# {} spheres, the host's two-thread ceiling (the two processors' rates summed): {:.2f} / "
+                      "{:.2f} alone, {:.2f} / {:.2f} at once; two threads reach {:.2f} / {:.2f}\n",
+                      n, sum(alone_rows, false), sum(alone_rows, true), sum(pair_rows, false), sum(pair_rows, true),
+                      best[1].loose.part_steps / one.loose.part_steps, best[1].dense.part_steps / one.dense.part_steps));
     }
     if (reps > 1)
       out(fmt::format("# {} spheres: each row the best of {} alternated runs (fastest band, shortest "
