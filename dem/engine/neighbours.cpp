@@ -189,46 +189,54 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
         const int c = cell[i];
         const int ci[3] = {c / (nc[1] * nc[2]), (c / nc[2]) % nc[1], c % nc[2]};
         std::size_t m = 0;
+        // The candidates of cells [k0, k1) of the sorted array, at image shift sh.
+        auto scan = [&](int k0, int k1, const std::array<int, 3>& sh) {
+          // A particle meets each of its own images once, from the positive shift.
+          const bool self_ok = std::make_tuple(sh[0], sh[1], sh[2]) > std::make_tuple(0, 0, 0);
+          const int image = 9 * (sh[0] + 1) + 3 * (sh[1] + 1) + (sh[2] + 1);
+          const Eigen::Vector3d shift_L(sh[0] * L[0], sh[1] * L[1], sh[2] * L[2]);
+          if (m + static_cast<std::size_t>(k1 - k0) > keys.size()) keys.resize(2 * (m + static_cast<std::size_t>(k1 - k0)));
+          for (int k = k0; k < k1; ++k) {
+            const int j = order[k];
+            // The same arithmetic as the pair's force: x_j + shift L - x_i (x + 0 is x).
+            const Eigen::Vector3d d = Eigen::Vector3d(xs[k] + shift_L) - xi;
+            // d.norm() < cut, decided by the squared distance except within a margin far
+            // above rounding of the cut, where the root decides (rarely: a branch that
+            // predicts).
+            const double cut = ri + rs[k] + skin, d2 = d.squaredNorm(), c2 = cut * cut;
+            bool keep = d2 < c2 * (1.0 - 1e-12);
+            if (d2 >= c2 * (1.0 - 1e-12) && d2 <= c2 * (1.0 + 1e-12)) keep = std::sqrt(d2) < cut;
+            keep = keep && (j > i || (j == i && self_ok));
+            keys[m] = std::int64_t{j} * 27 + image;
+            m += keep ? 1 : 0;
+          }
+        };
+        // The 3 x 3 rows of cells along z around i's: the cells of a row are consecutive in
+        // the sorted array, so the three of a row without a wrap are one run (two with one).
         for (int da = -1; da <= 1; ++da)
-          for (int db = -1; db <= 1; ++db)
-            for (int dc = -1; dc <= 1; ++dc) {
-              int q[3] = {ci[0] + da, ci[1] + db, ci[2] + dc};
-              std::array<int, 3> sh{0, 0, 0};
-              bool skip = false;
-              for (int a = 0; a < 3; ++a) {
-                if (q[a] < 0) {
-                  if (!box.periodic[a]) skip = true;
-                  q[a] += nc[a];
-                  sh[a] = -1;
-                } else if (q[a] >= nc[a]) {
-                  if (!box.periodic[a]) skip = true;
-                  q[a] -= nc[a];
-                  sh[a] = 1;
-                }
-              }
-              if (skip) continue;
-              // A particle meets each of its own images once, from the positive shift.
-              const bool self_ok = std::make_tuple(sh[0], sh[1], sh[2]) > std::make_tuple(0, 0, 0);
-              const int image = 9 * (sh[0] + 1) + 3 * (sh[1] + 1) + (sh[2] + 1);
-              const Eigen::Vector3d shift_L(sh[0] * L[0], sh[1] * L[1], sh[2] * L[2]);
-              const int qc = (q[0] * nc[1] + q[1]) * nc[2] + q[2];
-              const int k0 = start[qc], k1 = start[qc + 1];
-              if (m + static_cast<std::size_t>(k1 - k0) > keys.size()) keys.resize(2 * (m + static_cast<std::size_t>(k1 - k0)));
-              for (int k = k0; k < k1; ++k) {
-                const int j = order[k];
-                // The same arithmetic as the pair's force: x_j + shift L - x_i (x + 0 is x).
-                const Eigen::Vector3d d = Eigen::Vector3d(xs[k] + shift_L) - xi;
-                // d.norm() < cut, decided by the squared distance except within a margin far
-                // above rounding of the cut, where the root decides (rarely: a branch that
-                // predicts).
-                const double cut = ri + rs[k] + skin, d2 = d.squaredNorm(), c2 = cut * cut;
-                bool keep = d2 < c2 * (1.0 - 1e-12);
-                if (d2 >= c2 * (1.0 - 1e-12) && d2 <= c2 * (1.0 + 1e-12)) keep = std::sqrt(d2) < cut;
-                keep = keep && (j > i || (j == i && self_ok));
-                keys[m] = std::int64_t{j} * 27 + image;
-                m += keep ? 1 : 0;
+          for (int db = -1; db <= 1; ++db) {
+            int q[2] = {ci[0] + da, ci[1] + db};
+            std::array<int, 3> sh{0, 0, 0};
+            bool skip = false;
+            for (int a = 0; a < 2; ++a) {
+              if (q[a] < 0) {
+                if (!box.periodic[a]) skip = true;
+                q[a] += nc[a];
+                sh[a] = -1;
+              } else if (q[a] >= nc[a]) {
+                if (!box.periodic[a]) skip = true;
+                q[a] -= nc[a];
+                sh[a] = 1;
               }
             }
+            if (skip) continue;
+            const int row = (q[0] * nc[1] + q[1]) * nc[2];
+            const int z = ci[2], nz = nc[2];
+            // The row's cells z - 1 .. z + 1 unwrapped, then the one across the box's face.
+            scan(start[row + std::max(z - 1, 0)], start[row + std::min(z + 2, nz)], sh);
+            if (box.periodic[2] && z == 0) scan(start[row + nz - 1], start[row + nz], {sh[0], sh[1], -1});
+            if (box.periodic[2] && z == nz - 1) scan(start[row], start[row + 1], {sh[0], sh[1], 1});
+          }
         std::sort(keys.begin(), keys.begin() + static_cast<std::ptrdiff_t>(m));
         for (std::size_t k = 0; k < m; ++k) {
           const int j = static_cast<int>(keys[k] / 27), image = static_cast<int>(keys[k] % 27);
