@@ -134,9 +134,10 @@ class BenchLog {
                    (2.0 * kTrips));
     }
     std::sort(ns.begin(), ns.end());
-    out(fmt::format("# a cache line handed between cpu0 and cpu1 at the {}: {:.0f} ns one way (median of "
+    const std::vector<int> cpus = allowed_cpu_list();  // PinnedTo(k) took the k-th of these
+    out(fmt::format("# a cache line handed between cpu{} and cpu{} at the {}: {:.0f} ns one way (median of "
                     "five rounds of 1e5; {:.0f}-{:.0f})\n",
-                    when, ns[2], ns[0], ns[4]));
+                    cpus[0], cpus[1], when, ns[2], ns[0], ns[4]));
   }
   // One line: a loop of independent chains (bound by the arithmetic units, not by one chain's
   // latency) on each processor alone, then on all at once, against the fastest alone. The
