@@ -2,8 +2,8 @@
 // dense, frictionless Hertz, periodic isotropic compaction, 1 and 2 threads; the cost of one
 // power-Voronoi tessellation (loose and dense) against N; peak memory; the host's two-thread
 // ceiling (each processor's one-thread rate, alone and busy) beside the two-thread rows.
-// N = 1000 x 4^k up to
-// the largest N, plus 1e5 and 1e6 when the largest N reaches them. Writes bench/logs/dem-DATE.txt.
+// N = 1000 x 4^k up to the largest N, plus 1e5 and 1e6 when the largest N reaches them.
+// Writes bench/logs/dem-DATE.txt.
 // Usage: bench_dem [log folder] [largest N] [one N alone, first 400 steps]
 #include <fmt/format.h>
 #include <sys/resource.h>
@@ -82,13 +82,11 @@ int main(int argc, char** argv) {
     };
     // One run: its fastest loose and dense bands; with `tess`, the two tessellations too.
     auto measure = [&](int threads, bool sorted, bool tess) {
-      const Packing& pk = packing;
-      const double count = double(n);
       Row row;
       // One tessellation of the loose packing, on the run's threads.
       const double t0 = now();
       if (tess)
-        voronoi::power_cells(pk.centres, pk.radii, {pk.lo, pk.hi, pk.periodic},
+        voronoi::power_cells(packing.centres, packing.radii, {packing.lo, packing.hi, packing.periodic},
                              {.threads = threads});
       row.tess_ms = (now() - t0) * 1e3;
       double tess_dense_ms = 0.0;
@@ -111,18 +109,18 @@ int main(int argc, char** argv) {
         dens.push_back(m.density);
         // One tessellation of the dense state (cube box from the origin), outside the timing.
         if (tess && sorted && m.density >= o.rho_max) {
-          const double L = std::cbrt(pk.solid_volume() / m.density);
+          const double L = std::cbrt(packing.solid_volume() / m.density);
           std::vector<Eigen::Vector3d> w = x;
           for (auto& q : w)
             for (int a = 0; a < 3; ++a) q[a] -= L * std::floor(q[a] / L);
           const double t2 = now();
-          voronoi::power_cells(w, r, {Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(L), pk.periodic},
+          voronoi::power_cells(w, r, {Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(L), packing.periodic},
                                {.threads = threads});
           tess_dense_ms = (now() - t2) * 1e3;  // after the last mark: not in any band
         }
       };
       const double t1 = now();
-      engine::run_compaction(pk, copper, law, o, hooks);
+      engine::run_compaction(packing, copper, law, o, hooks);
       const double run = now() - t1 - tess_dense_ms * 1e-3;
       for (std::size_t k = 1; k < marks.size(); ++k) {
         const bool loose = k == 1, dense = k + 1 == marks.size();
@@ -131,8 +129,8 @@ int main(int argc, char** argv) {
         const double steps = double(marks[k].second - marks[k - 1].second);
         const double z = 0.5 * (coord[k] + coord[k - 1]);
         Band& band = loose ? row.loose : row.dense;
-        if (count * steps / dt > band.part_steps)
-          band = {fmt::format("{:.2f}-{:.2f}", dens[k - 1], dens[k]), count * steps / dt, 0.5 * z * count * steps / dt, z};
+        if (n * steps / dt > band.part_steps)
+          band = {fmt::format("{:.2f}-{:.2f}", dens[k - 1], dens[k]), n * steps / dt, 0.5 * z * n * steps / dt, z};
       }
       row.tess_dense_ms = tess_dense_ms;
       row.step_seconds = run / double(marks.back().second);
