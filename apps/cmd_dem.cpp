@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <sstream>
+#include <string>
+#include <utility>
 
 #include "apps/commands.hpp"
 #include "apps/runs.hpp"
@@ -72,6 +74,19 @@ void run_compact(const CompactCli& cli, const Context& ctx) {
   std::fprintf(stderr, "densa compact: %s in %ld steps, %.1f s (%ld tessellations, %.2f s) -> %s\n",
                r.reached_target ? outcome.c_str() : r.stop_reason.c_str(),
                r.steps, r.wall_seconds, r.tessellations, r.voronoi_seconds, cli.out.c_str());
+  {  // where the time went, as LAMMPS's breakdown; stages under 0.5 % of the run left out
+    const engine::StageSeconds& st = r.stages;
+    const std::pair<const char*, double> stage[] = {
+        {"forces", st.forces},         {"neighbours", st.neighbours},       {"integration", st.integration},
+        {"local density", st.local_density}, {"radii", st.radii},           {"boundary", st.boundary},
+        {"output", st.output},         {"other", r.other_seconds()}};
+    std::string line;
+    for (const auto& [name, seconds] : stage)
+      if (seconds >= 0.005 * r.wall_seconds || line.empty())
+        line += fmt::format("{}{} {:.2f} s ({:.0f} %)", line.empty() ? "" : ", ", name, seconds,
+                            r.wall_seconds > 0 ? 100.0 * seconds / r.wall_seconds : 0.0);
+    std::fprintf(stderr, "densa compact: time in %s\n", line.c_str());
+  }
   if (r.cycle.done)
     std::fprintf(stderr, "densa compact: peak density %.4f, top punch %.4g MPa (bottom/top %.3f); residual die "
                          "stress %.4g MPa; released: density %.4f, spring-back axial %.3g %%, radial %.3g %%\n",

@@ -240,6 +240,12 @@ io::CurveFile compaction_curve(const CompactArgs& a, const Packing& packing, con
                                         "law read rho at rho_cap there (its stiffness capped)",
                                         r.rho_cap_steps, r.rho_cap_first_step, r.rho_cap_contacts_max));
   f.meta.emplace_back("wall_seconds", fmt::format("{:.2f}", r.wall_seconds));
+  const engine::StageSeconds& st = r.stages;
+  f.meta.emplace_back("stage_seconds",
+                      fmt::format("neighbours {:.3f}, radii {:.3f}, local_density {:.3f}, forces {:.3f}, boundary "
+                                  "{:.3f}, integration {:.3f}, output {:.3f}, other {:.3f} (this process's run)",
+                                  st.neighbours, st.radii, st.local_density, st.forces, st.boundary,
+                                  st.integration, st.output, r.other_seconds()));
   f.meta.emplace_back("stress_convention",
                       "compression positive; s.. = Love-Weber, wall_.. = wall force / area"
                       "; shear_.. = |tangential force on the wall| / area (friction only)");

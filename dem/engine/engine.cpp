@@ -668,23 +668,43 @@ class Compaction {
       measure(packing_.density());
     }
     auto last_checkpoint = std::chrono::steady_clock::now();
+    StageSeconds& s = res_.stages;
     while (true) {
+      auto tick = std::chrono::steady_clock::now();
+      // Adds the time since the last tick to a stage's total.
+      auto charge = [&tick](double& total) {
+        const auto now = std::chrono::steady_clock::now();
+        total += std::chrono::duration<double>(now - tick).count();
+        tick = now;
+      };
       if (stopped_at_point()) break;
       if (!opt_.checkpoint.empty() && seconds_since(last_checkpoint) > opt_.checkpoint_seconds) {
         save_checkpoint();
         last_checkpoint = std::chrono::steady_clock::now();
       }
-      if (stop_reached() || stopped_at_point()) break;
+      const bool stop = stop_reached() || stopped_at_point();  // the last point measured there
+      charge(s.output);
+      if (stop) break;
       neighbours();
+      charge(s.neighbours);
       free_radii();
+      charge(s.radii);
       local_density();
+      charge(s.local_density);
       forces();
+      charge(s.forces);
       move_boundary();
+      charge(s.boundary);
       integrate();
       advance_clock();
-      if (!observe()) break;
-      measure_if_due();
-      progress(t0);
+      charge(s.integration);
+      const bool go_on = observe();
+      if (go_on) {
+        measure_if_due();
+        progress(t0);
+      }
+      charge(s.output);
+      if (!go_on) break;
     }
     if (!opt_.checkpoint.empty()) save_checkpoint();  // a stopped run continues from here
     return finish(t0);

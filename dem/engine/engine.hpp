@@ -138,6 +138,20 @@ struct CycleSummary {
   std::array<double, 3> residual_stress{};  // Love-Weber of the free compact [Pa]
 };
 
+// Where a run's wall time went: the steady clock read around each stage of every step, as
+// LAMMPS's timing breakdown (Pair, Neigh, ...). What is left of wall_seconds (the first
+// neighbour build, a resume, the last curve point) is other().
+struct StageSeconds {
+  double neighbours = 0.0;     // the rebuild test, and the builds
+  double radii = 0.0;          // volume-conserving free radii
+  double local_density = 0.0;  // tessellations (voronoi_seconds of them), updates and checks
+  double forces = 0.0;
+  double boundary = 0.0;       // walls, cell and servo
+  double integration = 0.0;    // the particles' update, and the next step size
+  double output = 0.0;         // curve points, observer, checkpoints, progress, stop tests
+  double sum() const { return neighbours + radii + local_density + forces + boundary + integration + output; }
+};
+
 struct CompactionResult {
   std::vector<Measurement> curve;
   long resumed_from_step = -1;  // >= 0 when the run continued a checkpoint
@@ -145,6 +159,8 @@ struct CompactionResult {
   std::string stop_reason;
   CycleSummary cycle;  // press cycles only
   double wall_seconds = 0.0;
+  StageSeconds stages;
+  double other_seconds() const { return wall_seconds - stages.sum(); }
   long steps = 0, tessellations = 0, neighbour_builds = 0;
   long voronoi_exact_fallbacks = 0;  // tessellations by CGAL: voro++'s cells did not tile, or one was empty
   long refreshes_skipped = 0;  // steps whose refresh the policy asked for but the rho0 bound

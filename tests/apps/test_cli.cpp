@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <sys/wait.h>
 
@@ -169,6 +170,21 @@ TEST_CASE("densa pack, compact and voronoi run and reject bad input", "[cli][dem
   const auto c = densa::io::read_curve_file(curve);
   CHECK(c.column("rho").back() >= 0.6);
   CHECK(c.find_meta("seed")->find("4") == 0);
+  {  // the stage times: every stage named, and with "other" they make up the wall time
+    CHECK(r.output.find("densa compact: time in forces") != std::string::npos);
+    std::istringstream in(*c.find_meta("stage_seconds"));
+    std::string name;
+    double seconds = 0, total = 0;
+    std::vector<std::string> names;
+    while (in >> name >> seconds) {
+      names.push_back(name);
+      total += seconds;
+      in.ignore(1);  // the comma
+    }
+    CHECK(names == std::vector<std::string>{"neighbours", "radii", "local_density", "forces", "boundary",
+                                            "integration", "output", "other"});
+    CHECK(total == Approx(std::stod(*c.find_meta("wall_seconds"))).margin(0.015));  // rounding
+  }
 
   auto bad_packing = [&](const std::string& text, const std::string& message) {
     const auto f = (dir / "bad_packing.txt").string();

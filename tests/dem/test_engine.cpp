@@ -345,6 +345,30 @@ TEST_CASE("Skipping Voronoi refreshes below rho0 saves tessellations and keeps t
   }
 }
 
+TEST_CASE("A run's stage times are each stage's own and add up to its wall time at most", "[dem]") {
+  // Harthong reads rho: the tessellations run inside the local-density stage, so that stage
+  // holds at least their time; Storakers reads none, so its stage only checks a flag.
+  for (auto k : {laws::kind_of<laws::Harthong>, laws::kind_of<laws::Storakers>}) {
+    INFO("law " << laws::law_info(k).name);
+    const auto r = run_compaction(paper_packing(1), lead, law_of(k), quick(PathKind::isostatic, 0.85));
+    const StageSeconds& s = r.stages;
+    for (double t : {s.neighbours, s.radii, s.local_density, s.forces, s.boundary, s.integration, s.output})
+      CHECK(t >= 0.0);
+    CHECK(s.sum() <= r.wall_seconds);
+    CHECK(r.other_seconds() >= 0.0);
+    CHECK(s.forces > 0.0);
+    CHECK(s.neighbours > 0.0);
+    if (k == laws::kind_of<laws::Harthong>) {
+      REQUIRE(r.tessellations > 0);
+      CHECK(s.local_density >= r.voronoi_seconds);
+      CHECK(r.voronoi_seconds > 0.0);
+    } else {
+      CHECK(r.tessellations == 0);
+      CHECK(s.local_density < s.forces);
+    }
+  }
+}
+
 TEST_CASE("The first-order cell update keeps rho closer to the cells than box scaling", "[dem]") {
   // Same packing and refresh policy; each tessellation measures how far the rho the law read
   // had drifted from the new cells (the truth at that step), in both runs.
