@@ -79,6 +79,8 @@ int main(int argc, char** argv) {
       Band loose, dense;
       double tess_ms = 1e30, tess_dense_ms = 1e30, tess_pct = 0;
       double step_seconds = 0;  // the run's mean time a step
+      engine::StageSeconds stages;  // of the run with the shortest wall time
+      double wall = 0;              // its wall time, the dense tessellation (in the hook) left out
     };
     // One run: its fastest loose and dense bands; with `tess`, the two tessellations too.
     auto measure = [&](int threads, bool sorted, bool tess) {
@@ -120,8 +122,11 @@ int main(int argc, char** argv) {
         }
       };
       const double t1 = now();
-      engine::run_compaction(packing, copper, law, o, hooks);
+      const engine::CompactionResult res = engine::run_compaction(packing, copper, law, o, hooks);
       const double run = now() - t1 - tess_dense_ms * 1e-3;
+      row.stages = res.stages;
+      row.stages.output -= tess_dense_ms * 1e-3;  // the hook's tessellation ran in the output stage
+      row.wall = res.wall_seconds - tess_dense_ms * 1e-3;
       for (std::size_t k = 1; k < marks.size(); ++k) {
         const bool loose = k == 1, dense = k + 1 == marks.size();
         if (!loose && !dense) continue;
@@ -143,6 +148,10 @@ int main(int argc, char** argv) {
       best_row.tess_dense_ms = std::min(best_row.tess_dense_ms, row.tess_dense_ms);
       // The shortest tessellations against the latest run's steps.
       best_row.tess_pct = 100 * std::max(best_row.tess_ms, best_row.tess_dense_ms) * 1e-3 / (row.step_seconds * 2000);
+      if (best_row.wall == 0 || row.wall < best_row.wall) {
+        best_row.stages = row.stages;
+        best_row.wall = row.wall;
+      }
     };
     // The host's two-thread ceiling: the one-thread run on each processor alone (the runs
     // pinned in turn), and two copies of it at once, one pinned to each of two processors.
@@ -189,6 +198,20 @@ int main(int argc, char** argv) {
                         band->contact_steps, band->z, row.tess_ms, row.tess_dense_ms, row.tess_pct,
                         double(peak_kib()) / 1024.0, double(peak_kib()) * 1024.0 / n));
       }
+    }
+    if (runs.size() >= 2 && best[0].wall > 0 && best[1].wall > 0) {
+      // Where the time goes on one thread and on two: what a two-thread ratio is made of.
+      const engine::StageSeconds &a = best[0].stages, &b = best[1].stages;
+      auto stage = [](const char* name, double one, double two) {
+        return fmt::format("{} {:.3f} / {:.3f} ({:.2f})", name, one, two, two > 0 ? one / two : 0.0);
+      };
+      const double other_a = best[0].wall - a.sum(), other_b = best[1].wall - b.sum();
+      out(fmt::format("# {} spheres, seconds of the fastest run in each stage, 1 thread / 2 threads (ratio): {}, "
+                      "{}, {}, {}, {}; whole run {:.3f} / {:.3f} ({:.2f})\n",
+                      n, stage("forces", a.forces, b.forces), stage("neighbours", a.neighbours, b.neighbours),
+                      stage("integration", a.integration, b.integration),
+                      stage("output and boundary", a.output + a.boundary, b.output + b.boundary),
+                      stage("other", other_a, other_b), best[0].wall, best[1].wall, best[0].wall / best[1].wall));
     }
     if (pair) {
       // Each processor's rate against the best one-thread run, loose / dense.
