@@ -24,6 +24,15 @@ void FixDensaDamping::post_force(int) {
     for (int a = 0; a < 3; ++a)
       if (v[i][a] != 0.0) f[i][a] -= alpha_ * std::abs(f[i][a]) * (v[i][a] > 0.0 ? 1.0 : -1.0);
   }
+  // The torques too, against the angular velocities (as the engine damps them, with friction).
+  if (!atom->torque_flag || !atom->omega_flag) return;
+  double** t = atom->torque;
+  double** w = atom->omega;
+  for (int i = 0; i < atom->nlocal; ++i) {
+    if (!(mask[i] & groupbit)) continue;
+    for (int a = 0; a < 3; ++a)
+      if (w[i][a] != 0.0) t[i][a] -= alpha_ * std::abs(t[i][a]) * (w[i][a] > 0.0 ? 1.0 : -1.0);
+  }
 }
 
 }  // namespace densa::apps::lammps

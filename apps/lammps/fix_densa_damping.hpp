@@ -1,7 +1,8 @@
 #pragma once
 // fix ID group densa/damping ALPHA: Cundall's local damping, as Densa's engine applies it
 // (densa compact --damping ALPHA): each force component is reduced by ALPHA |F_a| in the
-// direction of the velocity component, F_a -= ALPHA |F_a| sign(v_a). Applied after the pair
+// direction of the velocity component, F_a -= ALPHA |F_a| sign(v_a), and each torque component
+// alike against the angular velocity (friction: the engine damps the rotation too). Applied after the pair
 // forces (post_force), so with velocity Verlet the half-step velocity it reads and the damped
 // force both kicks use are those of Densa's semi-implicit Euler step. LAMMPS 20220106 has no
 // such fix (fix viscous is linear in v).

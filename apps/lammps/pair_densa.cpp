@@ -16,12 +16,15 @@
 #include "apps/common_options.hpp"
 #include "apps/lammps/fix_densa_history.hpp"
 #include "dem/laws/registry.hpp"
+#include "dem/laws/tangential.hpp"
 #include "dem/voronoi/voronoi.hpp"
 
 namespace densa::apps::lammps {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
+
+constexpr int kTangentialDoubles = sizeof(laws::TangentialState<double>) / sizeof(double);
 
 template <class L>
 constexpr int state_doubles() {
@@ -114,13 +117,14 @@ void PairDensa::coeff(int narg, char** arg) {
   if (!allocated) allocate();
   if (narg < 2 || (narg - 2) % 2 != 0)
     error->all(FLERR, std::string("pair_coeff densa: give `* *` then keyword value pairs (material, materials, "
-                      "sigma0_MPa, m, E_GPa, nu, density, coeffs, h_convention, rho0, rho_cap, law_param)"));
+                      "sigma0_MPa, m, E_GPa, nu, density, coeffs, h_convention, rho0, rho_cap, law_param, friction)"));
   int ilo, ihi, jlo, jhi;
   LAMMPS_NS::utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
   LAMMPS_NS::utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
   MaterialArgs ma;
   LawArgs la;
   la.law = law_name_;
+  double mu = 0.0;
   const char* where = "pair_coeff densa";
   for (int k = 2; k < narg; k += 2) {
     const std::string key = arg[k];
@@ -137,9 +141,10 @@ void PairDensa::coeff(int narg, char** arg) {
     else if (key == "rho0") la.rho0 = number(error, where, key, v);
     else if (key == "rho_cap") la.rho_cap = number(error, where, key, v);
     else if (key == "law_param") la.law_params.emplace_back(v);
+    else if (key == "friction") mu = number(error, where, key, v);
     else
       error->all(FLERR, fmt::format("{}: unknown keyword '{}' (material, materials, sigma0_MPa, m, E_GPa, nu, "
-                        "density, coeffs, h_convention, rho0, rho_cap, law_param)", where, key));
+                        "density, coeffs, h_convention, rho0, rho_cap, law_param, friction)", where, key));
   }
   try {
     material_ = resolve_material(ma);
@@ -147,6 +152,11 @@ void PairDensa::coeff(int narg, char** arg) {
     if (law_.volume_conserving)
       throw InputError("volume-conserving particles are not supported on LAMMPS");
     model_ = std::make_unique<LawModel<double>>(make_law_model(law_, material_));
+    g_star_ = laws::effective_shear_modulus(material_.young, material_.poisson, material_.young, material_.poisson);
+    if (!(std::isfinite(mu) && mu >= 0.0 && mu <= 2.0))
+      throw InputError(fmt::format("friction = {} is outside the allowed range [0, 2]", mu));
+    laws::TangentialParams<double>{mu, g_star_}.validate();
+    mu_ = mu;
   } catch (const std::exception& e) {
     // Densa's message names the CLI option (--material ...): the keyword without its dashes.
     error->all(FLERR, fmt::format("{}: {} (the keywords are densa compact's options without '--')", where, e.what()));
@@ -174,7 +184,16 @@ void PairDensa::init_style() {
     ifix = modify->find_fix("DENSA_HISTORY");
   }
   history_ = static_cast<FixDensaHistory*>(modify->fix[ifix]);
-  const int sd = laws::with_law(kind_, [](auto law) { return state_doubles<decltype(law)>(); });
+  if (mu_ > 0.0) {
+    if (!atom->omega_flag || !atom->torque_flag)
+      error->all(FLERR, std::string("pair densa friction needs atom_style sphere (omega and torque per atom)"));
+    if (!comm->ghost_velocity)
+      error->all(FLERR, std::string("pair densa friction needs `comm_modify vel yes`: the tangential spring "
+                                    "reads the velocities of ghost atoms"));
+  }
+  // Each contact's law state, then (friction) its tangential spring and friction work.
+  const int sd = laws::with_law(kind_, [](auto law) { return state_doubles<decltype(law)>(); }) +
+                 (mu_ > 0.0 ? kTangentialDoubles : 0);
   history_->shape(sd, sd > 0 ? max_contacts_ : 0);
   history_->on_post_run = [this] { summary(); };
 
@@ -352,28 +371,46 @@ double PairDensa::tessellate(double layer) {
 void PairDensa::compute(int eflag, int vflag) {
   ev_init(eflag, vflag);
   laws::visit_law<double>(*model_, [&](auto law, const auto& params) {
-    compute_law<decltype(law)>(params, eflag, vflag);
+    if (mu_ > 0.0)
+      compute_law<decltype(law), true>(params);
+    else
+      compute_law<decltype(law), false>(params);
   });
+  for (int a = 0; a < 3; ++a) prd_last_[a] = domain->prd[a];
 }
 
-template <class L>
-void PairDensa::compute_law(const typename L::template Params<double>& params, int, int) {
+template <class L, bool Friction>
+void PairDensa::compute_law(const typename L::template Params<double>& params) {
   using State = typename L::template State<double>;
-  constexpr int sd = state_doubles<L>();
+  using Spring = laws::TangentialState<double>;
+  constexpr int sd = state_doubles<L>();             // the law's state in a contact's entry
+  constexpr int td = Friction ? kTangentialDoubles : 0;  // then its spring
   if constexpr (L::reads_rho) refresh_density();
   double** x = atom->x;
   double** f = atom->f;
+  double** v = atom->v;
+  double** omega = atom->omega;
+  double** torque = atom->torque;
   const double* radius = atom->radius;
   const LAMMPS_NS::tagint* tag = atom->tag;
   const int nlocal = atom->nlocal;
   const int entry = history_->entry(), slots = history_->slots();
   const double ratio = tessellated_ ? volume_tessellated_ / (domain->xprd * domain->yprd * domain->zprd) : 1.0;
   constexpr int H = FixDensaHistory::kHeader;
+  // The set-up pass of a `run` (nothing has moved since the last pass) adds no increment to
+  // the springs, as LAMMPS's granular styles skip their history update there.
+  const double dt = update->setupflag ? 0.0 : update->dt;
+  // The box's affine change since the last pass, 1/lambda - 1 an edge (fix deform remaps the
+  // positions, not the velocities): the engine's remap term of a spring's increment.
+  double remap[3] = {0.0, 0.0, 0.0};
+  if constexpr (Friction)
+    for (int a = 0; a < 3; ++a)
+      if (prd_last_[a] > 0.0 && !update->setupflag) remap[a] = prd_last_[a] / domain->prd[a] - 1.0;
 
   // Contact states are updated in place in their atoms' rows; a contact keeps its state while
   // the pair is in the neighbour list (as in Densa's engine), a new one starts from zero, and
   // the rows drop the contacts this step did not see (touched_ marks the others).
-  if constexpr (sd > 0) touched_.assign(static_cast<std::size_t>(nlocal) * slots, 0);
+  if constexpr (sd + td > 0) touched_.assign(static_cast<std::size_t>(nlocal) * slots, 0);
   auto find = [&](int owner, LAMMPS_NS::tagint partner) {
     const double* r = history_->row(owner);
     const int n = static_cast<int>(r[1]);
@@ -382,7 +419,7 @@ void PairDensa::compute_law(const typename L::template Params<double>& params, i
       if (r[H + k * entry] == t) return k;
     return -1;
   };
-  auto store = [&](int owner, int k, LAMMPS_NS::tagint partner, const State& st) {
+  auto store = [&](int owner, int k, LAMMPS_NS::tagint partner, const State& st, const Spring& sp) {
     double* r = history_->row(owner);
     if (k < 0) {  // a new contact
       k = static_cast<int>(r[1]);
@@ -392,7 +429,8 @@ void PairDensa::compute_law(const typename L::template Params<double>& params, i
       r[1] = k + 1;
       r[H + k * entry] = static_cast<double>(partner);
     }
-    std::memcpy(static_cast<void*>(r + H + k * entry + 1), static_cast<const void*>(&st), sizeof(State));
+    if constexpr (sd > 0) std::memcpy(static_cast<void*>(r + H + k * entry + 1), static_cast<const void*>(&st), sizeof(State));
+    if constexpr (td > 0) std::memcpy(static_cast<void*>(r + H + k * entry + 1 + sd), static_cast<const void*>(&sp), sizeof(Spring));
     touched_[static_cast<std::size_t>(owner) * slots + k] = 1;
   };
 
@@ -409,12 +447,15 @@ void PairDensa::compute_law(const typename L::template Params<double>& params, i
       const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
       const auto g = laws::pair_geometry(radius[i], radius[j], r);
       State s{};
+      Spring spring{};
       int k = -1;
-      if constexpr (sd > 0) {
+      if constexpr (sd + td > 0) {
         k = find(i, tag[j]);
-        if (k >= 0)
-          std::memcpy(static_cast<void*>(&s), static_cast<const void*>(history_->row(i) + H + k * entry + 1),
-                      sizeof(State));
+        if (k >= 0) {
+          const double* e = history_->row(i) + H + k * entry + 1;
+          if constexpr (sd > 0) std::memcpy(static_cast<void*>(&s), static_cast<const void*>(e), sizeof(State));
+          if constexpr (td > 0) std::memcpy(static_cast<void*>(&spring), static_cast<const void*>(e + sd), sizeof(Spring));
+        }
       }
       if (k < 0 && !(g.delta > 0.0)) continue;  // apart and never touched: no force, no state
       double rho = 0.0;
@@ -423,11 +464,39 @@ void PairDensa::compute_law(const typename L::template Params<double>& params, i
       const auto o = L::evaluate(g, rho, params, s);
       capped += o.rho_capped;
       if (o.critical_stiffness > 0.0) contact = true;
-      if constexpr (sd > 0) {
-        store(i, k, tag[j], s);
-        if (j < nlocal) store(j, find(j, tag[i]), tag[i], s);
-      }
       const double fn = o.force;
+      // The tangential spring, from the pair's atom of lower tag (a) towards the other (b), so
+      // that both ranks of a contact across them compute it alike; F_t is the force on a.
+      double ft[3] = {0.0, 0.0, 0.0}, nxf[3] = {0.0, 0.0, 0.0}, lever_i = 0.0, lever_j = 0.0;
+      if constexpr (Friction) {
+        if (!(fn > 0.0 && g.delta > 0.0)) {
+          spring = {};  // an open contact loses its spring (as in the engine)
+        } else {
+          const bool i_first = tag[i] < tag[j];
+          const int pa = i_first ? i : j, pb = i_first ? j : i;
+          const double sgn = i_first ? -1.0 : 1.0;  // x_b - x_a from x_i - x_j
+          const double n[3] = {sgn * dx / r, sgn * dy / r, sgn * dz / r};
+          const double lever_a = radius[pa] - 0.5 * g.delta, lever_b = r - lever_a;
+          double wl[3], du[3];
+          for (int c = 0; c < 3; ++c) wl[c] = lever_a * omega[pa][c] + lever_b * omega[pb][c];
+          const double wxn[3] = {wl[1] * n[2] - wl[2] * n[1], wl[2] * n[0] - wl[0] * n[2], wl[0] * n[1] - wl[1] * n[0]};
+          for (int c = 0; c < 3; ++c) du[c] = (v[pa][c] - v[pb][c] + wxn[c]) * dt + remap[c] * r * n[c];
+          const double a = L::contact_radius(g, params, s);
+          const auto t = laws::tangential<double>({n[0], n[1], n[2]}, {du[0], du[1], du[2]}, fn, a, {mu_, g_star_}, spring);
+          const double fa[3] = {t.force[0], t.force[1], t.force[2]};
+          const double nf[3] = {n[1] * fa[2] - n[2] * fa[1], n[2] * fa[0] - n[0] * fa[2], n[0] * fa[1] - n[1] * fa[0]};
+          for (int c = 0; c < 3; ++c) {
+            ft[c] = i_first ? fa[c] : -fa[c];  // on i
+            nxf[c] = nf[c];  // the torque on each is its lever times n x F_t (F_t on a)
+          }
+          lever_i = i_first ? lever_a : lever_b;
+          lever_j = i_first ? lever_b : lever_a;
+        }
+      }
+      if constexpr (sd + td > 0) {
+        store(i, k, tag[j], s, spring);
+        if (j < nlocal) store(j, find(j, tag[i]), tag[i], s, spring);
+      }
       if (!(fn > 0.0)) continue;
       if (!std::isfinite(fn) || g.delta > 1.5 * std::min(radius[i], radius[j]))
         error->one(FLERR, fmt::format("pair densa: step {}: contact {}-{} has overlap delta/R = {:.3f} and force "
@@ -443,9 +512,21 @@ void PairDensa::compute_law(const typename L::template Params<double>& params, i
         f[j][2] -= dz * fpair;
       }
       if (evflag) ev_tally(i, j, nlocal, 0, 0.0, 0.0, fpair, dx, dy, dz);
+      if constexpr (Friction) {
+        for (int c = 0; c < 3; ++c) {
+          f[i][c] += ft[c];
+          torque[i][c] += lever_i * nxf[c];
+        }
+        if (j < nlocal)
+          for (int c = 0; c < 3; ++c) {
+            f[j][c] -= ft[c];
+            torque[j][c] += lever_j * nxf[c];
+          }
+        if (evflag) ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, ft[0], ft[1], ft[2], dx, dy, dz);
+      }
     }
   }
-  if constexpr (sd > 0)
+  if constexpr (sd + td > 0)
     for (int i = 0; i < nlocal; ++i) {  // keep the contacts seen this step, in their order
       double* r = history_->row(i);
       const int n = static_cast<int>(r[1]);

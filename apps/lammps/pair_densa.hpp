@@ -6,7 +6,7 @@
 //   pair_style densa LAW [every K] [ghost_diameters G] [max_contacts N]
 //   pair_coeff * * [material NAME] [materials FILE] [sigma0_MPa X] [m X] [E_GPa X] [nu X]
 //                  [density X] [coeffs FILE] [h_convention delta/2|delta] [rho0 X] [rho_cap X]
-//                  [law_param NAME=VALUE]
+//                  [law_param NAME=VALUE] [friction MU]
 //
 // A law reading the local solid fraction (harthong) needs `every K`: rho_i = (4/3 pi R_i^3) /
 // V_i from the power (radical) Voronoi cells of the owned atoms, which each rank computes with
@@ -14,8 +14,12 @@
 // contact (as Densa's engine does) and every K steps, scaled with the box in between (densa
 // compact --voronoi-every K --no-voronoi-predict). Ghosts get their owner's rho by forward
 // communication, so a contact across ranks reads the same (rho_i + rho_j)/2 on both.
+// `friction MU` adds densa compact's tangential contact (dem/laws/tangential.hpp: a Mindlin
+// spring with Coulomb sliding, its stiffness from the law's contact radius) with its torques;
+// it needs `comm_modify vel yes` (the spring reads the ghosts' velocities) and `fix
+// nve/sphere` to turn the spheres.
 // Needs `units si`, atom_style sphere, `newton off` (each rank keeps its own atoms' contact
-// history, apps/lammps/fix_densa_history.hpp). Frictionless only (no tangential force).
+// history, apps/lammps/fix_densa_history.hpp).
 #include <cstdint>
 #include <limits>
 #include <memory>
@@ -44,8 +48,8 @@ class PairDensa : public LAMMPS_NS::Pair {
   double init_one(int i, int j) override;
 
  private:
-  template <class L>
-  void compute_law(const typename L::template Params<double>& params, int eflag, int vflag);
+  template <class L, bool Friction>
+  void compute_law(const typename L::template Params<double>& params);
   void refresh_density();
   double tessellate(double layer);
   void summary();
@@ -60,6 +64,9 @@ class PairDensa : public LAMMPS_NS::Pair {
   bool coeff_set_ = false;
   Material material_;
   LawOptions law_;
+  double mu_ = 0.0;      // pair friction (densa compact --friction); 0: frictionless
+  double g_star_ = 0.0;  // Mindlin's G* of the material against itself
+  double prd_last_[3] = {0.0, 0.0, 0.0};  // the box edges at the last force pass
   std::unique_ptr<LawModel<double>> model_;
 
   FixDensaHistory* history_ = nullptr;

@@ -20,10 +20,17 @@ with the box in between), on 1 and 2 MPI ranks:
    mean stress over rho 0.6-0.9 within 3 %. Measured on this scene (bench/lammps-compare
    --count 300 --every 200 --seed 3, 2026-12-17): Densa against Densa with every centre moved
    by 1e-9 R 1.18 % rms (the packing's rearrangements amplify rounding-sized differences),
-   densa-lammps 1.13 % (1 rank) and 1.11 % (2 ranks); 3 % is 2.5 times that scatter: above it a
+   densa-lammps 1.13 % (1 rank) and 1.11 % (2 ranks), 1.06 % and 1.04 % since the input turns
+   the spheres (fix nve/sphere, 2026-12-18); 3 % is 2.5 times that scatter: above it a
    code difference, not the scatter, is the cause. (4000 spheres: 0.3-0.4 %, bench/logs/
    lammps-2026-12-17.txt.)
-3. Bad input stops with a LAMMPS error naming the field.
+3. The same 300 spheres with friction (pair_coeff ... friction 0.3; densa compact --friction
+   0.3): rms within 0.5 % on 1 and 2 ranks. Measured (2026-12-18): 0.09 % on 1 rank and on 2,
+   against 0.094 % for the engine against itself on the packing shaken by 1e-9 R (friction
+   holds the packing where the frictionless one rearranges); the frictionless curve is 37 %
+   rms away from it, and densa-lammps without rotation (fix nve instead of nve/sphere: no torques turn the
+   spheres) 16 %: the negative control must miss the tolerance tenfold.
+4. Bad input stops with a LAMMPS error naming the field.
 
 Missing densa-lammps (the build found no liblammps-dev) or mpirun: NOT RUN (exit 77), a
 failure when the environment variable CI is set.
@@ -75,8 +82,8 @@ def densa_compact(densa, packing, out, rho_max, extra=(), law="harthong"):
     return densa_curve(out)
 
 
-def lammps(exe, ranks, data, steps, log, extra=()):
-    cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(ranks), exe, "-in", INPUT,
+def lammps(exe, ranks, data, steps, log, extra=(), inp=INPUT):
+    cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(ranks), exe, "-in", inp,
            "-log", log, "-screen", "none", "-var", "data", data, "-var", "steps", str(steps),
            "-var", "dt", repr(DT), "-var", "rate", repr(-STRAIN / DT), "-var", "every", str(EVERY),
            "-var", "skin", "2e-5", *extra]
@@ -159,6 +166,47 @@ def random_packing(densa, exe, work):
               f"rho {band[0]}-{band[1]} ({len(rel)} points) < {100 * tol:g} %")
 
 
+def friction(densa, exe, work):
+    packing, data = os.path.join(work, "p300.txt"), os.path.join(work, "p300.data")  # random_packing's
+    box, d = read_packing(packing)
+    ref = densa_compact(densa, packing, os.path.join(work, "p300-mu.csv"), 0.9, extra=["--friction", "0.3"])
+    frictionless = densa_curve(os.path.join(work, "p300.csv"))
+    solid = float(np.sum(4 / 3 * math.pi * d[:, 3] ** 3))
+    steps = steps_to(solid / np.prod(np.subtract(box[3:], box[:3])), 0.9)
+    band, tol = (0.6, 0.9), 0.005
+
+    def rms(rho, p):
+        rel = rel_diff(ref, rho, p, band)
+        return float(np.sqrt(np.mean(rel ** 2))), len(rel)
+
+    away, _ = rms(frictionless["rho"], frictionless["p"])
+    check(away > 0.2, f"friction matters in this scene: the frictionless curve is {100 * away:.0f} % rms away")
+    for ranks in (1, 2):
+        log = os.path.join(work, f"p300-mu-{ranks}.log")
+        p = lammps(exe, ranks, data, steps, log, ["-var", "friction", "0.3"])
+        check(p.returncode == 0, f"300 random spheres, friction 0.3, {ranks} rank(s) ran" +
+              ("" if p.returncode == 0 else ": " + p.stdout[-800:]))
+        if p.returncode:
+            continue
+        r, n = rms(*curve(log, solid))
+        check(n > 40 and r < tol, f"300 random spheres, friction 0.3, {ranks} rank(s): rms (p - p_densa) / p_densa "
+              f"= {100 * r:.2f} % over rho {band[0]}-{band[1]} ({n} points) < {100 * tol:g} %")
+    # Negative control: the spheres not turning (fix nve) must be seen.
+    inp = os.path.join(work, "in.nve")
+    with open(INPUT) as f:
+        text = f.read()
+    check("all nve/sphere" in text, "the input integrates the rotation (fix nve/sphere)")
+    with open(inp, "w") as f:
+        f.write(text.replace("all nve/sphere", "all nve"))
+    log = os.path.join(work, "p300-mu-nve.log")
+    p = lammps(exe, 1, data, steps, log, ["-var", "friction", "0.3"], inp=inp)
+    if p.returncode == 0:
+        r, _ = rms(*curve(log, solid))
+        check(r > 10 * tol, f"negative control (no rotation): {100 * r:.1f} % rms > {1000 * tol:g} %")
+    else:
+        check(False, "negative control ran: " + p.stdout[-800:])
+
+
 def bad_input(exe, work):
     data = os.path.join(work, "sc.data")
     cases = [
@@ -166,6 +214,7 @@ def bad_input(exe, work):
         ("missing material", ["-var", "material", "unobtainium"], "unobtainium"),
         ("harthong without the tessellation", ["-var", "every", "0"], "every = 0"),
         ("unknown pair_coeff keyword", ["-var", "coeff_extra", "sigma0 3"], "unknown keyword 'sigma0'"),
+        ("negative friction", ["-var", "friction", "-0.1"], "friction = -0.1 is outside the allowed range [0, 2]"),
     ]
     for what, extra, needle in cases:
         log = os.path.join(work, "bad.log")
@@ -188,6 +237,17 @@ def bad_input(exe, work):
     err = [l for l in p.stdout.splitlines() if l.startswith("ERROR")]
     check(p.returncode != 0 and any("give `every K`" in l for l in err),
           f"harthong without every: refused: {err[0] if err else '(no ERROR line)'}")
+    # Friction without the ghosts' velocities.
+    with open(INPUT) as f:
+        text = f.read().replace("comm_modify     vel yes", "comm_modify     vel no")
+    with open(inp, "w") as f:
+        f.write(text)
+    p = subprocess.run([exe, "-in", inp, "-log", "none", "-var", "data", data, "-var", "steps", "10", "-var", "dt",
+                        "1e-8", "-var", "rate", "-100", "-var", "skin", "2e-5", "-var", "friction", "0.3"],
+                       env=ENV, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    err = [l for l in p.stdout.splitlines() if l.startswith("ERROR")]
+    check(p.returncode != 0 and any("comm_modify vel yes" in l for l in err),
+          f"friction without comm_modify vel yes: refused: {err[0] if err else '(no ERROR line)'}")
 
 
 def main():
@@ -203,6 +263,7 @@ def main():
         lattice(a.densa, a.densa_lammps, work)
         bad_input(a.densa_lammps, work)
         random_packing(a.densa, a.densa_lammps, work)
+        friction(a.densa, a.densa_lammps, work)
     if failures:
         print(f"{len(failures)} check(s) failed")
         return 1
