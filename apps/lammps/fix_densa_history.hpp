@@ -28,14 +28,29 @@ class FixDensaHistory : public LAMMPS_NS::Fix {
     if (on_post_run) on_post_run();
   }
   std::function<void()> on_post_run;  // the pair style's end-of-run summary
+  // The pair style's own state (whether it has tessellated, the box then, ...), written into
+  // a restart file beside the rows, and read back into `restored_pair_state`.
+  std::function<std::vector<double>()> pair_state;
+  std::vector<double> restored_pair_state;
 
   // Sets the row shape (state doubles per contact, contacts per atom); keeps the rows when the
-  // shape is unchanged (a second `run`), clears them otherwise.
-  void shape(int state_doubles, int slots);
+  // shape is unchanged (a second `run`, or rows read from a restart file), clears them
+  // otherwise; returns whether it cleared rows read from a restart file.
+  bool shape(int state_doubles, int slots);
   int width() const { return width_; }
   int entry() const { return entry_; }
   int slots() const { return slots_; }
   double* row(int i) { return data_.data() + static_cast<std::size_t>(i) * width_; }
+
+  // Restart files (write_restart, read_restart): each atom's row with the row shape, and the
+  // pair style's state. The pair style creates this fix again under the same ID at its first
+  // run, which hands it the rows back (LAMMPS's per-atom fix restart).
+  void write_restart(FILE* fp) override;
+  void restart(char* buf) override;
+  int pack_restart(int i, double* buf) override;
+  void unpack_restart(int nlocal, int nth) override;
+  int size_restart(int i) override;
+  int maxsize_restart() override;
 
   void grow_arrays(int nmax) override;
   void copy_arrays(int i, int j, int delflag) override;
@@ -50,6 +65,7 @@ class FixDensaHistory : public LAMMPS_NS::Fix {
  private:
   int entry_ = 1, slots_ = 0, width_ = kHeader;
   int rows_ = 0;
+  bool restored_rows_ = false;  // rows read from a restart file, not yet shaped by the pair
   std::vector<double> data_;
 };
 

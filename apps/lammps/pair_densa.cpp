@@ -194,8 +194,23 @@ void PairDensa::init_style() {
   // Each contact's law state, then (friction) its tangential spring and friction work.
   const int sd = laws::with_law(kind_, [](auto law) { return state_doubles<decltype(law)>(); }) +
                  (mu_ > 0.0 ? kTangentialDoubles : 0);
-  history_->shape(sd, sd > 0 ? max_contacts_ : 0);
+  if (history_->shape(sd, sd > 0 ? max_contacts_ : 0) && comm->me == 0)
+    error->warning(FLERR, std::string("pair densa: the restart file's contact history has another shape (the "
+                                      "law, friction or max_contacts changed): every contact starts anew"));
   history_->on_post_run = [this] { summary(); };
+  // What a restart file keeps of this style beside the rows, and takes back after read_restart.
+  history_->pair_state = [this] {
+    return std::vector<double>{have_contact_ ? 1.0 : 0.0, tessellated_ ? 1.0 : 0.0, volume_tessellated_,
+                               rho_start_, prd_last_[0], prd_last_[1], prd_last_[2]};
+  };
+  if (auto& st = history_->restored_pair_state; st.size() == 7) {
+    have_contact_ = st[0] != 0.0;
+    tessellated_ = st[1] != 0.0;
+    volume_tessellated_ = st[2];
+    rho_start_ = st[3];
+    for (int a = 0; a < 3; ++a) prd_last_[a] = st[4 + a];
+    st.clear();
+  }
 
   // Cut-off 2 R_max; the packing's density (what rho is before the first tessellation).
   double rmax = 0.0, vs = 0.0;

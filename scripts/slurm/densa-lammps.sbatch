@@ -19,6 +19,9 @@ RADIUS_MM=${RADIUS_MM:-0.1}
 DT=${DT:-1.5e-8}             # fixed time step [s]: Densa's adaptive step at the end of a short run
 STRAIN=${STRAIN:-1e-5}       # log strain per step of each axis
 EVERY=${EVERY:-50}           # steps between tessellations
+FRICTION=${FRICTION:-0}      # pair friction (densa compact --friction)
+# A job that may outlast --time: add `restart 100000 a.rst b.rst` to the input, and continue
+# from the newer file with read_restart in place of read_data (README, "Large runs").
 WORK=${WORK:-$SLURM_SUBMIT_DIR/run-$SLURM_JOB_ID}
 mkdir -p "$WORK"
 
@@ -31,4 +34,4 @@ steps=$(examples/lammps/packing-to-data "$WORK/packing.txt" "$WORK/packing.data"
 srun build/apps/lammps/densa-lammps -in examples/lammps/in.harthong -log "$WORK/log.lammps" \
     -var data "$WORK/packing.data" -var steps "$steps" -var dt "$DT" \
     -var rate "$(python3 -c "print(-$STRAIN / $DT)")" -var every "$EVERY" -var thermo 1000 \
-    -var skin "$(python3 -c "print(0.2 * $RADIUS_MM * 1e-3)")"
+    -var skin "$(python3 -c "print(0.2 * $RADIUS_MM * 1e-3)")" -var friction "$FRICTION"

@@ -30,7 +30,13 @@ with the box in between), on 1 and 2 MPI ranks:
    holds the packing where the frictionless one rearranges); the frictionless curve is 37 %
    rms away from it, and densa-lammps without rotation (fix nve instead of nve/sphere: no torques turn the
    spheres) 16 %: the negative control must miss the tolerance tenfold.
-4. Bad input stops with a LAMMPS error naming the field.
+4. A restart: the frictional run of 3. stopped half way by write_restart and continued by
+   read_restart (a new process) follows the uninterrupted run within 5e-4 (relative, every
+   thermo point after the restart step) on 1 and 2 ranks: measured 7.8e-5 and 4.4e-5 (the
+   atoms and lists come back in another order; friction keeps the packing from amplifying it
+   much). Negative control: the same restart with the contact history dropped (max_contacts
+   changed, which the pair style warns of) misses by 0.11, the springs and states lost.
+5. Bad input stops with a LAMMPS error naming the field.
 
 Missing densa-lammps (the build found no liblammps-dev) or mpirun: NOT RUN (exit 77), a
 failure when the environment variable CI is set.
@@ -207,6 +213,52 @@ def friction(densa, exe, work):
         check(False, "negative control ran: " + p.stdout[-800:])
 
 
+def restart(exe, work):
+    packing, data = os.path.join(work, "p300.txt"), os.path.join(work, "p300.data")  # random_packing's
+    box, d = read_packing(packing)
+    solid = float(np.sum(4 / 3 * math.pi * d[:, 3] ** 3))
+    steps = steps_to(solid / np.prod(np.subtract(box[3:], box[:3])), 0.9)
+    half, more, tol = (steps // 2) // 100 * 100, 3000, 5e-4
+    with open(INPUT) as f:
+        text = f.read()
+    inputs = {"first": text + "write_restart ${restart}\n",
+              "again": text.replace("read_data       ${data}", "read_restart    ${restart}")}
+    inputs["dropped"] = inputs["again"].replace("pair_style      densa ${law} every ${every}",
+                                                "pair_style      densa ${law} every ${every} max_contacts 25")
+    check(inputs["again"] != text and inputs["dropped"] != inputs["again"], "the restart inputs differ from in.harthong")
+    for name, body in inputs.items():
+        with open(os.path.join(work, f"in.{name}"), "w") as f:
+            f.write(body)
+    for ranks in (1, 2):
+        rfile = os.path.join(work, f"half-{ranks}.restart")
+        extra = ["-var", "friction", "0.3", "-var", "restart", rfile]
+        logs = {k: os.path.join(work, f"restart-{k}-{ranks}.log") for k in ("whole", "first", "again", "dropped")}
+        runs = [("whole", half + more, INPUT), ("first", half, os.path.join(work, "in.first")),
+                ("again", more, os.path.join(work, "in.again")), ("dropped", more, os.path.join(work, "in.dropped"))]
+        ok = True
+        for name, n, inp in runs:
+            p = lammps(exe, ranks, data, n, logs[name], extra, inp=inp)
+            ok = ok and p.returncode == 0
+            check(p.returncode == 0, f"restart, {ranks} rank(s): the {name} run ran" +
+                  ("" if p.returncode == 0 else ": " + p.stdout[-800:]))
+        if not ok:
+            continue
+        whole = {int(r[0]): r[2] for r in parse_thermo(logs["whole"])}
+
+        def worst(log):
+            rel = [abs(r[2] - whole[int(r[0])]) / abs(whole[int(r[0])]) for r in parse_thermo(log)
+                   if int(r[0]) > half and int(r[0]) in whole]
+            return (max(rel) if rel else float("inf")), len(rel)
+
+        w, n = worst(logs["again"])
+        check(n >= 25 and w < tol, f"restart, {ranks} rank(s): largest |p - p_whole| / p_whole = {w:.1e} over "
+              f"{n} thermo points after step {half} < {tol:g}")
+        with open(logs["again"]) as f:
+            check("Resetting peratom fix info from restart file" in f.read(), "the contact history came back")
+        w, _ = worst(logs["dropped"])
+        check(w > 100 * tol, f"negative control (history dropped): {w:.2f} > {100 * tol:g}")
+
+
 def bad_input(exe, work):
     data = os.path.join(work, "sc.data")
     cases = [
@@ -264,6 +316,7 @@ def main():
         bad_input(a.densa_lammps, work)
         random_packing(a.densa, a.densa_lammps, work)
         friction(a.densa, a.densa_lammps, work)
+        restart(a.densa_lammps, work)
     if failures:
         print(f"{len(failures)} check(s) failed")
         return 1
