@@ -434,7 +434,7 @@ void PairDensa::compute_law(const typename L::template Params<double>& params) {
       if (r[H + k * entry] == t) return k;
     return -1;
   };
-  auto store = [&](int owner, int k, LAMMPS_NS::tagint partner, const State& st, const Spring& sp) {
+  auto store = [&](int owner, int k, LAMMPS_NS::tagint partner, const State& st, const Spring& sp) -> int {
     double* r = history_->row(owner);
     if (k < 0) {  // a new contact
       k = static_cast<int>(r[1]);
@@ -447,7 +447,21 @@ void PairDensa::compute_law(const typename L::template Params<double>& params) {
     if constexpr (sd > 0) std::memcpy(static_cast<void*>(r + H + k * entry + 1), static_cast<const void*>(&st), sizeof(State));
     if constexpr (td > 0) std::memcpy(static_cast<void*>(r + H + k * entry + 1 + sd), static_cast<const void*>(&sp), sizeof(Spring));
     touched_[static_cast<std::size_t>(owner) * slots + k] = 1;
+    return k;
   };
+  // The slots of each pair: searched by partner tag on a rebuild's pass and the one after it
+  // (which records them), read from the record after that.
+  const bool rebuilt = neighbor->ago == 0 || update->setupflag;
+  const bool use_slots = sd + td > 0 && slots_valid_ && !rebuilt;
+  const bool make_slots = sd + td > 0 && !slots_valid_ && !rebuilt;
+  if (rebuilt) slots_valid_ = false;
+  if (make_slots) {
+    std::size_t pairs = 0;
+    for (int ii = 0; ii < list->inum; ++ii) pairs += static_cast<std::size_t>(list->numneigh[list->ilist[ii]]);
+    slot_i_.assign(pairs, -1);
+    slot_j_.assign(pairs, -1);
+  }
+  std::size_t pos = 0;  // the pair's place in the list
 
   bool contact = false;
   long long capped = 0;
@@ -456,7 +470,7 @@ void PairDensa::compute_law(const typename L::template Params<double>& params) {
     const int i = list->ilist[ii];
     const int* jlist = list->firstneigh[i];
     const int jnum = list->numneigh[i];
-    for (int jj = 0; jj < jnum; ++jj) {
+    for (int jj = 0; jj < jnum; ++jj, ++pos) {
       const int j = jlist[jj] & NEIGHMASK;
       const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
       const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
@@ -465,7 +479,7 @@ void PairDensa::compute_law(const typename L::template Params<double>& params) {
       Spring spring{};
       int k = -1;
       if constexpr (sd + td > 0) {
-        k = find(i, tag[j]);
+        k = use_slots ? slot_i_[pos] : find(i, tag[j]);
         if (k >= 0) {
           const double* e = history_->row(i) + H + k * entry + 1;
           if constexpr (sd > 0) std::memcpy(static_cast<void*>(&s), static_cast<const void*>(e), sizeof(State));
@@ -509,8 +523,12 @@ void PairDensa::compute_law(const typename L::template Params<double>& params) {
         }
       }
       if constexpr (sd + td > 0) {
-        store(i, k, tag[j], s, spring);
-        if (j < nlocal) store(j, find(j, tag[i]), tag[i], s, spring);
+        const int ki = store(i, k, tag[j], s, spring);
+        const int kj = j < nlocal ? store(j, use_slots ? slot_j_[pos] : find(j, tag[i]), tag[i], s, spring) : -1;
+        if (use_slots || make_slots) {
+          slot_i_[pos] = ki;
+          slot_j_[pos] = kj;
+        }
       }
       if (!(fn > 0.0)) continue;
       if (!std::isfinite(fn) || g.delta > 1.5 * std::min(radius[i], radius[j]))
@@ -541,6 +559,7 @@ void PairDensa::compute_law(const typename L::template Params<double>& params) {
       }
     }
   }
+  if (make_slots) slots_valid_ = true;
   if constexpr (sd + td > 0)
     for (int i = 0; i < nlocal; ++i) {  // keep the contacts seen this step, in their order
       double* r = history_->row(i);

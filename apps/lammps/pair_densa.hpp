@@ -78,6 +78,11 @@ class PairDensa : public LAMMPS_NS::Pair {
   long tessellations_ = 0;
   double tessellation_seconds_ = 0.0;  // this rank's
   std::vector<std::uint8_t> touched_;  // contact slots seen this step, per owned atom
+  // Each neighbour-list pair's entry in the history rows of i and (owned) j, -1 for none yet:
+  // made at the first pass after a rebuild (whose pass drops the pairs that left the list),
+  // valid until the next one (entries are only added in between, at the end of a row).
+  std::vector<int> slot_i_, slot_j_;
+  bool slots_valid_ = false;
   std::vector<Eigen::Vector3d> centres_;  // owned + ghost atoms, tessellated together
   std::vector<double> radii_;
   std::vector<double> rho_;  // rho of owned and ghost atoms at the last tessellation
