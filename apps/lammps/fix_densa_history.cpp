@@ -29,12 +29,16 @@ bool FixDensaHistory::shape(int state_doubles, int slots) {
   const bool restored = restored_rows_;
   restored_rows_ = false;
   if (entry == entry_ && slots == slots_) return false;
+  reshape(entry, slots);
+  return restored;
+}
+
+void FixDensaHistory::reshape(int entry, int slots) {
   entry_ = entry;
   slots_ = slots;
   width_ = kHeader + slots * entry;
   maxexchange = width_;
   data_.assign(static_cast<std::size_t>(rows_) * width_, 0.0);
-  return restored;
 }
 
 // Global: the pair style's state, on rank 0 (its size in bytes first, as LAMMPS reads it).
@@ -70,13 +74,7 @@ void FixDensaHistory::unpack_restart(int nlocal, int nth) {
   for (int k = 0; k < nth; ++k) m += static_cast<int>(extra[nlocal][m]);
   const double* v = extra[nlocal] + m;
   const int entry = static_cast<int>(v[1]), slots = static_cast<int>(v[2]);
-  if (entry != entry_ || slots != slots_) {  // the first atom: the rows take the file's shape
-    entry_ = entry;
-    slots_ = slots;
-    width_ = kHeader + slots * entry;
-    maxexchange = width_;
-    data_.assign(static_cast<std::size_t>(rows_) * width_, 0.0);
-  }
+  if (entry != entry_ || slots != slots_) reshape(entry, slots);  // the first atom: the file's shape
   if (nlocal >= rows_) grow_arrays(nlocal + 1);
   double* r = row(nlocal);
   std::fill(r, r + width_, 0.0);

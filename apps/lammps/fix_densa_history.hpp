@@ -63,6 +63,8 @@ class FixDensaHistory : public LAMMPS_NS::Fix {
   double memory_usage() override;
 
  private:
+  void reshape(int entry, int slots);  // the rows cleared, in the new shape
+
   int entry_ = 1, slots_ = 0, width_ = kHeader;
   int rows_ = 0;
   bool restored_rows_ = false;  // rows read from a restart file, not yet shaped by the pair
