@@ -10,6 +10,7 @@
 #include <type_traits>
 #include <vector>
 
+#include <Eigen/Geometry>  // the torques' cross products
 #include <mpi.h>
 
 
@@ -496,28 +497,26 @@ void PairDensa::compute_law(const typename L::template Params<double>& params) {
       const double fn = o.force;
       // The tangential spring, from the pair's atom of lower tag (a) towards the other (b), so
       // that both ranks of a contact across them compute it alike; F_t is the force on a.
-      double ft[3] = {0.0, 0.0, 0.0}, nxf[3] = {0.0, 0.0, 0.0}, lever_i = 0.0, lever_j = 0.0;
+      Eigen::Vector3d ft = Eigen::Vector3d::Zero(), nxf = Eigen::Vector3d::Zero();
+      double lever_i = 0.0, lever_j = 0.0;
       if constexpr (Friction) {
         if (!(fn > 0.0 && g.delta > 0.0)) {
           spring = {};  // an open contact loses its spring (as in the engine)
         } else {
+          using V = Eigen::Map<const Eigen::Vector3d>;
           const bool i_first = tag[i] < tag[j];
           const int pa = i_first ? i : j, pb = i_first ? j : i;
           const double sgn = i_first ? -1.0 : 1.0;  // x_b - x_a from x_i - x_j
-          const double n[3] = {sgn * dx / r, sgn * dy / r, sgn * dz / r};
+          const Eigen::Vector3d n(sgn * dx / r, sgn * dy / r, sgn * dz / r);
           const double lever_a = radius[pa] - 0.5 * g.delta, lever_b = r - lever_a;
-          double wl[3], du[3];
-          for (int c = 0; c < 3; ++c) wl[c] = lever_a * omega[pa][c] + lever_b * omega[pb][c];
-          const double wxn[3] = {wl[1] * n[2] - wl[2] * n[1], wl[2] * n[0] - wl[0] * n[2], wl[0] * n[1] - wl[1] * n[0]};
-          for (int c = 0; c < 3; ++c) du[c] = (v[pa][c] - v[pb][c] + wxn[c]) * dt + remap[c] * r * n[c];
+          const Eigen::Vector3d wl = lever_a * V(omega[pa]) + lever_b * V(omega[pb]);
+          const Eigen::Vector3d du =
+              (V(v[pa]) - V(v[pb]) + wl.cross(n)) * dt + (Eigen::Vector3d(remap[0], remap[1], remap[2]) * r).cwiseProduct(n);
           const double a = L::contact_radius(g, params, s);
           const auto t = laws::tangential<double>({n[0], n[1], n[2]}, {du[0], du[1], du[2]}, fn, a, {mu_, g_star_}, spring);
-          const double fa[3] = {t.force[0], t.force[1], t.force[2]};
-          const double nf[3] = {n[1] * fa[2] - n[2] * fa[1], n[2] * fa[0] - n[0] * fa[2], n[0] * fa[1] - n[1] * fa[0]};
-          for (int c = 0; c < 3; ++c) {
-            ft[c] = i_first ? fa[c] : -fa[c];  // on i
-            nxf[c] = nf[c];  // the torque on each is its lever times n x F_t (F_t on a)
-          }
+          const Eigen::Vector3d fa(t.force[0], t.force[1], t.force[2]);  // on a
+          ft = i_first ? fa : Eigen::Vector3d(-fa);                      // on i
+          nxf = n.cross(fa);  // the torque on each is its lever times n x F_t (F_t on a)
           lever_i = i_first ? lever_a : lever_b;
           lever_j = i_first ? lever_b : lever_a;
         }
