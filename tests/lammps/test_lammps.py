@@ -148,16 +148,23 @@ def lattice(densa, exe, work):
         check(False, "negative control ran: " + p.stdout[-800:])
 
 
-def random_packing(densa, exe, work):
+def p300(work):
+    """The 300 random spheres random_packing packs: packing and data files, solid volume, and the
+    steps from the packing's density to rho 0.9."""
     packing, data = os.path.join(work, "p300.txt"), os.path.join(work, "p300.data")
+    box, d = read_packing(packing)
+    solid = float(np.sum(4 / 3 * math.pi * d[:, 3] ** 3))
+    return packing, data, solid, steps_to(solid / np.prod(np.subtract(box[3:], box[:3])), 0.9)
+
+
+def random_packing(densa, exe, work):
+    packing = os.path.join(work, "p300.txt")
     subprocess.run([densa, "pack", "--count", "300", "--radius-mm", "0.1", "--polydispersity", "0.2",
                     "--density", "0.5", "--periodic", "--seed", "3", "--out", packing],
                    check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    box, d = read_packing(packing)
-    write_data(data, box, d, LEAD_DENSITY)
+    packing, data, solid, steps = p300(work)
+    write_data(data, *read_packing(packing), LEAD_DENSITY)
     ref = densa_compact(densa, packing, os.path.join(work, "p300.csv"), 0.9)
-    solid = float(np.sum(4 / 3 * math.pi * d[:, 3] ** 3))
-    steps = steps_to(solid / np.prod(np.subtract(box[3:], box[:3])), 0.9)
     band, tol = (0.6, 0.9), 0.03
     for ranks in (1, 2):
         log = os.path.join(work, f"p300-{ranks}.log")
@@ -173,12 +180,9 @@ def random_packing(densa, exe, work):
 
 
 def friction(densa, exe, work):
-    packing, data = os.path.join(work, "p300.txt"), os.path.join(work, "p300.data")  # random_packing's
-    box, d = read_packing(packing)
+    packing, data, solid, steps = p300(work)
     ref = densa_compact(densa, packing, os.path.join(work, "p300-mu.csv"), 0.9, extra=["--friction", "0.3"])
-    frictionless = densa_curve(os.path.join(work, "p300.csv"))
-    solid = float(np.sum(4 / 3 * math.pi * d[:, 3] ** 3))
-    steps = steps_to(solid / np.prod(np.subtract(box[3:], box[:3])), 0.9)
+    frictionless = densa_curve(os.path.join(work, "p300.csv"))  # random_packing's
     band, tol = (0.6, 0.9), 0.005
 
     def rms(rho, p):
@@ -214,10 +218,7 @@ def friction(densa, exe, work):
 
 
 def restart(exe, work):
-    packing, data = os.path.join(work, "p300.txt"), os.path.join(work, "p300.data")  # random_packing's
-    box, d = read_packing(packing)
-    solid = float(np.sum(4 / 3 * math.pi * d[:, 3] ** 3))
-    steps = steps_to(solid / np.prod(np.subtract(box[3:], box[:3])), 0.9)
+    _, data, _, steps = p300(work)
     half, more, tol = (steps // 2) // 100 * 100, 3000, 5e-4
     with open(INPUT) as f:
         text = f.read()
