@@ -241,7 +241,8 @@ int main(int argc, char** argv) {
       "on the row's threads (unsorted rows: no dense one)\n");
   out("# tess/run_%: the larger of the two against 2000 steps of the run (a refresh every 2000 "
       "steps)\n");
-  out("# sort: particles stored in Morton order (default) or in the packer's random order\n");
+  out("# sort: particles stored in spatial order (layers, each in 2-D Morton order; default) or in the "
+      "packer's random order\n");
   out("# peak_MiB, B/part: the process's peak RSS once a size's runs are done (packer and "
       "tessellations included)\n");
   out("# thr: OpenMP threads of every per-particle and per-contact pass and of the tessellation's "

@@ -29,27 +29,36 @@ void keep_new(std::vector<T>& live, std::vector<T>& fresh, std::vector<T>& spare
 
 }  // namespace
 
-// Particles in Morton order of a grid of cells 2 R_max wide: neighbours sit close in memory,
-// so the force pass reads positions from cache (input order is arbitrary, e.g. a packer's).
+// Particles in layers R_max / 2 thick across the box's longest axis, each layer in Morton
+// order of a grid of cells 2 R_max wide over the other two axes: a contact's partner sits in
+// the same layer or one of the next few, so the force pass sweeps the box once and reads
+// positions from cache (input order is arbitrary, e.g. a packer's), and a thread's share of the
+// particles is a slab whose boundary rows are contiguous. Against a 3-D Morton order of the
+// same cells: one thread 1 % (4000 spheres) and 10 % (1e5) faster, two threads 5-9 %
+// (bench/README.md).
 std::vector<int> spatial_order(const Packing& p) {
   const Eigen::Vector3d L = p.hi - p.lo;
   const double width = 2 * *std::max_element(p.radii.begin(), p.radii.end());
-  auto spread = [](std::uint64_t v) {  // 21 bits -> every third bit
+  int across = 2;  // the layers' normal: the longest axis (z of a cube)
+  for (int a = 1; a >= 0; --a)
+    if (L[a] > L[across]) across = a;
+  auto spread = [](std::uint64_t v) {  // 21 bits -> every second bit
     v &= 0x1fffff;
-    v = (v | v << 32) & 0x1f00000000ffffULL;
-    v = (v | v << 16) & 0x1f0000ff0000ffULL;
-    v = (v | v << 8) & 0x100f00f00f00f00fULL;
-    v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-    v = (v | v << 2) & 0x1249249249249249ULL;
+    v = (v | v << 16) & 0x0000ffff0000ffffULL;
+    v = (v | v << 8) & 0x00ff00ff00ff00ffULL;
+    v = (v | v << 4) & 0x0f0f0f0f0f0f0f0fULL;
+    v = (v | v << 2) & 0x3333333333333333ULL;
+    v = (v | v << 1) & 0x5555555555555555ULL;
     return v;
+  };
+  auto cell = [&](std::size_t i, int a, double w) {
+    return static_cast<std::uint64_t>(std::clamp((p.centres[i][a] - p.lo[a]) / w, 0.0, std::min(L[a] / w, 2e6)));
   };
   std::vector<std::pair<std::uint64_t, int>> key(p.centres.size());
   for (std::size_t i = 0; i < p.centres.size(); ++i) {
-    std::uint64_t code = 0;
-    for (int a = 0; a < 3; ++a) {
-      const double c = std::clamp((p.centres[i][a] - p.lo[a]) / width, 0.0, L[a] / width);
-      code |= spread(static_cast<std::uint64_t>(c)) << a;
-    }
+    std::uint64_t code = cell(i, across, width / 4) << 42;
+    for (int a = 0, bit = 0; a < 3; ++a)
+      if (a != across) code |= spread(cell(i, a, width)) << bit++;
     key[i] = {code, static_cast<int>(i)};
   }
   std::sort(key.begin(), key.end());

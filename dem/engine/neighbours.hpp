@@ -56,7 +56,7 @@ struct NeighbourList {
   std::vector<std::vector<Contact>> parts_;
 };
 
-// Particles in Morton order of a grid of cells 2 R_max wide (see neighbours.cpp).
+// Particles in layers across the longest axis, each in 2-D Morton order (see neighbours.cpp).
 std::vector<int> spatial_order(const Packing& p);
 
 }  // namespace densa::engine
