@@ -34,6 +34,10 @@ constexpr const char* kCheckpointMagic = "DENSACK8";  // 8: the law's states bes
 // two threads' sums must not share a line).
 using ForceTorque = Row6;  // a particle's force and torque, side by side
 
+// Rows in blocks of this many for the flags of the rows a force-pass thread touches beyond its
+// own (the layers next to its slab: a few contiguous blocks).
+constexpr std::size_t kRowBlock = 32;
+
 struct alignas(64) ForceSums {
   std::vector<Eigen::Vector3d> f;   // frictionless scenes
   std::vector<ForceTorque> ft;      // frictional scenes: one row a particle, one line to write
@@ -45,18 +49,31 @@ struct alignas(64) ForceSums {
   int pair_contacts = 0;
   long capped = 0;  // contacts that read rho at the law's cap
   std::unique_ptr<struct FrictionScratch> scratch;  // the frictional pass's chunk buffers
-  // Rows from `first` on zeroed (a thread whose contacts start at particle `first` touches no
-  // row below it: j >= i in the half list); the rows below are not read.
-  void reset(std::size_t n, bool friction, std::size_t first = 0) {
-    if (friction) {
+  // The rows a thread's contacts can touch zeroed: its own, [first, own_end) (a thread whose
+  // contacts start at particle `first` touches no row below it: j >= i in the half list), and
+  // of the rows after them the blocks `beyond` flags (all of them if it is empty). Rows not
+  // zeroed are not read.
+  void reset(std::size_t n, bool friction, std::size_t first, std::size_t own_end, const std::vector<char>& beyond) {
+    if (friction)
       ft.resize(n);
-      std::fill(ft.begin() + static_cast<std::ptrdiff_t>(first), ft.end(), ForceTorque{});
-    } else {
+    else
       f.resize(n);
-      std::fill(f.begin() + static_cast<std::ptrdiff_t>(first), f.end(), Eigen::Vector3d::Zero());
-    }
     stiffness.resize(n);
-    std::fill(stiffness.begin() + static_cast<std::ptrdiff_t>(first), stiffness.end(), 0.0);
+    auto zero = [&](std::size_t b, std::size_t e) {
+      if (friction)
+        for (std::size_t i = b; i < e; ++i) ft[i].fill(0.0);
+      else
+        std::fill(f.begin() + static_cast<std::ptrdiff_t>(b), f.begin() + static_cast<std::ptrdiff_t>(e),
+                  Eigen::Vector3d::Zero());
+      std::fill(stiffness.begin() + static_cast<std::ptrdiff_t>(b), stiffness.begin() + static_cast<std::ptrdiff_t>(e), 0.0);
+    };
+    if (beyond.empty()) {
+      zero(first, n);
+    } else {
+      zero(first, own_end);
+      for (std::size_t k = 0; k < beyond.size(); ++k)
+        if (beyond[k]) zero(std::max(own_end, k * kRowBlock), std::min(n, (k + 1) * kRowBlock));
+    }
     wall_force.fill(0.0);
     wall_shear = {};
     love_weber.fill(0.0);
@@ -986,11 +1003,18 @@ class Compaction {
     // The first particle of each range: its rows and those after are all the range touches.
     std::vector<std::size_t> first(t_count, 0);
     for (int t = 1; t < t_count; ++t) first[t] = static_cast<std::size_t>(nb_.contacts[nc * t / t_count].i);
+    // The blocks each thread touches beyond its rows: the same until the list or the split
+    // changes.
+    const bool new_split = nb_.builds != beyond_build_ || first != row_first_;
+    beyond_.resize(t_count);
+    beyond_build_ = nb_.builds;
 #pragma omp parallel for num_threads(t_count) schedule(static, 1)
     for (int t = 0; t < t_count; ++t) {
-      sums_[t].reset(n, Friction, first[t]);
+      const std::size_t b = nc * t / t_count, e = nc * (t + 1) / t_count;
+      const std::size_t own_end = t + 1 < t_count ? first[t + 1] : n;
+      if (new_split) mark_beyond(b, e, own_end, n, beyond_[t]);
+      sums_[t].reset(n, Friction, first[t], own_end, beyond_[t]);
       try {
-        const std::size_t b = nc * t / t_count, e = nc * (t + 1) / t_count;
         const auto* hidden = law_.volume_conserving ? &hidden_ : nullptr;
         if constexpr (Friction) {
           frictional_range<Law>(p_, box_, nb_.contacts, density_.rho(), params_, opt_.viscous_damping, clock_.dt,
@@ -999,8 +1023,8 @@ class Compaction {
           frictionless_range<Law>(p_, box_, nb_.contacts, density_.rho(), params_, opt_.viscous_damping,
                                   clock_.dt, clock_.step, b, e, sums_[t], hidden, &nb_.states);
         }
-      } catch (const std::exception& e) {
-        errors[t] = e.what();
+      } catch (const std::exception& ex) {
+        errors[t] = ex.what();
       }
     }
     for (const auto& e : errors)
@@ -1037,6 +1061,20 @@ class Compaction {
     t_.pair_contacts = total.pair_contacts;
     t_.capped = total.capped;
     count_capped();
+  }
+
+  // The blocks of rows at or after own_end that contacts [b, e) touch; none if own_end is n.
+  void mark_beyond(std::size_t b, std::size_t e, std::size_t own_end, std::size_t n, std::vector<char>& flags) const {
+    flags.assign(own_end < n ? (n + kRowBlock - 1) / kRowBlock : 0, 0);
+    if (flags.empty()) return;
+    for (std::size_t ci = b; ci < e; ++ci) {
+      const int j = nb_.contacts[ci].j;
+      if (j >= 0 && static_cast<std::size_t>(j) >= own_end) flags[static_cast<std::size_t>(j) / kRowBlock] = 1;
+    }
+  }
+  bool touched_beyond(std::size_t t, std::size_t i) const {
+    const std::vector<char>& flags = beyond_[t];
+    return flags.empty() || flags[i / kRowBlock];
   }
 
   // Contacts that read rho at the law's cap: counted, and said once on stderr.
@@ -1094,8 +1132,21 @@ class Compaction {
   // The force pass's later threads' rows [b, e) onto the first's (now p_'s), in thread order;
   // a volume-conserving particle's stiffness raised by its radius's response after.
   void add_thread_rows(std::size_t b, std::size_t e) {
-    for (std::size_t t = 1; t < row_first_.size(); ++t)
+    const std::size_t threads = row_first_.size();
+    // The first thread's rows after its own that it did not touch were not zeroed: zero here,
+    // then each later thread's (0 + s is s, as the sum of a zeroed row is).
+    if (threads > 1)
+      for (std::size_t i = std::max(b, row_first_[1]); i < e; ++i)
+        if (!touched_beyond(0, i)) {
+          if constexpr (Friction)
+            p_.ft[i].fill(0.0);
+          else
+            p_.f[i].setZero();
+          p_.stiffness[i] = 0.0;
+        }
+    for (std::size_t t = 1; t < threads; ++t)
       for (std::size_t i = std::max(b, row_first_[t]); i < e; ++i) {
+        if (t + 1 < threads && i >= row_first_[t + 1] && !touched_beyond(t, i)) continue;
         if constexpr (Friction) {
           for (int q = 0; q < 6; ++q) p_.ft[i][q] += sums_[t].ft[i][q];
         } else {
@@ -1430,6 +1481,8 @@ class Compaction {
   Clock clock_;
   std::vector<ForceSums> sums_;
   std::vector<std::size_t> row_first_;  // the first row each force-pass thread touches
+  std::vector<std::vector<char>> beyond_;  // per thread: the blocks after its rows it touches
+  long beyond_build_ = -1;                 // the neighbour build beyond_ was made from
   struct CellRemap {  // this step's affine remap of the periodic cell (move_boundary)
     std::array<double, 3> lambda{1.0, 1.0, 1.0};
     std::array<bool, 3> moved{};
