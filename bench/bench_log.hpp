@@ -199,7 +199,15 @@ class BenchLog {
     // A log of the same bench and day is kept: this one is <stem>-<date>-2.txt, -3, ...
     std::string file = fmt::format("{}/{}-{}.txt", dir, stem, date_);
     for (int k = 2; std::filesystem::exists(file); ++k) file = fmt::format("{}/{}-{}-{}.txt", dir, stem, date_, k);
-    std::ofstream(file) << text_;
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    std::ofstream f(file);
+    f << text_;
+    f.close();
+    if (!f) {  // a log said written that was not: a run's figures lost without a word
+      std::fprintf(stderr, "%s: cannot write %s\n", program_.c_str(), file.c_str());
+      std::exit(1);
+    }
     std::printf("written %s\n", file.c_str());
     return file;
   }
