@@ -7,6 +7,7 @@
 #include <cstring>
 #include <exception>
 #include <limits>
+#include <array>
 #include <type_traits>
 #include <vector>
 
@@ -200,11 +201,16 @@ void PairDensa::init_style() {
                                       "law, friction or max_contacts changed): every contact starts anew"));
   history_->on_post_run = [this] { summary(); };
   // What a restart file keeps of this style beside the rows, and takes back after read_restart.
+  // One count for both directions: a field added to one side and not the other would leave a
+  // restart's state silently unread.
+  constexpr std::size_t kPairStateDoubles = 7;
   history_->pair_state = [this] {
-    return std::vector<double>{have_contact_ ? 1.0 : 0.0, tessellated_ ? 1.0 : 0.0, volume_tessellated_,
-                               rho_start_, prd_last_[0], prd_last_[1], prd_last_[2]};
+    const std::array<double, kPairStateDoubles> state{
+        have_contact_ ? 1.0 : 0.0, tessellated_ ? 1.0 : 0.0, volume_tessellated_, rho_start_,
+        prd_last_[0],              prd_last_[1],             prd_last_[2]};
+    return std::vector<double>(state.begin(), state.end());
   };
-  if (auto& st = history_->restored_pair_state; st.size() == 7) {
+  if (auto& st = history_->restored_pair_state; st.size() == kPairStateDoubles) {
     have_contact_ = st[0] != 0.0;
     tessellated_ = st[1] != 0.0;
     volume_tessellated_ = st[2];

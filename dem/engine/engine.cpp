@@ -71,7 +71,7 @@ struct alignas(64) ForceSums {
       zero(first, n);
     } else {
       zero(first, own_end);
-      for (std::size_t k = 0; k < beyond.size(); ++k)
+      for (std::size_t k = own_end / kRowBlock; k < beyond.size(); ++k)  // none flagged below own_end
         if (beyond[k]) zero(std::max(own_end, k * kRowBlock), std::min(n, (k + 1) * kRowBlock));
     }
     wall_force.fill(0.0);
