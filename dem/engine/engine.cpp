@@ -756,8 +756,6 @@ class Compaction {
         throw InputError("compaction: initial velocities do not match the particles");
       for (int i = 0; i < n; ++i) p_.v[i] = hooks_.initial_velocity[p_.original[i]];
     }
-    if constexpr (!Friction) p_.f.assign(n, Eigen::Vector3d::Zero());
-    p_.stiffness.assign(n, 0.0);
     p_.r_min = *std::min_element(p_.r.begin(), p_.r.end());
     p_.r_max = *std::max_element(p_.r.begin(), p_.r.end());
     for (double r : p_.r)
@@ -765,7 +763,6 @@ class Compaction {
     uniform_mass_ = std::all_of(p_.m.begin(), p_.m.end(), [&](double m) { return m == p_.m[0]; });
     if constexpr (Friction) {
       p_.w.assign(n, Eigen::Vector3d::Zero());
-      p_.ft.assign(n, {});
       for (int i = 0; i < n; ++i) {
         p_.inertia.push_back(0.4 * p_.m[i] * p_.r[i] * p_.r[i]);
         p_.inv_inertia.push_back(1.0 / p_.inertia.back());
@@ -1029,8 +1026,8 @@ class Compaction {
     }
     for (const auto& e : errors)
       if (!e.empty()) throw SimulationError(e);
-    // The rows of the threads after the first are added to the first's by the integration,
-    // which reads them next (one pass over the rows, not two).
+    // The rows stay in the threads' buffers: the integration reads each where it was summed,
+    // adding the few rows other threads also touched (gather_rows).
     ForceSums& total = sums_[0];
     row_first_ = std::move(first);
     for (int t = 1; t < t_count; ++t) {
@@ -1045,12 +1042,6 @@ class Compaction {
       total.pair_contacts += sums_[t].pair_contacts;
       total.capped += sums_[t].capped;
     }
-    if constexpr (Friction) {
-      p_.ft.swap(total.ft);  // integrate reads the rows as summed: no copy into f and torque
-    } else {
-      p_.f.swap(total.f);
-    }
-    p_.stiffness.swap(total.stiffness);
     if constexpr (Friction) {
       t_.wall_shear = total.wall_shear;
       t_.friction_work += total.friction_work;
@@ -1068,6 +1059,9 @@ class Compaction {
     flags.assign(own_end < n ? (n + kRowBlock - 1) / kRowBlock : 0, 0);
     if (flags.empty()) return;
     for (std::size_t ci = b; ci < e; ++ci) {
+      // i too: a split within a particle's contacts leaves its first ones to this thread.
+      const std::size_t i = static_cast<std::size_t>(nb_.contacts[ci].i);
+      if (i >= own_end) flags[i / kRowBlock] = 1;
       const int j = nb_.contacts[ci].j;
       if (j >= 0 && static_cast<std::size_t>(j) >= own_end) flags[static_cast<std::size_t>(j) / kRowBlock] = 1;
     }
@@ -1092,8 +1086,8 @@ class Compaction {
   }
 
   // 5. Integration, one pass over the particles in one chunk a thread, each part reading what
-  // the part before it just wrote on the same core: the force rows of the force pass's later
-  // threads added to the first's; semi-implicit Euler with Cundall's local damping (on the
+  // the part before it just wrote on the same core: the chunk's force rows completed in its
+  // own thread's buffer (gather_rows); semi-implicit Euler with Cundall's local damping (on the
   // torques too, with friction); the periodic cell's remap decided by move_boundary; and what
   // the next stages read of the new state (the largest move since the neighbour build, the
   // critical stiffness, whether any contact touches). Each part does what its own pass over
@@ -1104,10 +1098,11 @@ class Compaction {
     const int chunks = chunk_count(opt_.threads, p_.size());
     std::vector<ChunkEnd> ends(chunks);
     for_chunks(opt_.threads, p_.size(), [&](int t, std::size_t b, std::size_t e) {
-      add_thread_rows(b, e);
-      ends[t].damping = integrate_chunk(b, e, ends[t].bad);
+      ForceSums& rows = rows_of_chunk(t);
+      gather_rows(rows, b, e);
+      ends[t].damping = integrate_chunk(rows, b, e, ends[t].bad);
       if (remap_.any()) remap_chunk(b, e);
-      chunk_extremes(b, e, ends[t]);
+      chunk_extremes(rows, b, e, ends[t]);
     });
     moved_sq_ = 0.0;
     critical_ = uniform_mass_ ? 0.0 : std::numeric_limits<double>::infinity();
@@ -1115,7 +1110,7 @@ class Compaction {
       if (end.bad >= 0)
         throw SimulationError(fmt::format("step {}: particle {} has a non-finite position (dt {:.3g} s, "
                                           "stiffness {:.3g} N/m)",
-                                          clock_.step, p_.original[end.bad], clock_.dt, p_.stiffness[end.bad]));
+                                          clock_.step, p_.original[end.bad], clock_.dt, stiffness(end.bad)));
       t_.damping_work += end.damping;
       moved_sq_ = std::max(moved_sq_, end.moved_sq);
       critical_ = uniform_mass_ ? std::max(critical_, end.critical) : std::min(critical_, end.critical);
@@ -1129,33 +1124,79 @@ class Compaction {
     bool touching = false;
   };
 
-  // The force pass's later threads' rows [b, e) onto the first's (now p_'s), in thread order;
-  // a volume-conserving particle's stiffness raised by its radius's response after.
-  void add_thread_rows(std::size_t b, std::size_t e) {
-    const std::size_t threads = row_first_.size();
-    // The first thread's rows after its own that it did not touch were not zeroed: zero here,
-    // then each later thread's (0 + s is s, as the sum of a zeroed row is).
-    if (threads > 1)
-      for (std::size_t i = std::max(b, row_first_[1]); i < e; ++i)
-        if (!touched_beyond(0, i)) {
-          if constexpr (Friction)
-            p_.ft[i].fill(0.0);
-          else
-            p_.f[i].setZero();
-          p_.stiffness[i] = 0.0;
-        }
-    for (std::size_t t = 1; t < threads; ++t)
-      for (std::size_t i = std::max(b, row_first_[t]); i < e; ++i) {
-        if (t + 1 < threads && i >= row_first_[t + 1] && !touched_beyond(t, i)) continue;
+  // The force-pass buffer integration chunk t reads its rows from: its own thread's, where
+  // most of them were summed (the two splits are near each other).
+  ForceSums& rows_of_chunk(int t) { return sums_[std::min<std::size_t>(t, row_first_.size() - 1)]; }
+  // The summed stiffness of particle i after the integration (the message, the observer).
+  double stiffness(std::size_t i) {
+    const int chunks = chunk_count(opt_.threads, p_.size());
+    int t = 0;
+    while (t + 1 < chunks && i >= chunk_start(p_.size(), t + 1, chunks)) ++t;
+    return rows_of_chunk(t).stiffness[i];
+  }
+
+  // Rows [b, e) of `rows` completed, each as the sum of the force-pass threads that touched
+  // it in thread order (the same bits for a thread count): a row another thread owns copied
+  // from the threads' sums; a row of `rows`'s own thread raised by the earlier threads' sums,
+  // added first (addition commutes: s0 + s1 is s1 + s0). A volume-conserving particle's
+  // stiffness is raised by its radius's response after.
+  void gather_rows(ForceSums& rows, std::size_t b, std::size_t e) {
+    const std::size_t threads = row_first_.size(), n = p_.size();
+    const std::size_t mine = static_cast<std::size_t>(&rows - sums_.data());
+    // The sum of threads [0, upto) that touched row i, or of upto's own row too; false if none.
+    auto fold = [&](std::size_t i, std::size_t upto, bool with_own, auto& acc, double& k) {
+      bool any = false;
+      for (std::size_t t = 0; t <= upto; ++t) {
+        if (t == upto ? !with_own : !touched_beyond(t, i)) continue;
+        const ForceSums& s = sums_[t];
         if constexpr (Friction) {
-          for (int q = 0; q < 6; ++q) p_.ft[i][q] += sums_[t].ft[i][q];
+          for (int q = 0; q < 6; ++q) acc[q] = any ? acc[q] + s.ft[i][q] : s.ft[i][q];
         } else {
-          p_.f[i] += sums_[t].f[i];
+          acc = any ? Eigen::Vector3d(acc + s.f[i]) : s.f[i];
         }
-        p_.stiffness[i] += sums_[t].stiffness[i];
+        k = any ? k + s.stiffness[i] : s.stiffness[i];
+        any = true;
       }
+      return any;
+    };
+    for (std::size_t o = 0; o < threads; ++o) {
+      const std::size_t lo = std::max(b, row_first_[o]), hi = std::min(e, o + 1 < threads ? row_first_[o + 1] : n);
+      for (std::size_t i = lo; i < hi; ++i) {
+        if (o == mine) {  // only the blocks an earlier thread touched (none before the first)
+          bool any = false;
+          for (std::size_t t = 0; t < o; ++t) any = any || touched_beyond(t, i);
+          if (!any) {
+            i = std::min(hi, (i / kRowBlock + 1) * kRowBlock) - 1;
+            continue;
+          }
+        }
+        double k = 0.0;
+        if constexpr (Friction) {
+          Row6 acc{};
+          if (o != mine) {
+            fold(i, o, true, acc, k);
+            for (int q = 0; q < 6; ++q) rows.ft[i][q] = acc[q];
+          } else if (fold(i, o, false, acc, k)) {
+            for (int q = 0; q < 6; ++q) rows.ft[i][q] = acc[q] + rows.ft[i][q];
+          } else {
+            continue;
+          }
+        } else {
+          Eigen::Vector3d acc = Eigen::Vector3d::Zero();
+          if (o != mine) {
+            fold(i, o, true, acc, k);
+            rows.f[i] = acc;
+          } else if (fold(i, o, false, acc, k)) {
+            rows.f[i] = acc + rows.f[i];
+          } else {
+            continue;
+          }
+        }
+        rows.stiffness[i] = o != mine ? k : k + rows.stiffness[i];
+      }
+    }
     if (law_.volume_conserving)
-      for (std::size_t i = b; i < e; ++i) p_.stiffness[i] *= 1.0 + gain_[i];
+      for (std::size_t i = b; i < e; ++i) rows.stiffness[i] *= 1.0 + gain_[i];
   }
 
   // Euler and damping of particles [b, e); returns the damping's work, `bad` the first particle
@@ -1163,7 +1204,7 @@ class Compaction {
   // free functions that GCC vectorizes: the particles' updates are independent (the loop was
   // bound by the latency of their divisions). The arithmetic is the same, operation by
   // operation; only the damping's work is summed in another order (by lane).
-  double integrate_chunk(std::size_t b, std::size_t e, int& bad) {
+  double integrate_chunk(const ForceSums& rows, std::size_t b, std::size_t e, int& bad) {
     static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double));  // x, v, f as flat arrays
     const double dt = clock_.dt, c = opt_.local_damping;
     double* const x = p_.x[b].data();
@@ -1171,12 +1212,12 @@ class Compaction {
     double work = 0.0;
     bool finite = true;
     if constexpr (Friction)
-      work = integrate_rotating(x, v, p_.w[b].data(), p_.ft[b].data(), p_.vw[b].data(), &p_.m[b],
+      work = integrate_rotating(x, v, p_.w[b].data(), rows.ft[b].data(), p_.vw[b].data(), &p_.m[b],
                                 &p_.inv_inertia[b], e - b, dt, c, finite);
     else if (uniform_mass_)  // one mass: over 3 n components
-      work = integrate_equal_masses(x, v, p_.f[b].data(), 3 * (e - b), p_.m[0], dt, c, finite);
+      work = integrate_equal_masses(x, v, rows.f[b].data(), 3 * (e - b), p_.m[0], dt, c, finite);
     else
-      work = integrate_particles(x, v, p_.f[b].data(), &p_.m[b], e - b, dt, c, finite);
+      work = integrate_particles(x, v, rows.f[b].data(), &p_.m[b], e - b, dt, c, finite);
     if (!finite)  // the first particle that went, for the message
       for (std::size_t i = b; i < e && bad < 0; ++i)
         if (!p_.x[i].allFinite()) bad = static_cast<int>(i);
@@ -1210,12 +1251,12 @@ class Compaction {
   // What the next stages read of particles [b, e): the largest move since the neighbour build
   // (as NeighbourList::largest_move_sq), the critical stiffness (the largest K, or with masses
   // of their own the smallest m / K), and whether any contact touches.
-  void chunk_extremes(std::size_t b, std::size_t e, ChunkEnd& end) const {
+  void chunk_extremes(const ForceSums& rows, std::size_t b, std::size_t e, ChunkEnd& end) const {
     double moved = 0.0, k_max = 0.0, ratio = std::numeric_limits<double>::infinity();
     bool touching = false;
     for (std::size_t i = b; i < e; ++i) {
       moved = std::max(moved, nb_.move_sq(p_, i));
-      const double k = p_.stiffness[i];
+      const double k = rows.stiffness[i];
       touching = touching || k > 0;
       if (uniform_mass_)
         k_max = std::max(k_max, k);
@@ -1316,7 +1357,7 @@ class Compaction {
   bool observe() {
     if (!hooks_.observer) return true;
     int active = 0;
-    for (double k : p_.stiffness) active += k > 0;
+    for (int i = 0; i < p_.size(); ++i) active += stiffness(i) > 0;
     if (hooks_.observer(clock_.step, clock_.time, p_.in_input_order(p_.x), p_.in_input_order(p_.v), active))
       return true;
     res_.stop_reason = "stopped by the observer";

@@ -20,20 +20,17 @@ inline constexpr std::size_t kRowStride = 8;  // doubles from one row to the nex
 
 struct Particles {
   std::vector<Eigen::Vector3d> x, v;
-  std::vector<Eigen::Vector3d> f;  // contact force [N] (frictionless scenes; empty otherwise)
   std::vector<double> r, m;
-  // Rotation, only in frictional scenes (empty otherwise): angular velocity [rad/s], force
-  // and torque [N, N m] side by side as the force pass sums them, moment of inertia 2/5 m r^2
-  // [kg m^2] and its inverse (a product, not a division, in every step's rotation).
+  // Rotation, only in frictional scenes (empty otherwise): angular velocity [rad/s], moment of
+  // inertia 2/5 m r^2 [kg m^2] and its inverse (a product, not a division, in every step's
+  // rotation). Forces, torques and stiffnesses live in the force pass's buffers (engine.cpp).
   std::vector<Eigen::Vector3d> w;
-  std::vector<Row6> ft;
   std::vector<double> inertia, inv_inertia;
   // v and w of each particle side by side, copied after every integration: what the
   // tangential pass reads, one cache line a particle instead of two.
   std::vector<Row6> vw;
   std::vector<double> r0;         // solid radius: the volume 4/3 pi r0^3 (r grows from it when
                                   // particles conserve their volume, r = r0 otherwise)
-  std::vector<double> stiffness;  // sum of the contacts' critical stiffnesses [N/m]
   std::vector<int> original;      // input index of each (spatially sorted) particle
   double r_min = 0.0, r_max = 0.0;
 
