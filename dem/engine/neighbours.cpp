@@ -11,12 +11,13 @@ namespace densa::engine {
 
 namespace {
 
-// An array for the new build, in the last build's buffer (its pages warm), holding n zeros.
+// An array of n for the new build, in the last build's buffer (its pages warm), its elements
+// the old ones until the join zeroes them, chunk by chunk on the chunks' threads.
 template <class T>
 std::vector<T> from_spare(std::vector<T>& spare, std::size_t n) {
   std::vector<T> v;
   v.swap(spare);
-  v.assign(n, T{});
+  v.resize(n);
   return v;
 }
 
@@ -90,8 +91,11 @@ void NeighbourList::carry_history(std::vector<Contact>& fresh, std::vector<Sprin
 void NeighbourList::build(Particles& p, const Box& box, double strain, int threads,
                           std::vector<Eigen::Vector3d>& carried) {
   // The new list is written into the last build's (its pages warm: writing a fresh allocation
-  // of the list was a third of the search's time, in page faults and write misses).
-  std::vector<Contact> fresh = from_spare(spare_contacts_, 0);
+  // of the list was a third of the search's time, in page faults and write misses). Its
+  // elements are kept until overwritten: growing it to the joined size then constructs only
+  // what the list grew by, not every contact on one thread (a tenth of a two-thread build).
+  std::vector<Contact> fresh;
+  fresh.swap(spare_contacts_);
   const Eigen::Vector3d L = box.size();
   const int n = static_cast<int>(p.x.size());
   // Wrap periodic positions into the box (the grid needs it), and keep the contacts' image
@@ -145,6 +149,7 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
   // Where each chunk's contacts start in the joined list (the last entry: its size).
   std::vector<std::size_t> at{0, 0};
   if (!grid) {
+    fresh.clear();
     for (int i = 0; i < n; ++i)
       for (int j = i; j < n; ++j)
         for (int a = -layers[0]; a <= layers[0]; ++a)
@@ -175,12 +180,14 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
     std::vector<Eigen::Vector3d> xs(n);
     std::vector<double> rs(n);
     for (int k = 0; k < n; ++k) xs[k] = p.x[order[k]], rs[k] = p.r[order[k]];
-    // The first chunk writes into the list itself, each other into its own (kept between
-    // builds), joined in chunk order; chunks of 256 particles or more, handed out as threads
-    // come free (the list does not depend on the split).
+    // One chunk writes into the list itself; more each into its own (kept between builds),
+    // joined in chunk order; chunks of 256 particles or more, handed out as threads come free
+    // (the list does not depend on the split).
     parts_.resize(threads > 1 ? std::clamp(n / 256, 1, 8 * threads) : 1);
+    const bool direct = parts_.size() == 1;
+    if (direct) fresh.clear();
     for_chunks_dynamic(threads, n, static_cast<int>(parts_.size()), [&](int t, std::size_t b, std::size_t e) {
-      auto& out = t == 0 ? fresh : parts_[t];
+      auto& out = direct ? fresh : parts_[t];
       out.clear();
       // Particle i's pairs as keys j * 27 + image (the image's shift (s0, s1, s2), each in
       // -1..1 on a grid of at least 3 cells, as 9 (s0 + 1) + 3 (s1 + 1) + (s2 + 1)): their
@@ -253,19 +260,22 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
         }
       }
     });
-    at.assign(parts_.size() + 1, fresh.size());
-    at[0] = 0;
-    for (std::size_t t = 1; t < parts_.size(); ++t) at[t + 1] = at[t] + parts_[t].size();
-    fresh.resize(at.back());
+    at.assign(parts_.size() + 1, 0);
+    for (std::size_t t = 0; t < parts_.size(); ++t) at[t + 1] = at[t] + (direct ? fresh.size() : parts_[t].size());
+    if (!direct) fresh.resize(at.back());
   }
   // The chunks joined in order, each copied to its place and its history carried on the
   // chunk's thread (one thread doing both took an eighth of a two-thread build).
   std::vector<Spring> fresh_springs = from_spare(spare_springs_, track_springs ? fresh.size() : 0);
   std::vector<laws::StateSlot> fresh_states = from_spare(spare_states_, track_states ? fresh.size() : 0);
   const int chunks = static_cast<int>(at.size()) - 1;
+  const bool joined = chunks > 1;
   for_chunks_dynamic(threads, static_cast<std::size_t>(n), chunks, [&](int t, std::size_t, std::size_t) {
-    if (t > 0)
+    if (joined)
       std::copy(parts_[t].begin(), parts_[t].end(), fresh.begin() + static_cast<std::ptrdiff_t>(at[t]));
+    const auto b = static_cast<std::ptrdiff_t>(at[t]), e = static_cast<std::ptrdiff_t>(at[t + 1]);
+    if (track_springs) std::fill(fresh_springs.begin() + b, fresh_springs.begin() + e, Spring{});
+    if (track_states) std::fill(fresh_states.begin() + b, fresh_states.begin() + e, laws::StateSlot{});
     carry_history(fresh, fresh_springs, fresh_states, at[t], at[t + 1]);
   });
   // The old list, springs and states are the next build's buffers.
