@@ -69,8 +69,9 @@ int main(int argc, char** argv) {
     // shortest tessellation): this VM's processors change speed for minutes at a time, and one
     // run of each read the two-thread ratio anywhere from 1.1 to 1.8 within an hour. The
     // one-thread runs take the processors in turn (pinned), so that their best is the faster
-    // processor's and a two-thread ratio is not read against the slower one.
-    const int reps = (only == 0 && n <= 16000) ? 4 : 1;
+    // processor's and a two-thread ratio is not read against the slower one. 64000 and 1e5
+    // take two rounds (a single one read 1e5's ratio 1.45 to 1.76 on different days).
+    const int reps = only != 0 ? 1 : n <= 16000 ? 4 : n <= 100000 ? 2 : 1;
     struct Band {
       std::string name;
       double part_steps = 0, contact_steps = 0, z = 0;
