@@ -167,6 +167,10 @@ void register_dem(CLI::App& app, const Context& ctx) {
     cmd->add_option("--fixed-dt", a->fixed_dt, "A fixed time step [s] instead of the adaptive one (0: adaptive)")
         ->capture_default_str();
     cmd->add_option("--mass-scale", a->mass_scale, "Mass scaling factor")->capture_default_str();
+    cmd->add_option("--skin", a->skin,
+                    "Neighbour-list skin in smallest radii, in (0, 2]: larger rebuilds less often but tests more "
+                    "pairs a step (what pays where: bench/README.md)")
+        ->capture_default_str();
     cmd->add_option("--voronoi-displacement", a->voronoi_displacement,
                     "Re-tessellate when a particle moved this x R_min off the affine field")->capture_default_str();
     cmd->add_option("--voronoi-volume", a->voronoi_volume, "... or the box volume changed by this")->capture_default_str();

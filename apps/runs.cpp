@@ -106,6 +106,7 @@ engine::CompactionOptions compaction_options(const CompactArgs& a, const Packing
   o.viscous_damping = a.viscous_damping;
   o.fixed_dt = a.fixed_dt;
   o.mass_scale = a.mass_scale;
+  o.skin = a.skin;
   o.voronoi_displacement = a.voronoi_displacement;
   o.voronoi_volume = a.voronoi_volume;
   o.voronoi_every = a.voronoi_every;

@@ -67,6 +67,7 @@ struct CompactArgs {
   double viscous_damping = engine::CompactionOptions{}.viscous_damping;
   double fixed_dt = engine::CompactionOptions{}.fixed_dt;
   double mass_scale = engine::CompactionOptions{}.mass_scale;
+  double skin = engine::CompactionOptions{}.skin;
   double voronoi_displacement = engine::CompactionOptions{}.voronoi_displacement;
   double voronoi_volume = engine::CompactionOptions{}.voronoi_volume;
   int voronoi_every = 0;

@@ -107,6 +107,7 @@ void compact_fields(B& b, A& a) {
   b.field("viscous_damping", a.viscous_damping);
   b.field("fixed_dt", a.fixed_dt);
   b.field("mass_scale", a.mass_scale);
+  b.field("skin", a.skin);
   b.field("voronoi_displacement", a.voronoi_displacement);
   b.field("voronoi_volume", a.voronoi_volume);
   b.field("voronoi_every", a.voronoi_every);

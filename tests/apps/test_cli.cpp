@@ -206,6 +206,13 @@ TEST_CASE("densa pack, compact and voronoi run and reject bad input", "[cli][dem
   expect_error("pack --count 2000 --seed 3", "fill 28.3 of the 1 x 1 x 1 mm box");
   expect_error("compact --packing " + pack + " --friction 3",
                "friction = 3 is outside the allowed range [0, 2]");
+  expect_error("compact --packing " + pack + " --skin 3", "skin = 3 is outside the allowed range (0, 2]");
+  {  // the skin changes when positions are wrapped, so the output records it
+    r = run_densa("compact --packing " + pack + " --law storakers --rho-max 0.6 --strain-per-step 2e-5 --skin 0.5 --out " +
+                  curve);
+    REQUIRE(r.status == 0);
+    CHECK(densa::io::read_curve_file(curve).find_meta("options")->find(" skin=0.5 ") != std::string::npos);
+  }
   expect_error("compact --packing " + pack + " --path die --cycle",
                "need a die between walls; the packing is periodic");
 }
