@@ -93,7 +93,7 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
   // The new list is written into the last build's (its pages warm: writing a fresh allocation
   // of the list was a third of the search's time, in page faults and write misses). Its
   // elements are kept until overwritten: growing it to the joined size then constructs only
-  // what the list grew by, not every contact on one thread (a tenth of a two-thread build).
+  // what the list grew by, not every contact on one thread (7 % of a two-thread build at 4000).
   std::vector<Contact> fresh;
   fresh.swap(spare_contacts_);
   const Eigen::Vector3d L = box.size();
