@@ -266,16 +266,18 @@ TEST_CASE("A compaction can stop at a target mean stress", "[dem]") {
   CHECK(m.density < 0.95);
 }
 
-TEST_CASE("Two threads give the one-thread result", "[dem]") {
-  // A random periodic packing compacted for a few hundred steps: the two runs differ only by
-  // the order of floating-point sums, which a short run keeps small (a long run of a granular
+TEST_CASE("Two and three threads give the one-thread result", "[dem]") {
+  // A random periodic packing compacted for a few hundred steps: the runs differ only by the
+  // order of floating-point sums, which a short run keeps small (a long run of a granular
   // packing amplifies it chaotically, so no long run is compared). 1200 spheres: every pass
   // (forces, integration, neighbour search, rebuild and step checks) splits at 512 per thread.
+  // Three threads: a thread's force rows touched by two earlier ones, and integration chunks
+  // that read rows another thread owns.
   const auto p = random_spheres(1200, 0.55, 9, true);
   for (double mu : {0.0, 0.3}) {  // with friction, the torques and the springs too
     INFO("friction " << mu);
-    double lw[2][3], friction_work[2], kinetic[2];
-    for (int threads : {1, 2}) {
+    double lw[3][3], friction_work[3], kinetic[3];
+    for (int threads : {1, 2, 3}) {
       CompactionOptions o = quick(PathKind::isostatic, 0.95);
       o.threads = threads;
       o.strain_per_step = 1e-4;
@@ -288,9 +290,12 @@ TEST_CASE("Two threads give the one-thread result", "[dem]") {
       friction_work[threads - 1] = r.curve.back().friction_work;
       kinetic[threads - 1] = r.curve.back().kinetic_energy;
     }
-    for (int a = 0; a < 3; ++a) CHECK(lw[1][a] == Approx(lw[0][a]).epsilon(1e-8));
-    CHECK(friction_work[1] == Approx(friction_work[0]).epsilon(1e-8));
-    CHECK(kinetic[1] == Approx(kinetic[0]).epsilon(1e-6));
+    for (int t : {1, 2}) {
+      INFO(t + 1 << " threads");
+      for (int a = 0; a < 3; ++a) CHECK(lw[t][a] == Approx(lw[0][a]).epsilon(1e-8));
+      CHECK(friction_work[t] == Approx(friction_work[0]).epsilon(1e-8));
+      CHECK(kinetic[t] == Approx(kinetic[0]).epsilon(1e-6));
+    }
     if (mu > 0) CHECK(friction_work[0] > 0);
   }
 }
