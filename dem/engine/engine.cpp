@@ -1143,26 +1143,33 @@ class Compaction {
   void gather_rows(ForceSums& rows, std::size_t b, std::size_t e) {
     const std::size_t threads = row_first_.size(), n = p_.size();
     const std::size_t mine = static_cast<std::size_t>(&rows - sums_.data());
-    // The sum of threads [0, upto) that touched row i, or of upto's own row too; false if none.
-    auto fold = [&](std::size_t i, std::size_t upto, bool with_own, auto& acc, double& k) {
+    // A row's force (and torque) components: 3 of f, or 6 of ft, added component by component
+    // (as Eigen adds a Vector3d).
+    constexpr int kComponents = Friction ? 6 : 3;
+    auto components = [](ForceSums& s, std::size_t i) -> double* {
+      if constexpr (Friction)
+        return s.ft[i].data();
+      else
+        return s.f[i].data();
+    };
+    // The sum of threads [0, upto) that touched row i, and of upto's own row too if with_own;
+    // false if none.
+    auto fold = [&](std::size_t i, std::size_t upto, bool with_own, double* acc, double& k) {
       bool any = false;
       for (std::size_t t = 0; t <= upto; ++t) {
         if (t == upto ? !with_own : !touched_beyond(t, i)) continue;
-        const ForceSums& s = sums_[t];
-        if constexpr (Friction) {
-          for (int q = 0; q < 6; ++q) acc[q] = any ? acc[q] + s.ft[i][q] : s.ft[i][q];
-        } else {
-          acc = any ? Eigen::Vector3d(acc + s.f[i]) : s.f[i];
-        }
-        k = any ? k + s.stiffness[i] : s.stiffness[i];
+        const double* src = components(sums_[t], i);
+        for (int q = 0; q < kComponents; ++q) acc[q] = any ? acc[q] + src[q] : src[q];
+        k = any ? k + sums_[t].stiffness[i] : sums_[t].stiffness[i];
         any = true;
       }
       return any;
     };
     for (std::size_t o = 0; o < threads; ++o) {
       const std::size_t lo = std::max(b, row_first_[o]), hi = std::min(e, o + 1 < threads ? row_first_[o + 1] : n);
+      const bool copy = o != mine;  // another thread's row: the whole sum; mine: what others added
       for (std::size_t i = lo; i < hi; ++i) {
-        if (o == mine) {  // only the blocks an earlier thread touched (none before the first)
+        if (!copy) {  // only the blocks an earlier thread touched (none before the first)
           bool any = false;
           for (std::size_t t = 0; t < o; ++t) any = any || touched_beyond(t, i);
           if (!any) {
@@ -1170,29 +1177,11 @@ class Compaction {
             continue;
           }
         }
-        double k = 0.0;
-        if constexpr (Friction) {
-          Row6 acc{};
-          if (o != mine) {
-            fold(i, o, true, acc, k);
-            for (int q = 0; q < 6; ++q) rows.ft[i][q] = acc[q];
-          } else if (fold(i, o, false, acc, k)) {
-            for (int q = 0; q < 6; ++q) rows.ft[i][q] = acc[q] + rows.ft[i][q];
-          } else {
-            continue;
-          }
-        } else {
-          Eigen::Vector3d acc = Eigen::Vector3d::Zero();
-          if (o != mine) {
-            fold(i, o, true, acc, k);
-            rows.f[i] = acc;
-          } else if (fold(i, o, false, acc, k)) {
-            rows.f[i] = acc + rows.f[i];
-          } else {
-            continue;
-          }
-        }
-        rows.stiffness[i] = o != mine ? k : k + rows.stiffness[i];
+        double acc[kComponents] = {}, k = 0.0;
+        if (!fold(i, o, copy, acc, k)) continue;
+        double* row = components(rows, i);
+        for (int q = 0; q < kComponents; ++q) row[q] = copy ? acc[q] : acc[q] + row[q];
+        rows.stiffness[i] = copy ? k : k + rows.stiffness[i];
       }
     }
     if (law_.volume_conserving)
