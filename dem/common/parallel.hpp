@@ -40,19 +40,23 @@ void for_chunks(int threads, std::size_t n, F&& f) {
   for_static_chunks(chunk_count(threads, n), n, std::forward<F>(f));
 }
 
-// Runs f(k, begin, end) on `chunks` contiguous chunks of [0, n), each handed to the next of
-// `threads` threads that comes free. A static split waits for the slower processor (this
-// machine's two differ by a third at times); partial results kept per chunk, not per thread,
-// and combined in chunk order are the same for any thread count.
+// Runs f(k, begin, end) on `chunks` contiguous chunks of [0, n), the chunks in `threads`
+// contiguous groups, one group a thread, so that a thread takes the same share of the
+// particles build after build (the neighbour search and join: chunks as many as a
+// multiple of the threads split as the integration). Partial results kept per chunk and
+// combined in chunk order are the same for any thread count. Handed out as threads came free,
+// the chunks' positions, lists and old lists were on the other core for half of them: the
+// search took 24 % more processor time on two threads than on one (bench/README.md).
 template <class F>
-void for_chunks_dynamic(int threads, std::size_t n, int chunks, F&& f) {
+void for_chunk_groups(int threads, std::size_t n, int chunks, F&& f) {
   chunks = std::max(1, chunks);
-  if (threads <= 1 || chunks == 1) {
-    for (int k = 0; k < chunks; ++k) f(k, chunk_start(n, k, chunks), chunk_start(n, k + 1, chunks));
-    return;
-  }
-#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
-  for (int k = 0; k < chunks; ++k) f(k, chunk_start(n, k, chunks), chunk_start(n, k + 1, chunks));
+  const int groups = std::max(1, std::min(threads, chunks));
+  for_static_chunks(groups, static_cast<std::size_t>(chunks), [&](int, std::size_t kb, std::size_t ke) {
+    for (std::size_t k = kb; k < ke; ++k) {
+      const int c = static_cast<int>(k);
+      f(c, chunk_start(n, c, chunks), chunk_start(n, c + 1, chunks));
+    }
+  });
 }
 
 // The chunks of one of the engine's light passes over n particles that read what no thread

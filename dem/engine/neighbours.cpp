@@ -181,12 +181,12 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
     std::vector<double> rs(n);
     for (int k = 0; k < n; ++k) xs[k] = p.x[order[k]], rs[k] = p.r[order[k]];
     // One chunk writes into the list itself; more each into its own (kept between builds),
-    // joined in chunk order; chunks of 256 particles or more, handed out as threads come free
-    // (the list does not depend on the split).
-    parts_.resize(threads > 1 ? std::clamp(n / 256, 1, 8 * threads) : 1);
+    // joined in chunk order; chunks of 256 particles or more, a multiple of the threads, in
+    // one contiguous group a thread (the list does not depend on the split).
+    parts_.resize(threads > 1 ? threads * std::clamp(n / (256 * threads), 1, 8) : 1);
     const bool direct = parts_.size() == 1;
     if (direct) fresh.clear();
-    for_chunks_dynamic(threads, n, static_cast<int>(parts_.size()), [&](int t, std::size_t b, std::size_t e) {
+    for_chunk_groups(threads, n, static_cast<int>(parts_.size()), [&](int t, std::size_t b, std::size_t e) {
       auto& out = direct ? fresh : parts_[t];
       out.clear();
       // Particle i's pairs as keys j * 27 + image (the image's shift (s0, s1, s2), each in
@@ -270,7 +270,7 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
   std::vector<laws::StateSlot> fresh_states = from_spare(spare_states_, track_states ? fresh.size() : 0);
   const int chunks = static_cast<int>(at.size()) - 1;
   const bool joined = chunks > 1;
-  for_chunks_dynamic(threads, static_cast<std::size_t>(n), chunks, [&](int t, std::size_t, std::size_t) {
+  for_chunk_groups(threads, static_cast<std::size_t>(n), chunks, [&](int t, std::size_t, std::size_t) {
     if (joined)
       std::copy(parts_[t].begin(), parts_[t].end(), fresh.begin() + static_cast<std::ptrdiff_t>(at[t]));
     const auto b = static_cast<std::ptrdiff_t>(at[t]), e = static_cast<std::ptrdiff_t>(at[t + 1]);
