@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>  // cross products of the torques
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -708,11 +709,19 @@ class Compaction {
       charge(s.radii);
       local_density();
       charge(s.local_density);
-      forces();
+      // With the strain known before the step, each thread integrates its particles in the
+      // force pass's region as soon as their rows are complete (the forces stage's time then
+      // holds the integration's); under the servo the strain reads this step's stresses, and
+      // the integration waits for the whole force pass.
+      const bool together = !strain_reads_forces();
+      if (together) plan_boundary();
+      forces(together);
       charge(s.forces);
+      if (!together) plan_boundary();
       move_boundary();
       charge(s.boundary);
-      integrate();
+      if (!together) integrate();
+      finish_integration();
       advance_clock();
       charge(s.integration);
       const bool go_on = observe();
@@ -991,8 +1000,10 @@ class Compaction {
 
   // 3. Contact forces: contacts split into contiguous ranges, one per thread, each summing into
   // its own buffer; the buffers are added in thread order, so a run is deterministic for a
-  // given thread count.
-  void forces() {
+  // given thread count. With `and_motion`, each thread then integrates its particles
+  // (integrate_rows): those whose rows no earlier thread touched at once, the others once the
+  // earlier threads' force passes are done, so that no thread waits for all of them.
+  void forces(bool and_motion) {
     const std::size_t n = p_.x.size(), nc = nb_.contacts.size();
     const int t_count = std::max(1, std::min<int>(opt_.threads, static_cast<int>(nc / 256) + 1));
     sums_.resize(t_count);
@@ -1005,12 +1016,18 @@ class Compaction {
     const bool new_split = nb_.builds != beyond_build_ || first != row_first_;
     beyond_.resize(t_count);
     beyond_build_ = nb_.builds;
+    row_first_ = std::move(first);
+    ends_.assign(t_count, ChunkEnd{});
+    ready_.resize(t_count);
+    done_.resize(t_count);
+    ++pass_;
 #pragma omp parallel for num_threads(t_count) schedule(static, 1)
     for (int t = 0; t < t_count; ++t) {
       const std::size_t b = nc * t / t_count, e = nc * (t + 1) / t_count;
-      const std::size_t own_end = t + 1 < t_count ? first[t + 1] : n;
+      const std::size_t own_end = t + 1 < t_count ? row_first_[t + 1] : n;
       if (new_split) mark_beyond(b, e, own_end, n, beyond_[t]);
-      sums_[t].reset(n, Friction, first[t], own_end, beyond_[t]);
+      stamp(ready_[t]);  // the blocks beyond its rows it touches: flagged
+      sums_[t].reset(n, Friction, row_first_[t], own_end, beyond_[t]);
       try {
         const auto* hidden = law_.volume_conserving ? &hidden_ : nullptr;
         if constexpr (Friction) {
@@ -1023,13 +1040,14 @@ class Compaction {
       } catch (const std::exception& ex) {
         errors[t] = ex.what();
       }
+      stamp(done_[t]);  // its rows summed (also after an error: no thread waits for ever)
+      if (and_motion) integrate_rows(t, row_first_[t], own_end, true);
     }
     for (const auto& e : errors)
       if (!e.empty()) throw SimulationError(e);
     // The rows stay in the threads' buffers: the integration reads each where it was summed,
-    // adding the few rows other threads also touched (gather_rows).
+    // adding the few rows earlier threads also touched (gather_rows).
     ForceSums& total = sums_[0];
-    row_first_ = std::move(first);
     for (int t = 1; t < t_count; ++t) {
       for (int w = 0; w < 6; ++w) total.wall_force[w] += sums_[t].wall_force[w];
       if constexpr (Friction) {
@@ -1085,28 +1103,78 @@ class Compaction {
                    clock_.step, t_.capped);
   }
 
-  // 5. Integration, one pass over the particles in one chunk a thread, each part reading what
-  // the part before it just wrote on the same core: the chunk's force rows completed in its
-  // own thread's buffer (gather_rows); semi-implicit Euler with Cundall's local damping (on the
-  // torques too, with friction); the periodic cell's remap decided by move_boundary; and what
-  // the next stages read of the new state (the largest move since the neighbour build, the
-  // critical stiffness, whether any contact touches). Each part does what its own pass over
-  // the particles did, operation by operation (the same bits); four passes a step cost two
-  // threads more in hand-overs and in rows read from the other core than the work they split
-  // (bench/README.md).
+  // A thread's mark for this force pass: set with release, awaited with acquire.
+  struct alignas(64) Stamp {
+    long pass = -1;
+  };
+  void stamp(Stamp& s) const { std::atomic_ref<long>(s.pass).store(pass_, std::memory_order_release); }
+  void await(Stamp& s) const {
+    while (std::atomic_ref<long>(s.pass).load(std::memory_order_acquire) != pass_) {
+#if defined(__x86_64__) || defined(__i386__)
+      __builtin_ia32_pause();
+#endif
+    }
+  }
+
+  // 5. Integration, one pass over each force-pass thread's particles [row_first_[t], next),
+  // on that thread, each part reading what the part before it just wrote on the same core:
+  // the rows completed in its own buffer (gather_rows); semi-implicit Euler with Cundall's
+  // local damping (on the torques too, with friction); the periodic cell's remap
+  // (plan_boundary); and what the next stages read of the new state (the largest move since
+  // the neighbour build, the critical stiffness, whether any contact touches). Each part does
+  // what its own pass over the particles did, operation by operation (the same bits); four
+  // passes a step cost two threads more in hand-overs and in rows read from the other core
+  // than the work they split (bench/README.md). In the force pass's region (forces) unless
+  // the servo's strain needed the whole force pass first; then here, one region of its own.
   void integrate() {
-    const int chunks = chunk_count(opt_.threads, p_.size());
-    std::vector<ChunkEnd> ends(chunks);
-    for_chunks(opt_.threads, p_.size(), [&](int t, std::size_t b, std::size_t e) {
-      ForceSums& rows = rows_of_chunk(t);
-      gather_rows(rows, b, e);
-      ends[t].damping = integrate_chunk(rows, b, e, ends[t].bad);
-      if (remap_.any()) remap_chunk(b, e);
-      chunk_extremes(rows, b, e, ends[t]);
+    const std::size_t n = p_.size(), count = row_first_.size();
+    for_static_chunks(static_cast<int>(count), count, [&](int t, std::size_t, std::size_t) {
+      integrate_rows(t, row_first_[t], t + 1 < static_cast<int>(count) ? row_first_[t + 1] : n, false);
     });
+  }
+
+  // Thread t's particles [b, e): first those whose rows no earlier thread touched (complete
+  // after t's own force pass, and read by no other thread's), then, once the earlier threads'
+  // force passes are done (`wait`), the rest with the earlier threads' sums added: the
+  // positions an earlier thread's force pass read are not moved under it.
+  void integrate_rows(int t, std::size_t b, std::size_t e, bool wait) {
+    ForceSums& rows = sums_[t];
+    ChunkEnd& end = ends_[t];
+    if (wait)
+      for (int u = 0; u < t; ++u) await(ready_[u]);  // its flags set
+    auto complete = [&](std::size_t i) {
+      for (int u = 0; u < t; ++u)
+        if (touched_beyond(static_cast<std::size_t>(u), i)) return false;
+      return true;
+    };
+    // Euler and remap of the runs of whole blocks whose rows are complete (or not).
+    auto move = [&](bool which) {
+      for (std::size_t i = b; i < e;) {
+        const bool c = complete(i);
+        std::size_t j = std::min(e, (i / kRowBlock + 1) * kRowBlock);
+        while (j < e && complete(j) == c) j = std::min(e, (j / kRowBlock + 1) * kRowBlock);
+        if (c == which) {
+          int bad = -1;
+          end.damping += integrate_chunk(rows, i, j, bad);
+          if (bad >= 0 && (end.bad < 0 || bad < end.bad)) end.bad = bad;
+          if (remap_.any()) remap_chunk(i, j);
+        }
+        i = j;
+      }
+    };
+    move(true);
+    if (wait)
+      for (int u = 0; u < t; ++u) await(done_[u]);
+    gather_rows(t, rows, b, e);
+    move(false);
+    chunk_extremes(rows, b, e, end);
+  }
+
+  // The chunks' ends, in chunk order: the first non-finite position stops the run.
+  void finish_integration() {
     moved_sq_ = 0.0;
     critical_ = uniform_mass_ ? 0.0 : std::numeric_limits<double>::infinity();
-    for (const ChunkEnd& end : ends) {
+    for (const ChunkEnd& end : ends_) {
       if (end.bad >= 0)
         throw SimulationError(fmt::format("step {}: particle {} has a non-finite position (dt {:.3g} s, "
                                           "stiffness {:.3g} N/m)",
@@ -1124,25 +1192,18 @@ class Compaction {
     bool touching = false;
   };
 
-  // The force-pass buffer integration chunk t reads its rows from: its own thread's, where
-  // most of them were summed (the two splits are near each other).
-  ForceSums& rows_of_chunk(int t) { return sums_[std::min<std::size_t>(t, row_first_.size() - 1)]; }
-  // The summed stiffness of particle i after the integration (the message, the observer).
-  double stiffness(std::size_t i) {
-    const int chunks = chunk_count(opt_.threads, p_.size());
-    int t = 0;
-    while (t + 1 < chunks && i >= chunk_start(p_.size(), t + 1, chunks)) ++t;
-    return rows_of_chunk(t).stiffness[i];
+  // The summed stiffness of particle i after the integration (the message, the observer): in
+  // the buffer of the force-pass thread whose rows hold it.
+  double stiffness(std::size_t i) const {
+    const auto t = std::upper_bound(row_first_.begin(), row_first_.end(), i) - row_first_.begin() - 1;
+    return sums_[static_cast<std::size_t>(std::max<std::ptrdiff_t>(t, 0))].stiffness[i];
   }
 
-  // Rows [b, e) of `rows` completed, each as the sum of the force-pass threads that touched
-  // it in thread order (the same bits for a thread count): a row another thread owns copied
-  // from the threads' sums; a row of `rows`'s own thread raised by the earlier threads' sums,
-  // added first (addition commutes: s0 + s1 is s1 + s0). A volume-conserving particle's
+  // Thread t's rows [b, e) completed in its buffer `rows`: each row an earlier thread touched
+  // raised by the earlier threads' sums in thread order, added first (the same bits for a
+  // thread count: addition commutes, s0 + s1 is s1 + s0). A volume-conserving particle's
   // stiffness is raised by its radius's response after.
-  void gather_rows(ForceSums& rows, std::size_t b, std::size_t e) {
-    const std::size_t threads = row_first_.size(), n = p_.size();
-    const std::size_t mine = static_cast<std::size_t>(&rows - sums_.data());
+  void gather_rows(int t, ForceSums& rows, std::size_t b, std::size_t e) {
     // A row's force (and torque) components: 3 of f, or 6 of ft, added component by component
     // (as Eigen adds a Vector3d).
     constexpr int kComponents = Friction ? 6 : 3;
@@ -1152,37 +1213,23 @@ class Compaction {
       else
         return s.f[i].data();
     };
-    // The sum of threads [0, upto) that touched row i, and of upto's own row too if with_own;
-    // false if none.
-    auto fold = [&](std::size_t i, std::size_t upto, bool with_own, double* acc, double& k) {
+    for (std::size_t i = b; t > 0 && i < e; ++i) {
+      double acc[kComponents] = {}, k = 0.0;
       bool any = false;
-      for (std::size_t t = 0; t <= upto; ++t) {
-        if (t == upto ? !with_own : !touched_beyond(t, i)) continue;
-        const double* src = components(sums_[t], i);
+      for (int u = 0; u < t; ++u) {
+        if (!touched_beyond(static_cast<std::size_t>(u), i)) continue;
+        const double* src = components(sums_[u], i);
         for (int q = 0; q < kComponents; ++q) acc[q] = any ? acc[q] + src[q] : src[q];
-        k = any ? k + sums_[t].stiffness[i] : sums_[t].stiffness[i];
+        k = any ? k + sums_[u].stiffness[i] : sums_[u].stiffness[i];
         any = true;
       }
-      return any;
-    };
-    for (std::size_t o = 0; o < threads; ++o) {
-      const std::size_t lo = std::max(b, row_first_[o]), hi = std::min(e, o + 1 < threads ? row_first_[o + 1] : n);
-      const bool copy = o != mine;  // another thread's row: the whole sum; mine: what others added
-      for (std::size_t i = lo; i < hi; ++i) {
-        if (!copy) {  // only the blocks an earlier thread touched (none before the first)
-          bool any = false;
-          for (std::size_t t = 0; t < o; ++t) any = any || touched_beyond(t, i);
-          if (!any) {
-            i = std::min(hi, (i / kRowBlock + 1) * kRowBlock) - 1;
-            continue;
-          }
-        }
-        double acc[kComponents] = {}, k = 0.0;
-        if (!fold(i, o, copy, acc, k)) continue;
-        double* row = components(rows, i);
-        for (int q = 0; q < kComponents; ++q) row[q] = copy ? acc[q] : acc[q] + row[q];
-        rows.stiffness[i] = copy ? k : k + rows.stiffness[i];
+      if (!any) {  // only the blocks an earlier thread touched
+        i = std::min(e, (i / kRowBlock + 1) * kRowBlock) - 1;
+        continue;
       }
+      double* row = components(rows, i);
+      for (int q = 0; q < kComponents; ++q) row[q] = acc[q] + row[q];
+      rows.stiffness[i] = k + rows.stiffness[i];
     }
     if (law_.volume_conserving)
       for (std::size_t i = b; i < e; ++i) rows.stiffness[i] *= 1.0 + gain_[i];
@@ -1295,12 +1342,25 @@ class Compaction {
     return strain;
   }
 
-  // 4. Boundary: the walls move in, or the periodic cell shrinks (its affine remap of every
-  // position kept is applied by the integration's pass, remap_chunk); the boundary's work.
-  void move_boundary() {
-    const std::array<double, 3> strain = axis_strain();
-    fr_.remap = {};
+  // 4. Boundary: this step's strain of each axis, and the periodic cell's affine remap of
+  // every position kept, which the integration applies (plan_boundary, before the force pass
+  // when the strain does not read it); then the walls move in, or the cell shrinks, and the
+  // boundary's work (move_boundary, after the force pass, which reads the box as it was).
+  bool strain_reads_forces() const {
+    return clock_.phase == Phase::compress && opt_.servo && opt_.loading == PathKind::isostatic;
+  }
+  void plan_boundary() {
+    strain_ = axis_strain();
     remap_ = {};
+    for (int a = 0; a < 3; ++a) {
+      if ((!loaded_[a] && strain_[a] == 0.0) || !box_.is_periodic) continue;
+      remap_.lambda[a] = std::exp(-strain_[a]);
+      remap_.moved[a] = true;
+    }
+  }
+  void move_boundary() {
+    const std::array<double, 3>& strain = strain_;
+    fr_.remap = {};
     double largest = 0.0;
     for (int a = 0; a < 3; ++a) {
       largest = std::max(largest, std::abs(strain[a]));
@@ -1309,8 +1369,6 @@ class Compaction {
       if (box_.is_periodic) fr_.remap[a] = 1.0 / lambda - 1.0;
       const double L = box_.hi[a] - box_.lo[a];
       if (box_.is_periodic) {
-        remap_.lambda[a] = lambda;
-        remap_.moved[a] = true;
         box_.hi[a] = box_.lo[a] + L * lambda;
         t_.wall_work += t_.love_weber[a] * (1.0 - lambda);  // stress x volume change
       } else if (opt_.single_action && a == 2) {  // the bottom punch stays
@@ -1518,6 +1576,10 @@ class Compaction {
     std::array<bool, 3> moved{};
     bool any() const { return moved[0] || moved[1] || moved[2]; }
   } remap_;
+  std::array<double, 3> strain_{};  // this step's strain of each axis (plan_boundary)
+  std::vector<ChunkEnd> ends_;      // per force-pass thread: what its integration found
+  std::vector<Stamp> ready_, done_;  // per force-pass thread: flags set, rows summed
+  long pass_ = 0;                    // force passes so far (the stamps' value this step)
   double moved_sq_ = -1.0;  // the largest |x - x_build|^2 after the integration (-1: not known)
   double critical_ = 0.0;   // the largest K (equal masses) or smallest m / K, after it
   Eigen::Vector3d box_at_peak_ = Eigen::Vector3d::Ones();  // press cycle: the box at the peak
