@@ -208,9 +208,9 @@ int main(int argc, char** argv) {
       };
       const double other_a = best[0].wall - a.sum(), other_b = best[1].wall - b.sum();
       out(fmt::format("# {} spheres, seconds of the fastest run in each stage, 1 thread / 2 threads (ratio): {}, "
-                      "{}, {}, {}, {}; whole run {:.3f} / {:.3f} ({:.2f})\n",
-                      n, stage("forces", a.forces, b.forces), stage("neighbours", a.neighbours, b.neighbours),
-                      stage("integration", a.integration, b.integration),
+                      "{}, {}, {}; whole run {:.3f} / {:.3f} ({:.2f})\n",
+                      n, stage("forces and integration", a.forces + a.integration, b.forces + b.integration),
+                      stage("neighbours", a.neighbours, b.neighbours),
                       stage("output and boundary", a.output + a.boundary, b.output + b.boundary),
                       stage("other", other_a, other_b), best[0].wall, best[1].wall, best[0].wall / best[1].wall));
     }

@@ -145,9 +145,9 @@ struct StageSeconds {
   double neighbours = 0.0;     // the rebuild test, and the builds
   double radii = 0.0;          // volume-conserving free radii
   double local_density = 0.0;  // tessellations (voronoi_seconds of them), updates and checks
-  double forces = 0.0;
+  double forces = 0.0;         // and the particles' update, which runs in its region (not under the servo)
   double boundary = 0.0;       // walls, cell and servo
-  double integration = 0.0;    // the particles' update, and the next step size
+  double integration = 0.0;    // the next step size (and under the servo the particles' update)
   double output = 0.0;         // curve points, observer, checkpoints, progress, stop tests
   double sum() const { return neighbours + radii + local_density + forces + boundary + integration + output; }
 };

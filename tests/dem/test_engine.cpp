@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <numbers>
+#include <utility>
 
 #include "dem/engine/engine.hpp"
 #include "dem/common/error.hpp"
@@ -271,11 +272,13 @@ TEST_CASE("Two and three threads give the one-thread result", "[dem]") {
   // order of floating-point sums, which a short run keeps small (a long run of a granular
   // packing amplifies it chaotically, so no long run is compared). 1200 spheres: every pass
   // (forces, integration, neighbour search, rebuild and step checks) splits at 512 per thread.
-  // Three threads: a thread's force rows touched by two earlier ones, and integration chunks
-  // that read rows another thread owns.
+  // Three threads: a thread's force rows touched by two earlier ones, so that it integrates
+  // some particles before and some after both earlier threads' force passes. Under the
+  // isostatic servo the strain reads the step's stresses: the integration then runs in a
+  // region of its own after the force pass.
   const auto p = random_spheres(1200, 0.55, 9, true);
-  for (double mu : {0.0, 0.3}) {  // with friction, the torques and the springs too
-    INFO("friction " << mu);
+  for (auto [mu, servo] : {std::pair{0.0, false}, std::pair{0.3, false}, std::pair{0.0, true}}) {
+    INFO("friction " << mu << ", servo " << servo);  // with friction, the torques and springs too
     double lw[3][3], friction_work[3], kinetic[3];
     for (int threads : {1, 2, 3}) {
       CompactionOptions o = quick(PathKind::isostatic, 0.95);
@@ -283,6 +286,7 @@ TEST_CASE("Two and three threads give the one-thread result", "[dem]") {
       o.strain_per_step = 1e-4;
       o.max_steps = 600;
       o.friction = mu;
+      o.servo = servo;
       const auto r = run_compaction(p, lead, law_of(laws::kind_of<laws::Hertz>), o);
       REQUIRE(r.curve.back().coordination > 2.0);
       REQUIRE(r.neighbour_builds > 1);
