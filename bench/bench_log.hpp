@@ -201,6 +201,10 @@ class BenchLog {
     for (int k = 2; std::filesystem::exists(file); ++k) file = fmt::format("{}/{}-{}-{}.txt", dir, stem, date_, k);
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
+    if (ec) {  // the folder's own reason, not only that the file could not be written
+      std::fprintf(stderr, "%s: cannot create %s: %s\n", program_.c_str(), dir.c_str(), ec.message().c_str());
+      std::exit(1);
+    }
     std::ofstream f(file);
     f << text_;
     f.close();
