@@ -31,8 +31,8 @@ void for_static_chunks(int count, std::size_t n, F&& f) {
   for (int t = 0; t < count; ++t) f(t, chunk_start(n, t, count), chunk_start(n, t + 1, count));
 }
 
-// chunk_count(threads, n) chunks, one per thread (the integration, split as the force pass's
-// reduction, and work that sets up state per thread, as the tessellation's containers); partial
+// chunk_count(threads, n) chunks, one per thread (the volume-conserving radii, and work that
+// sets up state per thread, as the tessellation's containers); partial
 // results kept per chunk and combined in chunk order keep a run deterministic for a thread
 // count.
 template <class F>
@@ -65,8 +65,8 @@ void for_chunk_groups(int threads, std::size_t n, int chunks, F&& f) {
 // save: at 4000 particles such passes took 1.5-2 times as long on two threads as on one
 // (bench/README.md);
 // a share handed out as threads come free was slower still. The integration is not one of
-// them: split as the force pass, it reads the rows where that pass's threads left them (on one
-// thread it took 1.5 times as long).
+// them: each force-pass thread integrates its own particles, reading the rows where it left
+// them (on one thread it took 1.5 times as long).
 inline int pass_chunks(int threads, std::size_t n) {
   return std::max(1, std::min<int>(threads, static_cast<int>(n / 4096)));
 }
