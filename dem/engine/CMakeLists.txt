@@ -7,9 +7,9 @@ target_link_libraries(densa_engine PUBLIC densa_common densa_io densa_voronoi fm
 # sqrt without errno: the same correctly rounded results, but a plain instruction the compiler
 # may share (the tangential pass's contact radius is the normal law's own a) and schedule.
 target_compile_options(densa_engine PRIVATE -fno-math-errno)
-# Functions on 64-byte lines: where the linker happened to put the force pass (16 or 32 bytes
+# Functions on 64-byte lines: where the linker happened to put the force pass (32 or 48 bytes
 # into a line) moved the one-thread bench scene by 4-5 % between builds of the same kernel
-# (bench/README.md, "The integration in the force pass's region").
+# (bench/README.md, "Two threads at 4000").
 target_compile_options(densa_engine PRIVATE -falign-functions=64)
 # The tangential springs' lanes: without trapping floating point (Densa never unmasks the
 # exceptions) the compiler may compute both sides of a pick and choose, which the loop needs to

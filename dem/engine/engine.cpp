@@ -1353,19 +1353,20 @@ class Compaction {
     strain_ = axis_strain();
     remap_ = {};
     for (int a = 0; a < 3; ++a) {
-      if ((!loaded_[a] && strain_[a] == 0.0) || !box_.is_periodic) continue;
-      remap_.lambda[a] = std::exp(-strain_[a]);
+      lambda_[a] = std::exp(-strain_[a]);
+      if (!box_.is_periodic || !axis_moves(a)) continue;
+      remap_.lambda[a] = lambda_[a];
       remap_.moved[a] = true;
     }
   }
+  bool axis_moves(int a) const { return loaded_[a] || strain_[a] != 0.0; }
   void move_boundary() {
-    const std::array<double, 3>& strain = strain_;
     fr_.remap = {};
     double largest = 0.0;
     for (int a = 0; a < 3; ++a) {
-      largest = std::max(largest, std::abs(strain[a]));
-      if (!loaded_[a] && strain[a] == 0.0) continue;
-      const double lambda = std::exp(-strain[a]);
+      largest = std::max(largest, std::abs(strain_[a]));
+      if (!axis_moves(a)) continue;
+      const double lambda = lambda_[a];
       if (box_.is_periodic) fr_.remap[a] = 1.0 / lambda - 1.0;
       const double L = box_.hi[a] - box_.lo[a];
       if (box_.is_periodic) {
@@ -1577,6 +1578,7 @@ class Compaction {
     bool any() const { return moved[0] || moved[1] || moved[2]; }
   } remap_;
   std::array<double, 3> strain_{};  // this step's strain of each axis (plan_boundary)
+  std::array<double, 3> lambda_{1.0, 1.0, 1.0};  // and its length factor, exp(-strain)
   std::vector<ChunkEnd> ends_;      // per force-pass thread: what its integration found
   std::vector<Stamp> ready_, done_;  // per force-pass thread: flags set, rows summed
   long pass_ = 0;                    // force passes so far (the stamps' value this step)
