@@ -160,7 +160,8 @@ int main(int argc, char** argv) {
     // threads could reach now if it cost nothing and followed the processors' speeds. This
     // VM's processors differ on this scene at times, alone as much as busy (cpu0 0.71 of cpu1
     // in one hour, 1.00 in another), where the fixed loops of the log's processor lines read
-    // them alike; two copies hold twice the data, so they also show the caches' contention.
+    // them alike; two copies hold twice the data, so they also show the caches' contention,
+    // and on one core's two hardware threads the pipes they share (the log's SIMD chains line).
     const std::vector<int> cpus = bench::allowed_cpu_list();  // before any pinning
     const bool pair = reps > 1 && cpus.size() >= 2;
     Row pair_rows[2];
@@ -233,6 +234,7 @@ int main(int argc, char** argv) {
                       "{:.2f} alone, {:.2f} / {:.2f} at once; two threads reach {:.2f} / {:.2f}\n",
                       n, sum(alone_rows, false), sum(alone_rows, true), sum(pair_rows, false), sum(pair_rows, true),
                       best[1].loose.part_steps / one.loose.part_steps, best[1].dense.part_steps / one.dense.part_steps));
+      out(log.shared_core_line());
     }
     if (reps > 1)
       out(fmt::format("# {} spheres: each row the best of {} alternated runs (fastest band, shortest "

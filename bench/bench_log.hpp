@@ -139,17 +139,38 @@ class BenchLog {
                     "five rounds of 1e5; {:.0f}-{:.0f})\n",
                     cpus[0], cpus[1], when, ns[2], ns[0], ns[4]));
   }
-  // One line: a loop of independent chains (bound by the arithmetic units, not by one chain's
-  // latency) on each processor alone, then on all at once, against the fastest alone. The
-  // dependent chain above does not show a host that shares a processor's core with other
-  // work: such a processor has read 0.55-0.65 in this loop while the chain read 0.97-1.00.
+  // Two lines: loops of independent chains on each processor alone, then on all at once,
+  // against the fastest alone.
+  // - Scalar chains, bound by one chain's latency times its share of the processor: the
+  //   dependent chain above does not show a host that shares a processor's time with other
+  //   work; such a processor has read 0.55-0.65 in this loop while the chain read 0.97-1.00.
+  // - Chains in SIMD lanes, enough to fill the core's floating-point pipes: two processors
+  //   that are one core's two hardware threads (SMT siblings) share those pipes and read
+  //   about 0.5 each at once, where the scalar loop leaves room for both and reads 1.00 (an
+  //   AMD EPYC VM of 2026-12-24: 0.50 / 0.50 against 1.00 / 1.00). On such a host two
+  //   threads of the engine cannot pass what two copies at once reach.
   void processors_busy(const char* when, int count) {
     if (count < 2) return;
+    busy_line(when, count, "independent chains", &independent_chains);
+    const double at_once = busy_line(when, count, "chains in SIMD lanes (the floating-point pipes full)", &simd_chains);
+    pipes_at_once_ = std::min(pipes_at_once_, at_once);
+  }
+  // A line when some processor's SIMD chains ran at most 0.75 of the fastest alone with every
+  // processor busy, at the start or the end so far: the processors share a core's pipes.
+  std::string shared_core_line() const {
+    if (pipes_at_once_ > 0.75) return "";
+    return fmt::format("# the processors share one core's floating-point pipes (chains in SIMD lanes read {:.2f} "
+                       "with all busy at once): they are one core's hardware threads, and two threads of a run "
+                       "whose arithmetic fills the pipes cannot pass what two copies at once reach\n",
+                       pipes_at_once_);
+  }
+  // Returns the slowest processor's at-once speed.
+  double busy_line(const char* when, int count, const char* what, void (*loop)()) {
     // The mean of ten, not the median: a host that takes the processor for some milliseconds
     // at a time slows a run by its share, which one short loop can miss.
-    auto run = [](double& ms) {
+    auto run = [loop](double& ms) {
       const auto t0 = std::chrono::steady_clock::now();
-      for (int rep = 0; rep < 10; ++rep) independent_chains();
+      for (int rep = 0; rep < 10; ++rep) loop();
       ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / 10;
     };
     std::vector<double> alone(count), busy(count);
@@ -172,10 +193,9 @@ class BenchLog {
       for (int which = 0; which < count; ++which) s += fmt::format(" cpu{} {:.2f}", cpu(which), fastest / ms[which]);
       return s;
     };
-    const std::string line = fmt::format("# independent chains at the {} (mean of ten, the fastest alone = 1): "
-                                         "alone{}; all busy at once{}",
-                                         when, speeds(alone), speeds(busy));
-    out(line + "\n");
+    out(fmt::format("# {} at the {} (mean of ten, the fastest alone = 1): alone{}; all busy at once{}\n", what, when,
+                    speeds(alone), speeds(busy)));
+    return fastest / *std::max_element(busy.begin(), busy.end());
   }
   // 16 scalar chains, about 16 ms on this machine's faster processor (scalar: the host's
   // sharing showed in them, and not in the same loop in SIMD lanes over 2 ms).
@@ -185,6 +205,18 @@ class BenchLog {
     for (int k = 0; k < 3000000; ++k)
       for (double& x : a) x = x * 0.9999999 + 1e-7;
     volatile double sink = a[0] + a[15];
+    (void)sink;
+  }
+  // 24 chains of two lanes (the engine's build: SSE2, a multiply and an add a step), about 13 ms
+  // alone: more chains than the pipes' latency hides, so the pipes, not a chain, set the time.
+  static void simd_chains() {
+    typedef double Lanes __attribute__((vector_size(16)));
+    Lanes a[24];
+    for (int q = 0; q < 24; ++q) a[q] = Lanes{1.0 + q, 2.0 + q};
+    const Lanes mul{0.9999999, 0.9999999}, add{1e-7, 1e-7};
+    for (int k = 0; k < 2000000; ++k)
+      for (Lanes& x : a) x = x * mul + add;
+    volatile double sink = a[0][0] + a[23][1];
     (void)sink;
   }
   void out(const std::string& s) {
@@ -229,6 +261,7 @@ class BenchLog {
     return fmt::format("{} of {}", list, sysconf(_SC_NPROCESSORS_ONLN));
   }
   std::string program_, date_, text_;
+  double pipes_at_once_ = 1.0;  // the lowest at-once speed of the SIMD chains so far
 };
 
 }  // namespace densa::bench

@@ -184,5 +184,11 @@ int main(int argc, char** argv) {
   out(fmt::format("# best of the rounds: two threads / one {:.2f} with the barriers alone, {:.2f} with the "
                   "boundary too\n",
                   best_barriers, best_boundary));
+  // This step's chains are latency-bound: they leave a shared core room for both threads, so
+  // on one core's two hardware threads the ratio bounds the barriers and the boundary only.
+  const std::string shared = log.shared_core_line();
+  if (!shared.empty())
+    out(shared + "# this program's step is latency-bound chains, which leave a shared core's pipes room for "
+                 "both threads: its ratios above bound the barriers' and the boundary's cost, not the pipes'\n");
   log.write(dir, "split");
 }
