@@ -223,6 +223,8 @@ io::CurveFile compaction_curve(const CompactArgs& a, const Packing& packing, con
                                                ? fmt::format(" (resumed at step {})", r.resumed_from_step)
                                                : std::string()));
   f.meta.emplace_back("neighbour_builds", std::to_string(r.neighbour_builds));
+  if (r.states_returned > 0)  // a law with a state: pairs that left the list and came back with it
+    f.meta.emplace_back("states_returned", std::to_string(r.states_returned));
   f.meta.emplace_back("tessellations",
                       fmt::format("{} ({:.2f} s; refresh skipped on {} steps, every cell below rho0{})",
                                   r.tessellations, r.voronoi_seconds, r.refreshes_skipped,

@@ -243,6 +243,15 @@ void PairDensa::init_style() {
 
 // End of a run: the tessellations (slowest rank) and the contacts that read rho at its cap.
 void PairDensa::summary() {
+  long long counts[2] = {returned_, evicted_}, total[2] = {0, 0};
+  MPI_Allreduce(counts, total, 2, MPI_LONG_LONG, MPI_SUM, world);
+  if (comm->me == 0 && total[0] + total[1] > 0)
+    LAMMPS_NS::utils::logmesg(lmp, fmt::format("pair densa: {} contact states taken again by pairs that had left "
+                                               "the neighbour list{}\n",
+                                               total[0],
+                                               total[1] == 0 ? std::string()
+                                                             : fmt::format("; {} kept states gave way to new contacts "
+                                                                           "in full rows (max_contacts)", total[1])));
   if (!reads_rho_) return;
   double slowest = 0.0;
   long long capped = 0;
@@ -429,28 +438,40 @@ void PairDensa::compute_law(const typename L::template Params<double>& params) {
     for (int a = 0; a < 3; ++a)
       if (prd_last_[a] > 0.0 && !update->setupflag) remap[a] = prd_last_[a] / domain->prd[a] - 1.0;
 
-  // Contact states are updated in place in their atoms' rows; a contact keeps its state while
-  // the pair is in the neighbour list (as in Densa's engine), a new one starts from zero, and
-  // the rows drop the contacts this step did not see (touched_ marks the others).
+  // Contact states are updated in place in their atoms' rows and a new contact starts from
+  // zero. A pair that leaves the neighbour list keeps its law state, as in Densa's engine (a
+  // plastic flat outlives the separation, docs/physics.md): its entry stays, its partner's tag
+  // negated, until the pair comes back (`find` matches either sign) or a full row needs the
+  // slot. The rows drop the other entries this step did not see (touched_ marks the others):
+  // a law without a state keeps nothing of a pair that left (its spring went when it opened).
   if constexpr (sd + td > 0) touched_.assign(static_cast<std::size_t>(nlocal) * slots, 0);
   auto find = [&](int owner, LAMMPS_NS::tagint partner) {
     const double* r = history_->row(owner);
     const int n = static_cast<int>(r[1]);
     const double t = static_cast<double>(partner);
     for (int k = 0; k < n; ++k)
-      if (r[H + k * entry] == t) return k;
+      if (r[H + k * entry] == t || r[H + k * entry] == -t) return k;
     return -1;
   };
   auto store = [&](int owner, int k, LAMMPS_NS::tagint partner, const State& st, const Spring& sp) -> int {
     double* r = history_->row(owner);
     if (k < 0) {  // a new contact
       k = static_cast<int>(r[1]);
-      if (k >= slots)
-        error->one(FLERR, fmt::format("pair densa: atom {} has more than max_contacts = {} contacts "
-                                      "(pair_style densa ... max_contacts N)", tag[owner], slots));
-      r[1] = k + 1;
-      r[H + k * entry] = static_cast<double>(partner);
+      if (k >= slots) {  // the row is full: the first kept state of a pair that left gives way
+        k = -1;
+        for (int q = 0; q < slots && k < 0; ++q)
+          if (r[H + q * entry] < 0.0) k = q;
+        if (k < 0)
+          error->one(FLERR, fmt::format("pair densa: atom {} has more than max_contacts = {} contacts "
+                                        "(pair_style densa ... max_contacts N)", tag[owner], slots));
+        ++evicted_;  // the run's summary says how many
+      } else {
+        r[1] = k + 1;
+      }
+    } else if (r[H + k * entry] < 0.0) {
+      ++returned_;  // a pair that came back to its kept state
     }
+    r[H + k * entry] = static_cast<double>(partner);  // live (again)
     if constexpr (sd > 0) std::memcpy(static_cast<void*>(r + H + k * entry + 1), static_cast<const void*>(&st), sizeof(State));
     if constexpr (td > 0) std::memcpy(static_cast<void*>(r + H + k * entry + 1 + sd), static_cast<const void*>(&sp), sizeof(Spring));
     touched_[static_cast<std::size_t>(owner) * slots + k] = 1;
@@ -566,16 +587,25 @@ void PairDensa::compute_law(const typename L::template Params<double>& params) {
   }
   if (make_slots) slots_valid_ = true;
   if constexpr (sd + td > 0)
-    for (int i = 0; i < nlocal; ++i) {  // keep the contacts seen this step, in their order
+    for (int i = 0; i < nlocal; ++i) {  // keep the contacts seen this step and the states kept, in order
       double* r = history_->row(i);
       const int n = static_cast<int>(r[1]);
       const std::uint8_t* t = touched_.data() + static_cast<std::size_t>(i) * slots;
       int kept = 0;
-      for (int k = 0; k < n; ++k)
-        if (t[k]) {
-          if (kept != k) std::memmove(r + H + kept * entry, r + H + k * entry, sizeof(double) * entry);
+      for (int k = 0; k < n; ++k) {
+        double* e = r + H + k * entry;
+        bool keep = t[k] != 0;
+        if constexpr (sd > 0)
+          if (!keep && std::any_of(e + 1, e + 1 + sd, [](double q) { return q != 0.0; })) {
+            keep = true;  // a pair that left the list with a state: kept for its return
+            e[0] = -std::abs(e[0]);
+            std::fill(e + 1 + sd, e + 1 + sd + td, 0.0);  // its spring went when it opened
+          }
+        if (keep) {
+          if (kept != k) std::memmove(r + H + kept * entry, e, sizeof(double) * entry);
           ++kept;
         }
+      }
       r[1] = kept;
     }
 

@@ -61,6 +61,9 @@ class PairDensa : public LAMMPS_NS::Pair {
   int every_ = 0;  // tessellate every K steps (0: not given)
   double ghost_diameters_ = 2.0;  // ghost layer for the tessellation, in largest diameters
   int max_contacts_ = 24;
+  // This rank's contacts that took a kept state again, and kept states a full row overwrote
+  // (each side of a pair counts on its owner's rank).
+  long long returned_ = 0, evicted_ = 0;
   bool coeff_set_ = false;
   Material material_;
   LawOptions law_;

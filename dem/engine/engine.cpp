@@ -29,7 +29,7 @@
 namespace densa::engine {
 namespace {
 
-constexpr const char* kCheckpointMagic = "DENSACK8";  // 8: the law's states beside the contacts
+constexpr const char* kCheckpointMagic = "DENSACK9";  // 9: the states of pairs that left the list
 
 // What the force pass accumulates; one per thread when the pass is split (cache-line aligned:
 // two threads' sums must not share a line).
@@ -1496,7 +1496,11 @@ class Compaction {
     for (auto* v : {&p_.r, &nb_.r_build}) ar.field(*v);
     density_.fields(ar);
     ar.field(nb_.contacts);
-    if (nb_.track_states) ar.field(nb_.states);
+    if (nb_.track_states) {
+      ar.field(nb_.states);
+      ar.field(nb_.retired);
+      ar.field(nb_.states_returned);
+    }
     ar.field(res_.curve);
     ar.field(res_.rho_cap_steps);
     ar.field(res_.rho_cap_contacts_max);
@@ -1539,6 +1543,7 @@ class Compaction {
     res_.steps = clock_.step;
     res_.tessellations = st.tessellations;
     res_.neighbour_builds = nb_.builds;
+    res_.states_returned = nb_.states_returned;
     res_.voronoi_seconds = st.seconds;
     res_.refreshes_skipped = st.refreshes_skipped;
     res_.voronoi_exact_fallbacks = st.exact_fallbacks;

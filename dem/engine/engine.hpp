@@ -162,6 +162,9 @@ struct CompactionResult {
   StageSeconds stages;
   double other_seconds() const { return wall_seconds - stages.sum(); }
   long steps = 0, tessellations = 0, neighbour_builds = 0;
+  // Pairs that left the neighbour list with a law state and came back to it, taking the state
+  // again (the state does not depend on the skin); 0 for a law without one.
+  long states_returned = 0;
   long voronoi_exact_fallbacks = 0;  // tessellations by CGAL: voro++'s cells did not tile, or one was empty
   long refreshes_skipped = 0;  // steps whose refresh the policy asked for but the rho0 bound
                                // made unnecessary (every cell certainly below rho0)

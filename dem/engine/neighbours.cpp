@@ -70,21 +70,60 @@ std::vector<int> spatial_order(const Packing& p) {
 
 // The history (states, springs) of the new contacts [begin, end) that the last build had (both
 // lists are sorted; the old list is searched from the first of them, so ranges can go apart).
+// With states, `kept` flags the old contacts found, and a new pair the old list lacks takes
+// its state from `retired` if it left before (`returned` flags the entry): every flag is one
+// contact's or one entry's, so ranges on other threads write other bytes.
 void NeighbourList::carry_history(std::vector<Contact>& fresh, std::vector<Spring>& fresh_springs,
                                   std::vector<laws::StateSlot>& fresh_states, std::size_t begin,
-                                  std::size_t end) const {
+                                  std::size_t end, std::vector<char>& kept, std::vector<char>& returned) const {
   if (begin == end) return;
   const auto first = std::lower_bound(contacts.begin(), contacts.end(), fresh[begin]);
   auto k = static_cast<std::size_t>(first - contacts.begin());
+  const bool states_kept = track_states && states.size() == contacts.size();
   for (std::size_t m = begin; m < end; ++m) {
     auto& c = fresh[m];
     while (k < contacts.size() && contacts[k] < c) ++k;
     if (k < contacts.size() && contacts[k].same_pair(c)) {
       c.history = contacts[k].history;
       if (track_springs && k < springs.size()) fresh_springs[m] = springs[k];
-      if (track_states && k < states.size()) fresh_states[m] = states[k];
+      if (states_kept) {
+        fresh_states[m] = states[k];
+        kept[k] = 1;
+      }
+    } else if (track_states && !retired.empty()) {
+      const auto r = std::lower_bound(retired.begin(), retired.end(), c,
+                                      [](const Retired& e, const Contact& x) { return e < x; });
+      if (r != retired.end() && r->same_pair(c)) {
+        fresh_states[m] = r->state;
+        returned[static_cast<std::size_t>(r - retired.begin())] = 1;
+      }
     }
   }
+}
+
+// After the carry: the entries that came back leave `retired`, and the old contacts that
+// were not kept and had a state (a zeroed slot never touched) join it, in order.
+void NeighbourList::retire_states(const std::vector<char>& kept, const std::vector<char>& returned) {
+  std::vector<Retired> leaving;
+  if (states.size() == contacts.size())
+    for (std::size_t k = 0; k < contacts.size(); ++k)
+      if (!kept[k] && states[k] != laws::StateSlot{}) {
+        const Contact& c = contacts[k];
+        leaving.push_back({c.i, c.j, c.shift, states[k]});
+      }
+  std::vector<Retired> stay;
+  stay.reserve(retired.size() - static_cast<std::size_t>(std::count(returned.begin(), returned.end(), 1)) +
+               leaving.size());
+  for (std::size_t e = 0; e < retired.size(); ++e)
+    if (!returned[e]) stay.push_back(retired[e]);
+  states_returned += static_cast<long>(retired.size() - stay.size());
+  // Both sorted, and no pair in both (a retired pair was not in the old list).
+  std::vector<Retired> merged(stay.size() + leaving.size());
+  auto order = [](const Retired& a, const Retired& b) {
+    return std::tie(a.i, a.j, a.shift) < std::tie(b.i, b.j, b.shift);
+  };
+  std::merge(stay.begin(), stay.end(), leaving.begin(), leaving.end(), merged.begin(), order);
+  retired.swap(merged);
 }
 
 // Candidate contacts within r_i + r_j + skin, and walls within r + skin; history carried over.
@@ -118,6 +157,9 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
       for (auto& c : contacts)
         if (c.j >= 0)
           for (int a = 0; a < 3; ++a) c.shift[a] += w[c.i][a] - w[c.j][a];
+      for (auto& e : retired)
+        if (e.j >= 0)
+          for (int a = 0; a < 3; ++a) e.shift[a] += w[e.i][a] - w[e.j][a];
       // The list stays sorted: every contact of a pair (i, j) gets the same w_i - w_j, and
       // adding one vector to shifts keeps their lexicographic order (no sort, and the states
       // and springs stay beside their contacts).
@@ -270,14 +312,16 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
   std::vector<laws::StateSlot> fresh_states = from_spare(spare_states_, track_states ? fresh.size() : 0);
   const int chunks = static_cast<int>(at.size()) - 1;
   const bool joined = chunks > 1;
+  std::vector<char> kept(track_states ? contacts.size() : 0, 0), returned(track_states ? retired.size() : 0, 0);
   for_chunk_groups(threads, static_cast<std::size_t>(n), chunks, [&](int t, std::size_t, std::size_t) {
     if (joined)
       std::copy(parts_[t].begin(), parts_[t].end(), fresh.begin() + static_cast<std::ptrdiff_t>(at[t]));
     const auto b = static_cast<std::ptrdiff_t>(at[t]), e = static_cast<std::ptrdiff_t>(at[t + 1]);
     if (track_springs) std::fill(fresh_springs.begin() + b, fresh_springs.begin() + e, Spring{});
     if (track_states) std::fill(fresh_states.begin() + b, fresh_states.begin() + e, laws::StateSlot{});
-    carry_history(fresh, fresh_springs, fresh_states, at[t], at[t + 1]);
+    carry_history(fresh, fresh_springs, fresh_states, at[t], at[t + 1], kept, returned);
   });
+  if (track_states) retire_states(kept, returned);
   // The old list, springs and states are the next build's buffers.
   keep_new(contacts, fresh, spare_contacts_);
   keep_new(springs, fresh_springs, spare_springs_);

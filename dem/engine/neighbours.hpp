@@ -3,6 +3,8 @@
 // images included) and walls within r + skin, rebuilt only when a particle, the walls or the
 // cell moved more than half the skin since the last build; contact history carried over.
 #include <Eigen/Core>
+#include <array>
+#include <tuple>
 #include <vector>
 
 #include "dem/engine/packer.hpp"
@@ -20,6 +22,20 @@ struct NeighbourList {
   // `contacts` like the springs (a zeroed slot is a new contact); empty otherwise.
   std::vector<laws::StateSlot> states;
   bool track_states = false;
+  // The states of pairs that left the list (beyond the skin) with a history, sorted like the
+  // contacts; a pair that comes back gets its state again. So a contact's state depends on its
+  // pair's motion, not on the skin: a plastic flat outlives the separation (a die of 1000
+  // Storakers spheres read mean stresses 0.3 % apart at skins 0.1 and 0.4 when the list
+  // forgot them). Their image shifts follow the periodic wrap as the contacts' do.
+  struct Retired {
+    int i = 0, j = 0;
+    std::array<int, 3> shift{0, 0, 0};
+    laws::StateSlot state{};
+    bool operator<(const Contact& c) const { return std::tie(i, j, shift) < std::tie(c.i, c.j, c.shift); }
+    bool same_pair(const Contact& c) const { return i == c.i && j == c.j && shift == c.shift; }
+  };
+  std::vector<Retired> retired;
+  long states_returned = 0;  // pairs that came back and took their state from `retired`
   std::vector<Eigen::Vector3d> x_build;  // positions at the last build
   double strain_build = 0.0;            // accumulated boundary strain then
   double skin = 0.0;                    // [m]
@@ -47,7 +63,9 @@ struct NeighbourList {
 
  private:
   void carry_history(std::vector<Contact>& fresh, std::vector<Spring>& fresh_springs,
-                     std::vector<laws::StateSlot>& fresh_states, std::size_t begin, std::size_t end) const;
+                     std::vector<laws::StateSlot>& fresh_states, std::size_t begin, std::size_t end,
+                     std::vector<char>& kept, std::vector<char>& returned) const;
+  void retire_states(const std::vector<char>& kept, const std::vector<char>& returned);
   // The last build's list, springs and states, and the search's per-chunk lists: the next
   // build's buffers (the peak is the same two lists as without them; no checkpoint field).
   std::vector<Contact> spare_contacts_;
@@ -55,6 +73,15 @@ struct NeighbourList {
   std::vector<laws::StateSlot> spare_states_;
   std::vector<std::vector<Contact>> parts_;
 };
+
+// Checkpoint fields, field by field (no padding bytes in the file).
+template <class A>
+void serialize(A& ar, NeighbourList::Retired& e) {
+  ar.field(e.i);
+  ar.field(e.j);
+  ar.field(e.shift);
+  ar.field(e.state);
+}
 
 // Particles in layers across the longest axis, each in 2-D Morton order (see neighbours.cpp).
 std::vector<int> spatial_order(const Packing& p);

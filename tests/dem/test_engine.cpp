@@ -456,3 +456,49 @@ TEST_CASE("Volume-conserving particles in a random die packing stay stable past 
   INFO("damping / boundary work " << m.damping_work / m.wall_work);
   CHECK(m.damping_work < 0.05 * m.wall_work);
 }
+
+TEST_CASE("A law's contact state does not depend on the skin: a pair that leaves the list gets it back", "[dem]") {
+  // Walls and one thread: the skin decides only which apart pairs the list holds and when it
+  // is rebuilt, and neither moves a number (Hertz reads the same bits at any skin). A pair of
+  // a law with a state (Storakers's and Harthong's largest overlap) that separates beyond
+  // the skin and meets again must find its state, or it reloads as a new contact: with the
+  // list forgetting them, these runs differed at skins 0.1 and 0.4 from rho 0.43 on.
+  const auto p = random_spheres(300, 0.4, 3, false);
+  for (auto kind : {laws::kind_of<laws::Storakers>, laws::kind_of<laws::Harthong>}) {
+    INFO("law " << kind.index);
+    std::vector<Measurement> curve[2];
+    long returned[2] = {0, 0};
+    for (int s = 0; s < 2; ++s) {
+      CompactionOptions o = quick(PathKind::die, 0.6);
+      o.strain_per_step = 5e-5;
+      o.skin = s == 0 ? 0.1 : 0.4;
+      const auto r = run_compaction(p, lead, law_of(kind), o);
+      curve[s] = r.curve;
+      returned[s] = r.states_returned;
+    }
+    CHECK(returned[0] > returned[1]);  // the small skin loses more pairs, and gets them back
+    REQUIRE(curve[0].size() == curve[1].size());
+    for (std::size_t k = 0; k < curve[0].size(); ++k) {
+      INFO("point " << k << ", rho " << curve[0][k].density);
+      for (int a = 0; a < 3; ++a) CHECK(curve[1][k].love_weber[a] == curve[0][k].love_weber[a]);
+      CHECK(curve[1][k].contact_work == curve[0][k].contact_work);
+      CHECK(curve[1][k].coordination == curve[0][k].coordination);
+    }
+    // The states of the pairs away from the list are part of the checkpoint: stopped half way
+    // and resumed, the small skin's run ends where it ends uninterrupted.
+    CompactionOptions o = quick(PathKind::die, 0.6);
+    o.strain_per_step = 5e-5;
+    o.skin = 0.1;
+    o.checkpoint = (std::filesystem::temp_directory_path() / "densa_test_retired.bin").string();
+    std::filesystem::remove(o.checkpoint);
+    o.max_steps = curve[0].back().step / 2;
+    REQUIRE_FALSE(run_compaction(p, lead, law_of(kind), o).reached_target);
+    o.max_steps = 50000000;
+    o.resume = true;
+    const auto resumed = run_compaction(p, lead, law_of(kind), o);
+    std::filesystem::remove(o.checkpoint);
+    REQUIRE(resumed.reached_target);
+    CHECK(resumed.states_returned == returned[0]);
+    for (int a = 0; a < 3; ++a) CHECK(resumed.curve.back().love_weber[a] == curve[0].back().love_weber[a]);
+  }
+}

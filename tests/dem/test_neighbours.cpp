@@ -243,3 +243,65 @@ TEST_CASE("A rebuild carries each staying pair's state and spring, across the pe
   CHECK(carried == static_cast<int>(before.size()));
   CHECK(fresh == 0);
 }
+
+TEST_CASE("A pair that leaves the list keeps its law state until it returns, across the periodic wrap too",
+          "[neighbours]") {
+  Scene s = scene(true, 0.2);
+  s.nb.track_states = s.nb.track_springs = true;
+  s.nb.build(s.p, s.box, 0.0, 2, s.none);
+  auto mark = [](int i, int j) { return 1000.0 * i + j + 1.0; };
+  std::vector<std::pair<int, int>> before;
+  for (std::size_t k = 0; k < s.nb.contacts.size(); ++k) {
+    const auto& c = s.nb.contacts[k];
+    if (c.j < 0) continue;
+    s.nb.states[k][0] = mark(c.i, c.j);
+    s.nb.springs[k] = {1.0, 2.0, 3.0};
+    before.emplace_back(c.i, c.j);
+  }
+  std::sort(before.begin(), before.end());
+  // Every sphere moved by a radius in a random direction, the list rebuilt (most pairs leave,
+  // and the spheres near the faces wrap), then moved back and the list rebuilt again.
+  std::mt19937 rng(7);
+  std::normal_distribution<double> normal;
+  std::vector<Eigen::Vector3d> move(s.p.x.size());
+  for (auto& m : move) {
+    m = Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
+    m *= s.p.r_min / m.norm();
+  }
+  for (std::size_t i = 0; i < move.size(); ++i) s.p.x[i] += move[i];
+  s.nb.build(s.p, s.box, 0.0, 2, s.none);
+  std::vector<std::pair<int, int>> stayed;
+  for (const auto& c : s.nb.contacts)
+    if (std::binary_search(before.begin(), before.end(), std::make_pair(c.i, c.j))) stayed.emplace_back(c.i, c.j);
+  const std::size_t left = before.size() - stayed.size();
+  REQUIRE(left > before.size() / 4);
+  CHECK(s.nb.retired.size() == left);  // every pair that left had a state
+  // Moved back: a sphere that wrapped is now a box edge outside the box, and wraps again.
+  for (std::size_t i = 0; i < move.size(); ++i) s.p.x[i] -= move[i];
+  int wrapped_back = 0;
+  for (auto& x : s.p.x)
+    for (int a = 0; a < 3; ++a)
+      wrapped_back += x[a] < s.box.lo[a] || x[a] >= s.box.hi[a];
+  REQUIRE(wrapped_back > 5);  // the next build wraps these (their retired shifts must follow)
+  s.nb.build(s.p, s.box, 0.0, 2, s.none);
+  int back = 0, fresh = 0;
+  for (std::size_t k = 0; k < s.nb.contacts.size(); ++k) {
+    const auto& c = s.nb.contacts[k];
+    if (c.j < 0) continue;
+    if (std::binary_search(before.begin(), before.end(), std::make_pair(c.i, c.j))) {
+      ++back;
+      CHECK(s.nb.states[k][0] == mark(c.i, c.j));
+      // A spring does not outlive a separation (an open contact loses it): only the pairs
+      // that stayed in the list have theirs.
+      const bool stay = std::find(stayed.begin(), stayed.end(), std::make_pair(c.i, c.j)) != stayed.end();
+      CHECK(s.nb.springs[k][0] == (stay ? 1.0 : 0.0));
+    } else {
+      ++fresh;
+      CHECK(s.nb.states[k][0] == 0.0);
+    }
+  }
+  CHECK(back == static_cast<int>(before.size()));  // the geometry is back: every pair too
+  CHECK(fresh == 0);
+  CHECK(s.nb.retired.empty());
+  CHECK(s.nb.states_returned == static_cast<long>(left));
+}

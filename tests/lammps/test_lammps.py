@@ -37,6 +37,11 @@ with the box in between), on 1 and 2 MPI ranks:
    much). Negative control: the same restart with the contact history dropped (max_contacts
    changed, which the pair style warns of) misses by 0.11, the springs and states lost.
 5. Bad input stops with a LAMMPS error naming the field.
+6. Two Storakers spheres pressed together, drawn back far beyond the neighbour skin (the pair
+   leaves LAMMPS's list) and pressed together again, on 1 rank and on 2 (one sphere each): the
+   second loading follows the elastic branch of the unloading to 1e-9 of the peak force, with no
+   force below the plastic overlap, not the virgin curve a forgotten state would give (the
+   engine keeps a departed pair's state alike: tests/dem/test_engine.cpp).
 
 Missing densa-lammps (the build found no liblammps-dev) or mpirun: NOT RUN (exit 77), a
 failure when the environment variable CI is set.
@@ -44,6 +49,7 @@ failure when the environment variable CI is set.
 import argparse
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -303,6 +309,114 @@ def bad_input(exe, work):
           f"friction without comm_modify vel yes: refused: {err[0] if err else '(no ERROR line)'}")
 
 
+TWO_SPHERES = """# Two lead spheres of radius R, Storakers's law: the second pressed into the first to an
+# overlap delta_max, drawn back far beyond the neighbour skin (LAMMPS rebuilds its list without
+# the pair), and pressed in again. Prescribed motion (fix move); the first sphere stays put.
+units           si
+atom_style      sphere
+atom_modify     map array
+boundary        p p p
+newton          off
+processors      ${px} 1 1
+region          box block 0 ${L} 0 ${L} 0 ${L}
+create_box      1 box
+create_atoms    1 single ${x1} ${y} ${y}
+create_atoms    1 single ${x2} ${y} ${y}
+set             atom * diameter ${D} density 11340
+pair_style      densa storakers
+pair_coeff      * * material lead
+neighbor        ${skin} bin
+neigh_modify    delay 0 every 1 check yes
+timestep        1e-8
+group           second id 2
+variable        d equal x[2]-x[1]
+variable        f1 equal fx[1]
+thermo_style    custom step v_d v_f1
+thermo_modify   norm no format float %.17g
+thermo          1
+fix             push second move linear -${v} 0 0
+run             ${n1}
+unfix           push
+fix             pull second move linear ${v} 0 0
+run             ${n2}
+unfix           pull
+fix             push second move linear -${v} 0 0
+run             ${n2}
+"""
+
+
+def two_spheres(exe, work):
+    """A pair that separates beyond the skin and comes back takes its state again: a plastic flat
+    outlives the separation (docs/physics.md). Each phase is read at the same overlaps (the same
+    speed from the same places): pressed in again, the contact must follow the elastic branch it
+    was drawn back along (phase 2) to 1e-9 of the peak force, carry no force below the plastic
+    overlap delta_p, and stay far below the virgin loading curve (phase 1) that a pair which had
+    forgotten its state would follow. On 2 ranks the spheres are on different ranks."""
+    R, skin = 1e-4, 2e-6
+    L, v, per_step = 40 * R, 0.2, 2e-9  # [m], [m/s], v dt [m]: some 45 steps on the elastic branch
+    delta_max, gap0, gap_far = 2e-6, 5e-7, 5 * skin
+    n1 = int(round((gap0 + delta_max) / per_step))
+    n2 = int(round((gap_far + delta_max) / per_step))
+    inp = os.path.join(work, "in.two")
+    with open(inp, "w") as f:
+        f.write(TWO_SPHERES)
+    x1 = L / 2 - R - 0.5 * gap0
+    for ranks in (1, 2):
+        log = os.path.join(work, f"two-{ranks}.log")
+        var = {"L": L, "px": ranks, "x1": x1, "x2": x1 + 2 * R + gap0, "y": L / 2, "D": 2 * R, "skin": skin,
+               "v": v, "n1": n1, "n2": n2}
+        cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(ranks), exe, "-in", inp, "-log", log,
+               "-screen", "none"]
+        for k, val in var.items():
+            cmd += ["-var", k, repr(val)]
+        p = subprocess.run(cmd, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        check(p.returncode == 0, f"two spheres, {ranks} rank(s) ran" + ("" if p.returncode == 0 else ": " + p.stdout[-800:]))
+        if p.returncode != 0:
+            continue
+        runs, on = [], False
+        text = open(log).read()
+        for line in text.splitlines():
+            sp = line.split()
+            if sp[:3] == ["Step", "v_d", "v_f1"]:
+                runs.append([])
+                on = True
+            elif line.startswith("Loop time"):
+                on = False
+            elif on and len(sp) == 3:
+                runs[-1].append([float(q) for q in sp])
+        if len(runs) != 3:
+            check(False, f"two spheres, {ranks} rank(s): three runs in the log, found {len(runs)}")
+            continue
+        # Overlap delta = 2R - d; the force on the first sphere is -x (pushed away): F = -fx[1].
+        ph = [(2 * R - np.array(r)[:, 1], -np.array(r)[:, 2]) for r in runs]
+        f_max = ph[0][1].max()
+        back = re.findall(r"pair densa: (\d+) contact states taken again", text)
+        check(len(back) > 0 and int(back[-1]) >= 1,
+              f"two spheres, {ranks} rank(s): the pair left the list and took its state again ({back})")
+        # delta_p: where the drawn-back contact's force reached zero.
+        d2, f2 = ph[1]
+        delta_p = d2[f2 > 0].min()
+        check(ph[1][0].min() < -skin and 0.0 < delta_p < delta_max,
+              f"two spheres, {ranks} rank(s): drawn back to a gap of {-ph[1][0].min() / skin:.1f} skins; "
+              f"delta_p / delta_max = {delta_p / delta_max:.3f}")
+        d3, f3 = ph[2]
+        on_line = (d3 > delta_p) & (d3 <= delta_max)
+        order = np.argsort(d2)
+        err = np.abs(f3[on_line] - np.interp(d3[on_line], d2[order], f2[order])).max() / f_max
+        check(on_line.sum() > 20 and err < 1e-9,
+              f"two spheres, {ranks} rank(s): pressed in again along the elastic branch: largest |F - F_unload| / "
+              f"F_max = {err:.1e} over {on_line.sum()} steps < 1e-9")
+        below = (d3 > 0) & (d3 < delta_p)
+        check(below.sum() > 5 and np.all(f3[below] == 0.0),
+              f"two spheres, {ranks} rank(s): no force below delta_p ({below.sum()} steps)")
+        d1, f1 = ph[0]
+        mid = 0.5 * (delta_p + delta_max)
+        virgin, again = np.interp(mid, d1, f1), np.interp(mid, d3, f3)
+        check(virgin > 1.5 * again,
+              f"two spheres, {ranks} rank(s): a forgotten state would reload on the virgin curve, "
+              f"{virgin / f_max:.3f} F_max at (delta_p + delta_max) / 2 against {again / f_max:.3f}")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--densa", required=True)
@@ -318,6 +432,7 @@ def main():
         random_packing(a.densa, a.densa_lammps, work)
         friction(a.densa, a.densa_lammps, work)
         restart(a.densa_lammps, work)
+        two_spheres(a.densa_lammps, work)
     if failures:
         print(f"{len(failures)} check(s) failed")
         return 1
