@@ -241,7 +241,8 @@ void PairDensa::init_style() {
   if (!tessellated_) rho_start_ = all[1] / (domain->xprd * domain->yprd * domain->zprd);
 }
 
-// End of a run: the tessellations (slowest rank) and the contacts that read rho at its cap.
+// End of a run: the kept states that pairs took again (and any a full row gave away), then,
+// for a law reading rho, the tessellations (slowest rank) and the contacts that read its cap.
 void PairDensa::summary() {
   long long counts[2] = {returned_, evicted_}, total[2] = {0, 0};
   MPI_Allreduce(counts, total, 2, MPI_LONG_LONG, MPI_SUM, world);
