@@ -147,7 +147,7 @@ class BenchLog {
   // - Chains in SIMD lanes, enough to fill the core's floating-point pipes: two processors
   //   that are one core's two hardware threads (SMT siblings) share those pipes and read
   //   about 0.5 each at once, where the scalar loop leaves room for both and reads 1.00 (an
-  //   AMD EPYC VM of 2026-12-24: 0.50 / 0.50 against 1.00 / 1.00). On such a host two
+  //   AMD EPYC VM of 2026-12-24: 0.45-0.53 against 0.99-1.00). On such a host two
   //   threads of the engine cannot pass what two copies at once reach.
   void processors_busy(const char* when, int count) {
     if (count < 2) return;
