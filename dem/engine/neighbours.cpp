@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <cstdint>
 #include <tuple>
 
@@ -112,18 +113,12 @@ void NeighbourList::retire_states(const std::vector<char>& kept, const std::vect
         leaving.push_back({c.i, c.j, c.shift, states[k]});
       }
   std::vector<Retired> stay;
-  stay.reserve(retired.size() - static_cast<std::size_t>(std::count(returned.begin(), returned.end(), 1)) +
-               leaving.size());
   for (std::size_t e = 0; e < retired.size(); ++e)
     if (!returned[e]) stay.push_back(retired[e]);
   states_returned += static_cast<long>(retired.size() - stay.size());
   // Both sorted, and no pair in both (a retired pair was not in the old list).
-  std::vector<Retired> merged(stay.size() + leaving.size());
-  auto order = [](const Retired& a, const Retired& b) {
-    return std::tie(a.i, a.j, a.shift) < std::tie(b.i, b.j, b.shift);
-  };
-  std::merge(stay.begin(), stay.end(), leaving.begin(), leaving.end(), merged.begin(), order);
-  retired.swap(merged);
+  retired.clear();
+  std::merge(stay.begin(), stay.end(), leaving.begin(), leaving.end(), std::back_inserter(retired));
 }
 
 // Candidate contacts within r_i + r_j + skin, and walls within r + skin; history carried over.
@@ -154,12 +149,12 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
         }
       }
     if (any) {
-      for (auto& c : contacts)
+      auto follow = [&](auto& c) {  // a contact's or a retired state's image shift
         if (c.j >= 0)
           for (int a = 0; a < 3; ++a) c.shift[a] += w[c.i][a] - w[c.j][a];
-      for (auto& e : retired)
-        if (e.j >= 0)
-          for (int a = 0; a < 3; ++a) e.shift[a] += w[e.i][a] - w[e.j][a];
+      };
+      for (auto& c : contacts) follow(c);
+      for (auto& e : retired) follow(e);
       // The list stays sorted: every contact of a pair (i, j) gets the same w_i - w_j, and
       // adding one vector to shifts keeps their lexicographic order (no sort, and the states
       // and springs stay beside their contacts).

@@ -31,8 +31,10 @@ struct NeighbourList {
     int i = 0, j = 0;
     std::array<int, 3> shift{0, 0, 0};
     laws::StateSlot state{};
-    bool operator<(const Contact& c) const { return std::tie(i, j, shift) < std::tie(c.i, c.j, c.shift); }
-    bool same_pair(const Contact& c) const { return i == c.i && j == c.j && shift == c.shift; }
+    auto key() const { return std::tie(i, j, shift); }  // Contact's order
+    bool operator<(const Retired& o) const { return key() < o.key(); }
+    bool operator<(const Contact& c) const { return key() < std::tie(c.i, c.j, c.shift); }
+    bool same_pair(const Contact& c) const { return key() == std::tie(c.i, c.j, c.shift); }
   };
   std::vector<Retired> retired;
   long states_returned = 0;  // pairs that came back and took their state from `retired`

@@ -464,15 +464,18 @@ TEST_CASE("A law's contact state does not depend on the skin: a pair that leaves
   // the skin and meets again must find its state, or it reloads as a new contact: with the
   // list forgetting them, these runs differed at skins 0.1 and 0.4 from rho 0.43 on.
   const auto p = random_spheres(300, 0.4, 3, false);
+  auto die = [](double skin) {
+    CompactionOptions o = quick(PathKind::die, 0.6);
+    o.strain_per_step = 5e-5;
+    o.skin = skin;
+    return o;
+  };
   for (auto kind : {laws::kind_of<laws::Storakers>, laws::kind_of<laws::Harthong>}) {
     INFO("law " << kind.index);
     std::vector<Measurement> curve[2];
     long returned[2] = {0, 0};
     for (int s = 0; s < 2; ++s) {
-      CompactionOptions o = quick(PathKind::die, 0.6);
-      o.strain_per_step = 5e-5;
-      o.skin = s == 0 ? 0.1 : 0.4;
-      const auto r = run_compaction(p, lead, law_of(kind), o);
+      const auto r = run_compaction(p, lead, law_of(kind), die(s == 0 ? 0.1 : 0.4));
       curve[s] = r.curve;
       returned[s] = r.states_returned;
     }
@@ -486,9 +489,7 @@ TEST_CASE("A law's contact state does not depend on the skin: a pair that leaves
     }
     // The states of the pairs away from the list are part of the checkpoint: stopped half way
     // and resumed, the small skin's run ends where it ends uninterrupted.
-    CompactionOptions o = quick(PathKind::die, 0.6);
-    o.strain_per_step = 5e-5;
-    o.skin = 0.1;
+    CompactionOptions o = die(0.1);
     o.checkpoint = (std::filesystem::temp_directory_path() / "densa_test_retired.bin").string();
     std::filesystem::remove(o.checkpoint);
     o.max_steps = curve[0].back().step / 2;

@@ -94,12 +94,16 @@ def densa_compact(densa, packing, out, rho_max, extra=(), law="harthong"):
     return densa_curve(out)
 
 
-def lammps(exe, ranks, data, steps, log, extra=(), inp=INPUT):
+def mpirun(exe, ranks, inp, log, args):
     cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(ranks), exe, "-in", inp,
-           "-log", log, "-screen", "none", "-var", "data", data, "-var", "steps", str(steps),
-           "-var", "dt", repr(DT), "-var", "rate", repr(-STRAIN / DT), "-var", "every", str(EVERY),
-           "-var", "skin", "2e-5", *extra]
+           "-log", log, "-screen", "none", *args]
     return subprocess.run(cmd, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def lammps(exe, ranks, data, steps, log, extra=(), inp=INPUT):
+    return mpirun(exe, ranks, inp, log,
+                  ["-var", "data", data, "-var", "steps", str(steps), "-var", "dt", repr(DT),
+                   "-var", "rate", repr(-STRAIN / DT), "-var", "every", str(EVERY), "-var", "skin", "2e-5", *extra])
 
 
 def curve(log, solid):
@@ -365,11 +369,7 @@ def two_spheres(exe, work):
         log = os.path.join(work, f"two-{ranks}.log")
         var = {"L": L, "px": ranks, "x1": x1, "x2": x1 + 2 * R + gap0, "y": L / 2, "D": 2 * R, "skin": skin,
                "v": v, "n1": n1, "n2": n2}
-        cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(ranks), exe, "-in", inp, "-log", log,
-               "-screen", "none"]
-        for k, val in var.items():
-            cmd += ["-var", k, repr(val)]
-        p = subprocess.run(cmd, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        p = mpirun(exe, ranks, inp, log, [a for k, val in var.items() for a in ("-var", k, repr(val))])
         check(p.returncode == 0, f"two spheres, {ranks} rank(s) ran" + ("" if p.returncode == 0 else ": " + p.stdout[-800:]))
         if p.returncode != 0:
             continue
