@@ -202,7 +202,7 @@ void register_dem(CLI::App& app, const Context& ctx) {
     cmd->add_option("--punch-friction", a->punch_friction, "Coulomb friction against the z walls (the punches)")
         ->capture_default_str();
     cmd->add_option("--output-drho", a->output_drho, "A curve point every this much density")->capture_default_str();
-    cmd->add_option("--threads", a->threads, "OpenMP threads (every per-particle and per-contact pass, and the tessellation's cells)")->capture_default_str();
+    cmd->add_option("--threads", a->threads, "Threads (every per-particle and per-contact pass, and the tessellation's cells)")->capture_default_str();
     cmd->add_option("--out", cli->out, "Curve CSV")->required();
     cmd->add_option("--plot", cli->plot, "PNG of the stresses");
     cmd->add_option("--vtk", cli->vtk, "Folder for VTK particle snapshots (one per curve point)");
@@ -219,7 +219,7 @@ void register_dem(CLI::App& app, const Context& ctx) {
     cmd->add_option("--out", a->out, "Cells CSV")->required();
     cmd->add_option("--backend", a->backend, "voro++ or cgal (the same cells to rounding; cgal: the independent cross-check)")
         ->capture_default_str();
-    cmd->add_option("--threads", a->threads, "OpenMP threads for the cells")->capture_default_str();
+    cmd->add_option("--threads", a->threads, "Threads for the cells")->capture_default_str();
     cmd->callback([a, &ctx] { run_voronoi(*a, ctx); });
   }
 }

@@ -248,7 +248,7 @@ int main(int argc, char** argv) {
       "packer's random order\n");
   out("# peak_MiB, B/part: the process's peak RSS once a size's runs are done (packer and "
       "tessellations included)\n");
-  out("# thr: OpenMP threads of every per-particle and per-contact pass and of the tessellation's "
+  out("# thr: threads (the engine's team) of every per-particle and per-contact pass and of the tessellation's "
       "cells (voro++ backend, with the derivatives the engine uses)\n");
   if (only > 0) out("# first 400 steps only (third argument): the bands are loose\n");
   log.write(dir, only > 0 ? "dem-large" : "dem");

@@ -67,10 +67,9 @@ class BenchLog {
     std::strftime(buf, sizeof buf, "%Y-%m-%d", std::gmtime(&t));
     date_ = buf;
     out(fmt::format("# {}, densa {}, {}; {}\n", program_, io::version_string(), date_, scene));
-    const char* bind = std::getenv("OMP_PROC_BIND");
-    const char* places = std::getenv("OMP_PLACES");
-    out(fmt::format("# processors its main thread may use: {}; OMP_PROC_BIND={} OMP_PLACES={}\n", allowed_cpus(),
-                    bind ? bind : "(unset)", places ? places : "(unset)"));
+    out(fmt::format("# processors its main thread may use: {}; the engine's threads (its team) are not bound to "
+                    "processors\n",
+                    allowed_cpus()));
     processor_speeds("start");
   }
   // One line: how long a fixed loop takes pinned to each processor the run may use, against

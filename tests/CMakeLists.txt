@@ -2,7 +2,7 @@
 file(GLOB DENSA_LAW_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/laws/test_*.cpp)
 add_executable(densa_tests ${DENSA_LAW_TESTS}
   unitcell/test_unit_cell.cpp unitcell/test_unit_cell_autodiff.cpp io/test_curve_file.cpp io/test_material_db.cpp apps/test_cli.cpp
-  common/test_truncated_sphere.cpp)
+  common/test_truncated_sphere.cpp common/test_team.cpp)
 target_link_libraries(densa_tests PRIVATE densa_unitcell densa_engine densa_io Catch2::Catch2WithMain Ceres::ceres
                       densa_warnings)
 target_compile_definitions(densa_tests PRIVATE DENSA_BIN="$<TARGET_FILE:densa>")

@@ -1,11 +1,13 @@
 #pragma once
-// Deterministic OpenMP chunks shared by the engine's passes and the tessellation: contiguous
-// chunks, one per thread, whose partial results are combined in chunk order, so that a run
-// gives the same numbers for a given thread count. The including target links OpenMP.
+// Deterministic chunks shared by the engine's passes and the tessellation: contiguous chunks,
+// one per thread of the caller's team (team.hpp), whose partial results are combined in chunk
+// order, so that a run gives the same numbers for a given thread count.
 #include <algorithm>
 #include <cstddef>
 #include <utility>
 #include <vector>
+
+#include "dem/common/team.hpp"
 
 namespace densa::inline common {
 
@@ -20,15 +22,14 @@ inline std::size_t chunk_start(std::size_t n, int k, int count) {
 }
 
 // Runs f(t, begin, end) on `count` contiguous chunks of [0, n), one per thread; one chunk
-// calls f directly, with no OpenMP overhead.
+// calls f directly.
 template <class F>
 void for_static_chunks(int count, std::size_t n, F&& f) {
   if (count <= 1) {
     f(0, std::size_t{0}, n);
     return;
   }
-#pragma omp parallel for num_threads(count) schedule(static, 1)
-  for (int t = 0; t < count; ++t) f(t, chunk_start(n, t, count), chunk_start(n, t + 1, count));
+  run_team(count, [&](int t) { f(t, chunk_start(n, t, count), chunk_start(n, t + 1, count)); });
 }
 
 // chunk_count(threads, n) chunks, one per thread (the volume-conserving radii, and work that

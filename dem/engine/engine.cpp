@@ -1021,8 +1021,7 @@ class Compaction {
     ready_.resize(t_count);
     done_.resize(t_count);
     ++pass_;
-#pragma omp parallel for num_threads(t_count) schedule(static, 1)
-    for (int t = 0; t < t_count; ++t) {
+    run_team(t_count, [&](int t) {
       const std::size_t b = nc * t / t_count, e = nc * (t + 1) / t_count;
       const std::size_t own_end = t + 1 < t_count ? row_first_[t + 1] : n;
       if (new_split) mark_beyond(b, e, own_end, n, beyond_[t]);
@@ -1042,7 +1041,7 @@ class Compaction {
       }
       stamp(done_[t]);  // its rows summed (also after an error: no thread waits for ever)
       if (and_motion) integrate_rows(t, row_first_[t], own_end, true);
-    }
+    });
     for (const auto& e : errors)
       if (!e.empty()) throw SimulationError(e);
     // The rows stay in the threads' buffers: the integration reads each where it was summed,

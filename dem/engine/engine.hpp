@@ -87,7 +87,7 @@ struct CompactionOptions {
   voronoi::Backend voronoi_backend = voronoi::Backend::voro;  // the same cells to rounding
   double output_drho = 0.005;       // a measurement every this much density
   long max_steps = 50000000;
-  int threads = 1;                  // OpenMP threads of every per-particle and per-contact pass
+  int threads = 1;                  // threads (the team) of every per-particle and per-contact pass
   bool sort_particles = true;       // store particles in spatial order (layers) for the cache;
                                     // hooks and messages still use the input order
   double progress_seconds = 5.0;    // progress line on stderr at most this often (0: silent)
