@@ -132,34 +132,6 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
   fresh.swap(spare_contacts_);
   const Eigen::Vector3d L = box.size();
   const int n = static_cast<int>(p.x.size());
-  // Wrap periodic positions into the box (the grid needs it), and keep the contacts' image
-  // shifts consistent so their history survives: x_i + w_i L changes shift s to s + w_i - w_j.
-  if (box.is_periodic) {
-    const PeriodicCell cell = box.cell();
-    std::vector<std::array<int, 3>> w(n, {0, 0, 0});
-    bool any = false;
-    for (int i = 0; i < n; ++i)
-      for (int a = 0; a < 3; ++a) {
-        const int k = cell.image_shift(p.x[i][a], a);
-        if (k != 0) {
-          w[i][a] = k;
-          p.x[i][a] += k * L[a];
-          if (!carried.empty()) carried[i][a] += k * L[a];
-          any = true;
-        }
-      }
-    if (any) {
-      auto follow = [&](auto& c) {  // a contact's or a retired state's image shift
-        if (c.j >= 0)
-          for (int a = 0; a < 3; ++a) c.shift[a] += w[c.i][a] - w[c.j][a];
-      };
-      for (auto& c : contacts) follow(c);
-      for (auto& e : retired) follow(e);
-      // The list stays sorted: every contact of a pair (i, j) gets the same w_i - w_j, and
-      // adding one vector to shifts keeps their lexicographic order (no sort, and the states
-      // and springs stay beside their contacts).
-    }
-  }
   const double reach = 2 * p.r_max + skin;
   std::array<int, 3> layers{0, 0, 0};
   for (int a = 0; a < 3; ++a)
@@ -168,6 +140,66 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
   std::array<int, 3> nc;
   for (int a = 0; a < 3; ++a) nc[a] = std::max(1, static_cast<int>(L[a] / reach));
   const bool grid = n > 64 && nc[0] >= 3 && nc[1] >= 3 && nc[2] >= 3;
+  const int cells = grid ? nc[0] * nc[1] * nc[2] : 0;
+  // The search's chunks, in one contiguous group of particles a thread: the same shares as
+  // the integration's, so each thread wraps, files and searches the particles it moved.
+  parts_.resize(threads > 1 ? threads * std::clamp(n / (256 * threads), 1, 8) : 1);
+  const int chunks = static_cast<int>(parts_.size()), groups = std::max(1, std::min(threads, chunks));
+  auto for_groups = [&](auto&& f) {  // f(g, first particle, end)
+    for_static_chunks(groups, static_cast<std::size_t>(chunks), [&](int g, std::size_t kb, std::size_t ke) {
+      auto at = [&](std::size_t k) { return static_cast<int>(chunk_start(n, static_cast<int>(k), chunks)); };
+      f(g, at(kb), at(ke));
+    });
+  };
+  // Wrap periodic positions into the box (the grid needs it), and keep the contacts' image
+  // shifts consistent so their history survives: x_i + w_i L changes shift s to s + w_i - w_j.
+  // Each particle's grid cell, counted per group, for the counting sort below.
+  const PeriodicCell pcell = box.cell();
+  auto& w = scratch_.wrap;
+  auto& cell = scratch_.cell;
+  auto& filled = scratch_.counts;
+  w.resize(box.is_periodic ? n : 0);
+  cell.resize(grid ? n : 0);
+  filled.resize(groups);
+  std::vector<char> wrapped(groups, 0);
+  auto cell_index = [&](const Eigen::Vector3d& x, int a) {
+    return std::clamp(static_cast<int>((x[a] - box.lo[a]) / L[a] * nc[a]), 0, nc[a] - 1);
+  };
+  for_groups([&](int g, int b, int e) {
+    filled[g].assign(cells, 0);  // zeroed on the thread that counts
+    for (int i = b; i < e; ++i) {
+      if (box.is_periodic)
+        for (int a = 0; a < 3; ++a) {
+          const int k = pcell.image_shift(p.x[i][a], a);
+          w[i][a] = k;
+          if (k != 0) {
+            p.x[i][a] += k * L[a];
+            if (!carried.empty()) carried[i][a] += k * L[a];
+            wrapped[g] = 1;
+          }
+        }
+      if (grid) {
+        cell[i] = (cell_index(p.x[i], 0) * nc[1] + cell_index(p.x[i], 1)) * nc[2] + cell_index(p.x[i], 2);
+        ++filled[g][cell[i]];
+      }
+    }
+  });
+  if (std::find(wrapped.begin(), wrapped.end(), 1) != wrapped.end()) {
+    auto follow = [&](auto& list) {  // the contacts' or the retired states' image shifts
+      for_static_chunks(groups, list.size(), [&](int, std::size_t b, std::size_t e) {
+        for (std::size_t k = b; k < e; ++k) {
+          auto& c = list[k];
+          if (c.j >= 0)
+            for (int a = 0; a < 3; ++a) c.shift[a] += w[c.i][a] - w[c.j][a];
+        }
+      });
+    };
+    follow(contacts);
+    follow(retired);
+    // The list stays sorted: every contact of a pair (i, j) gets the same w_i - w_j, and
+    // adding one vector to shifts keeps their lexicographic order (no sort, and the states
+    // and springs stay beside their contacts).
+  }
   // A pair (j >= i) with j's image shift sh, once: a particle meets each of its own images
   // once, from the lexicographically positive shift.
   auto try_pair = [&](int i, int j, const std::array<int, 3>& sh, std::vector<Contact>& out) {
@@ -196,31 +228,41 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
     std::sort(fresh.begin(), fresh.end());
     at[1] = fresh.size();
   } else {
-    // Cells as one array sorted by cell (counting sort); the candidate search runs in chunks
-    // of particles, each into its own list, joined in chunk order.
-    const int cells = nc[0] * nc[1] * nc[2];
-    auto cell_index = [&](const Eigen::Vector3d& x, int a) {
-      return std::clamp(static_cast<int>((x[a] - box.lo[a]) / L[a] * nc[a]), 0, nc[a] - 1);
-    };
-    std::vector<int> cell(n), start(cells + 1, 0), order(n);
-    for (int i = 0; i < n; ++i) {
-      cell[i] = (cell_index(p.x[i], 0) * nc[1] + cell_index(p.x[i], 1)) * nc[2] + cell_index(p.x[i], 2);
-      ++start[cell[i] + 1];
+    // Cells as one array sorted by cell (the counting sort above); the candidate search runs
+    // in chunks of particles, each into its own list, joined in chunk order. The centres and
+    // radii in the grid's order: the sweep reads each cell's particles in a run, not
+    // scattered; the cutoff is the same sum as before, (r_i + r_j) + skin.
+    std::vector<int> start(cells + 1, 0);
+    auto& order = scratch_.order;
+    auto& xs = scratch_.xs;
+    auto& rs = scratch_.rs;
+    order.resize(n);
+    xs.resize(n);
+    rs.resize(n);
+    for (int c = 0; c < cells; ++c) {
+      start[c + 1] = start[c];
+      for (int g = 0; g < groups; ++g) start[c + 1] += filled[g][c];
     }
-    for (int c = 0; c < cells; ++c) start[c + 1] += start[c];
-    {
-      std::vector<int> fill(start.begin(), start.end() - 1);
-      for (int i = 0; i < n; ++i) order[fill[cell[i]]++] = i;
-    }
-    // The centres and radii in the grid's order: the sweep reads each cell's particles in a
-    // run, not scattered; the cutoff is the same sum as before, (r_i + r_j) + skin.
-    std::vector<Eigen::Vector3d> xs(n);
-    std::vector<double> rs(n);
-    for (int k = 0; k < n; ++k) xs[k] = p.x[order[k]], rs[k] = p.r[order[k]];
+    // Each group fills the places of a run of cells, its share of the sorted array, reading
+    // every particle's cell in order (a cell's particles in the order one thread gives). The
+    // particles of a cell lie anywhere in the particles' order: filled by particle, the
+    // threads would write the same lines.
+    for_static_chunks(groups, static_cast<std::size_t>(n), [&](int, std::size_t kb, std::size_t ke) {
+      auto first_cell = [&](std::size_t k) {  // the first cell whose places start at k or after
+        return static_cast<int>(std::lower_bound(start.begin(), start.end(), static_cast<int>(k)) - start.begin());
+      };
+      const int c0 = first_cell(kb), c1 = first_cell(ke);
+      std::vector<int> fill(start.begin() + c0, start.begin() + c1);
+      for (int i = 0; i < n; ++i) {
+        const int c = cell[i];
+        if (c < c0 || c >= c1) continue;
+        const int k = fill[c - c0]++;
+        order[k] = i, xs[k] = p.x[i], rs[k] = p.r[i];
+      }
+    });
     // One chunk writes into the list itself; more each into its own (kept between builds),
     // joined in chunk order; chunks of 256 particles or more, a multiple of the threads, in
     // one contiguous group a thread (the list does not depend on the split).
-    parts_.resize(threads > 1 ? threads * std::clamp(n / (256 * threads), 1, 8) : 1);
     const bool direct = parts_.size() == 1;
     if (direct) fresh.clear();
     for_chunk_groups(threads, n, static_cast<int>(parts_.size()), [&](int t, std::size_t b, std::size_t e) {
@@ -305,10 +347,16 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
   // chunk's thread (one thread doing both took an eighth of a two-thread build).
   std::vector<Spring> fresh_springs = from_spare(spare_springs_, track_springs ? fresh.size() : 0);
   std::vector<laws::StateSlot> fresh_states = from_spare(spare_states_, track_states ? fresh.size() : 0);
-  const int chunks = static_cast<int>(at.size()) - 1;
-  const bool joined = chunks > 1;
+  const int joins = static_cast<int>(at.size()) - 1;
+  const bool joined = joins > 1;
   std::vector<char> kept(track_states ? contacts.size() : 0, 0), returned(track_states ? retired.size() : 0, 0);
-  for_chunk_groups(threads, static_cast<std::size_t>(n), chunks, [&](int t, std::size_t, std::size_t) {
+  x_build.resize(n);  // the positions and radii of this build, each copied by its chunk
+  r_build.resize(n);
+  for_chunk_groups(threads, static_cast<std::size_t>(n), joins, [&](int t, std::size_t pb, std::size_t pe) {
+    std::copy(p.x.begin() + static_cast<std::ptrdiff_t>(pb), p.x.begin() + static_cast<std::ptrdiff_t>(pe),
+              x_build.begin() + static_cast<std::ptrdiff_t>(pb));
+    std::copy(p.r.begin() + static_cast<std::ptrdiff_t>(pb), p.r.begin() + static_cast<std::ptrdiff_t>(pe),
+              r_build.begin() + static_cast<std::ptrdiff_t>(pb));
     if (joined)
       std::copy(parts_[t].begin(), parts_[t].end(), fresh.begin() + static_cast<std::ptrdiff_t>(at[t]));
     const auto b = static_cast<std::ptrdiff_t>(at[t]), e = static_cast<std::ptrdiff_t>(at[t + 1]);
@@ -321,8 +369,6 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
   keep_new(contacts, fresh, spare_contacts_);
   keep_new(springs, fresh_springs, spare_springs_);
   keep_new(states, fresh_states, spare_states_);
-  x_build = p.x;
-  r_build = p.r;
   reach_build = 2 * (r_build.empty() ? 0.0 : *std::max_element(r_build.begin(), r_build.end())) + skin;
   radius_growth = 0.0;
   strain_build = strain;

@@ -74,6 +74,16 @@ struct NeighbourList {
   std::vector<Spring> spare_springs_;
   std::vector<laws::StateSlot> spare_states_;
   std::vector<std::vector<Contact>> parts_;
+  // The build's per-particle scratch, kept so that each thread writes its share where it
+  // wrote it last build, in its own cache (fresh vectors are zeroed by the calling thread, and
+  // the other thread's writes then fetch the lines from its core).
+  struct Scratch {
+    std::vector<std::array<int, 3>> wrap;           // periods added to each position
+    std::vector<int> cell, order;                    // each particle's cell; particles by cell
+    std::vector<Eigen::Vector3d> xs;                 // centres by cell
+    std::vector<double> rs;                          // radii by cell
+    std::vector<std::vector<int>> counts;            // per group: its particles in each cell
+  } scratch_;
 };
 
 // Checkpoint fields, field by field (no padding bytes in the file).
