@@ -1002,7 +1002,8 @@ class Compaction {
   // its own buffer; the buffers are added in thread order, so a run is deterministic for a
   // given thread count. With `and_motion`, each thread then integrates its particles
   // (integrate_rows): those whose rows no earlier thread touched at once, the others once the
-  // earlier threads' force passes are done, so that no thread waits for all of them.
+  // earlier threads have summed their faces (the contacts that touch later threads' rows,
+  // which each thread sums first), so that no thread waits for a whole pass.
   void forces(bool and_motion) {
     const std::size_t n = p_.x.size(), nc = nb_.contacts.size();
     const int t_count = std::max(1, std::min<int>(opt_.threads, static_cast<int>(nc / 256) + 1));
@@ -1019,27 +1020,41 @@ class Compaction {
     row_first_ = std::move(first);
     ends_.assign(t_count, ChunkEnd{});
     ready_.resize(t_count);
-    done_.resize(t_count);
+    faced_.resize(t_count);
+    faces_.resize(t_count);
     ++pass_;
     run_team(t_count, [&](int t) {
       const std::size_t b = nc * t / t_count, e = nc * (t + 1) / t_count;
       const std::size_t own_end = t + 1 < t_count ? row_first_[t + 1] : n;
-      if (new_split) mark_beyond(b, e, own_end, n, beyond_[t]);
+      if (new_split) faces_[t] = mark_beyond(b, e, own_end, n, beyond_[t]);
       stamp(ready_[t]);  // the blocks beyond its rows it touches: flagged
       sums_[t].reset(n, Friction, row_first_[t], own_end, beyond_[t]);
-      try {
+      auto range = [&](std::size_t rb, std::size_t re) {
         const auto* hidden = law_.volume_conserving ? &hidden_ : nullptr;
         if constexpr (Friction) {
           frictional_range<Law>(p_, box_, nb_.contacts, density_.rho(), params_, opt_.viscous_damping, clock_.dt,
-                                clock_.step, b, e, sums_[t], hidden, fr_, nb_.springs, &nb_.states);
+                                clock_.step, rb, re, sums_[t], hidden, fr_, nb_.springs, &nb_.states);
         } else {
           frictionless_range<Law>(p_, box_, nb_.contacts, density_.rho(), params_, opt_.viscous_damping,
-                                  clock_.dt, clock_.step, b, e, sums_[t], hidden, &nb_.states);
+                                  clock_.dt, clock_.step, rb, re, sums_[t], hidden, &nb_.states);
         }
+      };
+      // The contacts that touch later threads' rows first (its faces), so that those threads
+      // complete their rows while this one sums the rest: the later thread, which gathers and
+      // moves them at its end, no longer waits for the whole pass (bench/README.md).
+      const auto [w, m] = faces_[t];
+      try {
+        range(b, w);
+        range(m, e);
       } catch (const std::exception& ex) {
         errors[t] = ex.what();
       }
-      stamp(done_[t]);  // its rows summed (also after an error: no thread waits for ever)
+      stamp(faced_[t]);  // the rows beyond its own summed (also after an error: no thread waits for ever)
+      try {
+        if (errors[t].empty()) range(w, m);
+      } catch (const std::exception& ex) {
+        errors[t] = ex.what();
+      }
       if (and_motion) integrate_rows(t, row_first_[t], own_end, true);
     });
     for (const auto& e : errors)
@@ -1071,17 +1086,30 @@ class Compaction {
     count_capped();
   }
 
-  // The blocks of rows at or after own_end that contacts [b, e) touch; none if own_end is n.
-  void mark_beyond(std::size_t b, std::size_t e, std::size_t own_end, std::size_t n, std::vector<char>& flags) const {
+  // The blocks of rows at or after own_end that contacts [b, e) touch (none if own_end is n),
+  // and the range's faces: [b, faces.first) holds every contact of its first half that
+  // touches such a row, [faces.second, e) every one of its second half (in a periodic cell
+  // the far face, which the first thread's first particles reach, and the near face).
+  std::pair<std::size_t, std::size_t> mark_beyond(std::size_t b, std::size_t e, std::size_t own_end, std::size_t n,
+                                                  std::vector<char>& flags) const {
     flags.assign(own_end < n ? (n + kRowBlock - 1) / kRowBlock : 0, 0);
-    if (flags.empty()) return;
+    std::pair<std::size_t, std::size_t> faces{b, e};
+    if (flags.empty()) return faces;
+    const std::size_t mid = b + (e - b) / 2;
+    std::size_t last_first = b, first_second = e;
     for (std::size_t ci = b; ci < e; ++ci) {
       // i too: a split within a particle's contacts leaves its first ones to this thread.
       const std::size_t i = static_cast<std::size_t>(nb_.contacts[ci].i);
-      if (i >= own_end) flags[i / kRowBlock] = 1;
       const int j = nb_.contacts[ci].j;
-      if (j >= 0 && static_cast<std::size_t>(j) >= own_end) flags[static_cast<std::size_t>(j) / kRowBlock] = 1;
+      const bool beyond_i = i >= own_end, beyond_j = j >= 0 && static_cast<std::size_t>(j) >= own_end;
+      if (beyond_i) flags[i / kRowBlock] = 1;
+      if (beyond_j) flags[static_cast<std::size_t>(j) / kRowBlock] = 1;
+      if (beyond_i || beyond_j) {
+        if (ci < mid) last_first = ci + 1;
+        else first_second = std::min(first_second, ci);
+      }
     }
+    return {last_first, first_second};
   }
   bool touched_beyond(std::size_t t, std::size_t i) const {
     const std::vector<char>& flags = beyond_[t];
@@ -1133,9 +1161,10 @@ class Compaction {
   }
 
   // Thread t's particles [b, e): first those whose rows no earlier thread touched (complete
-  // after t's own force pass, and read by no other thread's), then, once the earlier threads'
-  // force passes are done (`wait`), the rest with the earlier threads' sums added: the
-  // positions an earlier thread's force pass read are not moved under it.
+  // after t's own force pass, and read by no other thread's), then, once the earlier threads
+  // have summed their faces (`wait`), the rest with the earlier threads' sums added: the
+  // positions an earlier thread's faces read are not moved under them, and its other contacts
+  // read none of t's.
   void integrate_rows(int t, std::size_t b, std::size_t e, bool wait) {
     ForceSums& rows = sums_[t];
     ChunkEnd& end = ends_[t];
@@ -1163,7 +1192,7 @@ class Compaction {
     };
     move(true);
     if (wait)
-      for (int u = 0; u < t; ++u) await(done_[u]);
+      for (int u = 0; u < t; ++u) await(faced_[u]);
     gather_rows(t, rows, b, e);
     move(false);
     chunk_extremes(rows, b, e, end);
@@ -1584,7 +1613,8 @@ class Compaction {
   std::array<double, 3> strain_{};  // this step's strain of each axis (plan_boundary)
   std::array<double, 3> lambda_{1.0, 1.0, 1.0};  // and its length factor, exp(-strain)
   std::vector<ChunkEnd> ends_;      // per force-pass thread: what its integration found
-  std::vector<Stamp> ready_, done_;  // per force-pass thread: flags set, rows summed
+  std::vector<Stamp> ready_, faced_;  // per force-pass thread: flags set, rows beyond its own summed
+  std::vector<std::pair<std::size_t, std::size_t>> faces_;  // per force-pass thread: mark_beyond's faces
   long pass_ = 0;                    // force passes so far (the stamps' value this step)
   double moved_sq_ = -1.0;  // the largest |x - x_build|^2 after the integration (-1: not known)
   double critical_ = 0.0;   // the largest K (equal masses) or smallest m / K, after it
