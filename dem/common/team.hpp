@@ -40,6 +40,8 @@ class Team {
   void grow(int workers);
 
   std::vector<std::unique_ptr<Worker>> workers_;
+  long forks_ = 0;       // the process's forks when the workers were started (see team.cpp)
+  int processors_ = 0;   // the processors the calling thread may use (0: not asked yet)
 };
 
 // Runs task(t) for t in [0, count) on the calling thread's team; one task calls it directly.

@@ -2,7 +2,11 @@
 // its workers' writes visible to the caller, exceptions carried back, nesting and sleep.
 #include <catch2/catch.hpp>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <atomic>
+#include <csignal>
 #include <chrono>
 #include <numeric>
 #include <set>
@@ -100,4 +104,26 @@ TEST_CASE("team: one team per calling thread, so two callers at once each get al
   two.join();
   CHECK(a == 2000L * 999 * 1000 / 2);
   CHECK(b == a);
+}
+
+TEST_CASE("team: a forked child runs its passes on workers of its own") {
+  // A child of fork has only the forking thread: the parent's workers are not there (a pool of
+  // processes forked by Python's multiprocessing, say). The child must not wait for them.
+  std::vector<int> seen(2, 0);
+  Team::mine().run(2, [&](int t) { seen[t] = 1; });  // the parent's worker exists
+  const pid_t child = fork();
+  REQUIRE(child >= 0);
+  if (child == 0) {
+    alarm(20);  // a hang ends the child by SIGALRM, which the parent reports
+    std::vector<long> part(2, 0);
+    for (int k = 0; k < 100; ++k) Team::mine().run(2, [&](int t) { part[t] += t + 1; });
+    _exit(part[0] == 100 && part[1] == 200 ? 0 : 1);
+  }
+  int status = 0;
+  REQUIRE(waitpid(child, &status, 0) == child);
+  INFO("child status " << status << (WIFSIGNALED(status) ? " (killed by a signal: it hung)" : ""));
+  CHECK(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 0);
+  Team::mine().run(2, [&](int t) { seen[t] += 1; });  // the parent's team is untouched
+  CHECK(seen == std::vector<int>{2, 2});
 }
