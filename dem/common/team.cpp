@@ -23,8 +23,9 @@ const bool counting_forks = [] {
 // that another process could use (libgomp's default spin is of the same order).
 constexpr auto kSpin = std::chrono::microseconds(300);
 
-// How many times the caller looks at a worker's `done` before it sleeps on it: some tens of
-// microseconds, longer than the force pass's threads end apart (2 us at 4000 spheres).
+// How many times the caller looks at a worker's `done` before it sleeps on it: 0.3 ms on this
+// EPYC VM (a pause each), far longer than the force pass's threads end apart (2 us at 4000
+// spheres), as long as an idle worker spins.
 constexpr int kCallerSpins = 1 << 14;
 
 void relax() {
@@ -163,10 +164,11 @@ void Team::run_erased(int count, void (*call)(void*, int), void* task) {
   for (int t = 1; t < count; ++t) {
     Worker& w = *workers_[t - 1];
     // Spinning first, then asleep on the flag, so that on a machine with more runnable threads
-    // than processors the worker runs instead of this thread. Yielding instead, or spinning
-    // on, made 20000 passes of two tasks take 3.1 s beside two busy processes on two cores,
-    // against libgomp's 0.27 s: a yield hands the processor to the busy process for its
-    // whole slice, where a wake-up preempts it.
+    // than processors the worker runs instead of this thread. Beside two busy processes on two
+    // cores, 20000 passes of two tasks took 3.1 s with a yield after the spin instead (a yield
+    // hands the processor to the busy process for its slice, where a wake-up preempts it),
+    // and 0.03 s so; libgomp 0.27 s and 19 s in two runs. Spinning on, a test of 20000 passes
+    // took 72 s in a parallel test suite.
     for (int k = 0; w.done.load(std::memory_order_acquire) != w.want; ++k) {
       if (k < (crowded ? 64 : kCallerSpins)) {
         relax();
