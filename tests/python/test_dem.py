@@ -1,4 +1,6 @@
 # The DEM through Python: a compaction that its callback stops, and one whose callback raises.
+import multiprocessing
+
 import numpy as np
 import pytest
 
@@ -80,3 +82,23 @@ def test_packing_dict_and_file_round_trip(packing, tmp_path):
     np.testing.assert_array_equal(back["radii"], packing["radii"])
     np.testing.assert_array_equal(back["lo"], packing["lo"])
     np.testing.assert_array_equal(back["hi"], packing["hi"])
+
+
+def _stresses(packing, run):
+    c = densa.compact(packing, **run)
+    return [list(c["rho"]), list(c["szz_MPa"])]
+
+
+def test_a_forked_child_compacts_on_two_threads_as_its_parent():
+    # The engine's threads are a team per calling thread. A child of fork has only the thread
+    # that forked (a multiprocessing pool started by fork, say): its team must start workers of
+    # its own rather than wait for the parent's, and then give the parent's bits (the same
+    # inputs and thread count).
+    p = densa.pack(count=1500, radius_mm=0.15, density=0.55, periodic=True, seed=5)
+    run = dict(LEAD, law="hertz", path="isostatic", rho_max=0.64, strain_per_step=2e-5,
+               output_drho=0.01, threads=2)
+    parent = _stresses(p, run)  # the parent's team now has its worker
+    assert len(parent[0]) >= 8 and max(parent[1]) > 0
+    with multiprocessing.get_context("fork").Pool(1) as pool:
+        child = pool.apply_async(_stresses, (p, run)).get(timeout=120)
+    assert child == parent
