@@ -141,8 +141,9 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
   for (int a = 0; a < 3; ++a) nc[a] = std::max(1, static_cast<int>(L[a] / reach));
   const bool grid = n > 64 && nc[0] >= 3 && nc[1] >= 3 && nc[2] >= 3;
   const int cells = grid ? nc[0] * nc[1] * nc[2] : 0;
-  // The search's chunks, in one contiguous group of particles a thread: the same shares as
-  // the integration's, so each thread wraps, files and searches the particles it moved.
+  // The search's chunks, in one contiguous group of particles a thread (for_chunk_groups:
+  // close to the integration's shares), so that each thread wraps, files and searches mostly
+  // the particles it moved.
   parts_.resize(threads > 1 ? threads * std::clamp(n / (256 * threads), 1, 8) : 1);
   const int chunks = static_cast<int>(parts_.size()), groups = std::max(1, std::min(threads, chunks));
   auto for_groups = [&](auto&& f) {  // f(g, first particle, end)

@@ -78,11 +78,11 @@ struct NeighbourList {
   // wrote it last build, in its own cache (fresh vectors are zeroed by the calling thread, and
   // the other thread's writes then fetch the lines from its core).
   struct Scratch {
-    std::vector<std::array<int, 3>> wrap;           // periods added to each position
-    std::vector<int> cell, order;                    // each particle's cell; particles by cell
-    std::vector<Eigen::Vector3d> xs;                 // centres by cell
-    std::vector<double> rs;                          // radii by cell
-    std::vector<std::vector<int>> counts;            // per group: its particles in each cell
+    std::vector<std::array<int, 3>> wrap;  // periods added to each position
+    std::vector<int> cell, order;          // each particle's cell; the particles by cell
+    std::vector<Eigen::Vector3d> xs;       // centres by cell
+    std::vector<double> rs;                // radii by cell
+    std::vector<std::vector<int>> counts;  // per group: its particles in each cell
   } scratch_;
 };
 
