@@ -41,6 +41,9 @@ void for_chunks(int threads, std::size_t n, F&& f) {
   for_static_chunks(chunk_count(threads, n), n, std::forward<F>(f));
 }
 
+// How many groups (threads) for_chunk_groups splits `chunks` chunks into.
+inline int chunk_groups(int threads, int chunks) { return std::max(1, std::min(threads, std::max(1, chunks))); }
+
 // Runs f(k, begin, end) on `chunks` contiguous chunks of [0, n), the chunks in `threads`
 // contiguous groups, one group a thread, so that a thread takes the same share of the
 // particles build after build (the neighbour search and join: chunks as many as a
@@ -51,13 +54,25 @@ void for_chunks(int threads, std::size_t n, F&& f) {
 template <class F>
 void for_chunk_groups(int threads, std::size_t n, int chunks, F&& f) {
   chunks = std::max(1, chunks);
-  const int groups = std::max(1, std::min(threads, chunks));
-  for_static_chunks(groups, static_cast<std::size_t>(chunks), [&](int, std::size_t kb, std::size_t ke) {
-    for (std::size_t k = kb; k < ke; ++k) {
-      const int c = static_cast<int>(k);
-      f(c, chunk_start(n, c, chunks), chunk_start(n, c + 1, chunks));
-    }
-  });
+  for_static_chunks(chunk_groups(threads, chunks), static_cast<std::size_t>(chunks),
+                    [&](int, std::size_t kb, std::size_t ke) {
+                      for (std::size_t k = kb; k < ke; ++k) {
+                        const int c = static_cast<int>(k);
+                        f(c, chunk_start(n, c, chunks), chunk_start(n, c + 1, chunks));
+                      }
+                    });
+}
+
+// The groups of for_chunk_groups(threads, n, chunks, ...), each as one span: f(g, begin, end)
+// over the items of group g's chunks, on the thread that runs those chunks (work a thread does
+// once for its chunks, as the neighbour build's wrap and cell counts).
+template <class F>
+void for_chunk_group_spans(int threads, std::size_t n, int chunks, F&& f) {
+  chunks = std::max(1, chunks);
+  for_static_chunks(chunk_groups(threads, chunks), static_cast<std::size_t>(chunks),
+                    [&](int g, std::size_t kb, std::size_t ke) {
+                      f(g, chunk_start(n, static_cast<int>(kb), chunks), chunk_start(n, static_cast<int>(ke), chunks));
+                    });
 }
 
 // The chunks of one of the engine's light passes over n particles that read what no thread

@@ -20,19 +20,10 @@ const bool counting_forks = [] {
 
 // How long an idle worker spins before it sleeps: longer than the serial work between two of
 // a run's passes (a step's bookkeeping, an output point), short enough not to hold a core
-// that another process could use (libgomp's default spin is of the same order).
+// that another process could use (libgomp's default spin is of the same order). The caller
+// waits as long for a worker's end, far longer than the force pass's threads end apart (2 us
+// at 4000 spheres).
 constexpr auto kSpin = std::chrono::microseconds(300);
-
-// How many times the caller looks at a worker's `done` before it sleeps on it: 0.3 ms on this
-// EPYC VM (a pause each), far longer than the force pass's threads end apart (2 us at 4000
-// spheres), as long as an idle worker spins.
-constexpr int kCallerSpins = 1 << 14;
-
-void relax() {
-#if defined(__x86_64__) || defined(__i386__)
-  __builtin_ia32_pause();
-#endif
-}
 
 // Whether this thread is running a task of a pass (a worker's, or the caller's task 0).
 thread_local bool in_task = false;
@@ -47,20 +38,47 @@ void call_task(void (*call)(void*, int), void* task, int t) {
   call(task, t);
 }
 
+// A value one thread sets and another waits on, spinning at first and then asleep: `asleep`
+// tells the setter to wake the waiter (both sequentially consistent, so one of the two sees
+// the other's store).
+struct Flag {
+  std::atomic<long> value{0};
+  std::atomic<bool> asleep{false};
+
+  void set(long v) {
+    value.store(v, std::memory_order_seq_cst);
+    if (asleep.load(std::memory_order_seq_cst)) value.notify_one();
+  }
+  // The value once it differs from `old`: spinning for `spin`, then asleep.
+  long await_change(long old, std::chrono::nanoseconds spin) {
+    long v = value.load(std::memory_order_acquire);
+    if (v != old) return v;
+    const auto until = std::chrono::steady_clock::now() + spin;
+    for (int k = 1; (v = value.load(std::memory_order_acquire)) == old; ++k) {
+      cpu_relax();
+      if (k % 64 == 0 && std::chrono::steady_clock::now() > until) {
+        asleep.store(true, std::memory_order_seq_cst);
+        while ((v = value.load(std::memory_order_seq_cst)) == old) value.wait(old, std::memory_order_seq_cst);
+        asleep.store(false, std::memory_order_relaxed);
+        break;
+      }
+    }
+    return v;
+  }
+};
+
 }  // namespace
 
-// A worker's flags on lines of their own: `go` is written by the caller and read by the
-// worker, `done` the other way.
+// A worker's flags on lines of their own: `go` and the pass it starts are written by the
+// caller and read by the worker, `done` the other way.
 struct Team::Worker {
-  alignas(64) std::atomic<long> go{0};
-  std::atomic<bool> asleep{false};
+  alignas(64) Flag go;
   void (*call)(void*, int) = nullptr;
   void* task = nullptr;
   int t = 0;
   long want = 0;  // the caller's: the pass it waits for
   std::chrono::nanoseconds spin = kSpin;  // how long to spin after this pass before sleeping
-  alignas(64) std::atomic<long> done{0};
-  std::atomic<bool> awaited{false};  // the caller sleeps on `done` (as `asleep` for `go`)
+  alignas(64) Flag done;
   std::exception_ptr error;
   alignas(64) std::thread thread;
 
@@ -70,31 +88,16 @@ struct Team::Worker {
     long seen = 0;
     std::chrono::nanoseconds spin_now = kSpin;  // the last pass's `spin`, read with its `go`
     while (true) {
-      long g = go.load(std::memory_order_acquire);
-      if (g == seen) {
-        const auto until = std::chrono::steady_clock::now() + spin_now;
-        for (int k = 1; (g = go.load(std::memory_order_acquire)) == seen; ++k) {
-          relax();
-          if (k % 64 == 0 && std::chrono::steady_clock::now() > until) {
-            // Asleep: the caller wakes a worker it sees asleep after setting `go` (both
-            // sequentially consistent, so one of the two sees the other's store).
-            asleep.store(true, std::memory_order_seq_cst);
-            while ((g = go.load(std::memory_order_seq_cst)) == seen) go.wait(seen, std::memory_order_seq_cst);
-            asleep.store(false, std::memory_order_relaxed);
-            break;
-          }
-        }
-      }
+      const long g = go.await_change(seen, spin_now);
       if (g == kQuit) return;
       seen = g;
-      spin_now = spin;  // the caller writes it for the next pass once `done` is stored
+      spin_now = spin;  // the caller writes it for the next pass once `done` is set
       try {
         call_task(call, task, t);
       } catch (...) {
         error = std::current_exception();
       }
-      done.store(g, std::memory_order_seq_cst);
-      if (awaited.load(std::memory_order_seq_cst)) done.notify_one();
+      done.set(g);
     }
   }
 };
@@ -105,15 +108,20 @@ Team& Team::mine() {
 }
 
 Team::~Team() {
-  if (forks_ != forks.load(std::memory_order_relaxed)) {  // a forked child's copy: as grow()
-    for (auto& w : workers_) (void)w.release();
-    return;
-  }
+  if (leave_parents_workers()) return;
   for (auto& w : workers_) {
-    w->go.store(Worker::kQuit, std::memory_order_seq_cst);
-    w->go.notify_one();
+    w->go.set(Worker::kQuit);
     w->thread.join();
   }
+}
+
+bool Team::leave_parents_workers() {
+  const long now = forks.load(std::memory_order_relaxed);
+  if (forks_ == now) return false;
+  for (auto& w : workers_) (void)w.release();  // their threads are the parent's: left, not joined
+  workers_.clear();
+  forks_ = now;
+  return true;
 }
 
 void Team::grow(int workers) {
@@ -121,11 +129,7 @@ void Team::grow(int workers) {
     cpu_set_t set;
     processors_ = sched_getaffinity(0, sizeof set, &set) == 0 ? CPU_COUNT(&set) : 1;
   }
-  if (forks_ != forks.load(std::memory_order_relaxed)) {
-    for (auto& w : workers_) (void)w.release();  // their threads are the parent's: left, not joined
-    workers_.clear();
-    forks_ = forks.load(std::memory_order_relaxed);
-  }
+  leave_parents_workers();
   while (static_cast<int>(workers_.size()) < workers) {
     auto w = std::make_unique<Worker>();
     Worker* raw = w.get();
@@ -140,20 +144,19 @@ void Team::run_erased(int count, void (*call)(void*, int), void* task) {
     return;
   }
   grow(count - 1);
-  // More tasks than processors: a spinning thread holds a processor that a task waits for, so
-  // every thread sleeps almost at once (as libgomp throttles its spin; 20000 passes of three
+  // How long each thread spins before it sleeps. More tasks than processors: a spinning thread
+  // holds a processor that a task waits for, so every thread sleeps almost at once (as libgomp throttles its spin; 20000 passes of three
   // tasks on two processors took 9.9 s with the full spin).
-  const bool crowded = count > processors_;
+  const std::chrono::nanoseconds spin = count > processors_ ? std::chrono::nanoseconds(0) : kSpin;
   for (int t = 1; t < count; ++t) {
     Worker& w = *workers_[t - 1];
     w.call = call;
     w.task = task;
     w.t = t;
     w.error = nullptr;
-    w.spin = crowded ? std::chrono::nanoseconds(0) : std::chrono::nanoseconds(kSpin);
-    w.want = w.done.load(std::memory_order_relaxed) + 1;
-    w.go.store(w.want, std::memory_order_seq_cst);
-    if (w.asleep.load(std::memory_order_seq_cst)) w.go.notify_one();
+    w.spin = spin;
+    w.want = w.done.value.load(std::memory_order_relaxed) + 1;
+    w.go.set(w.want);
   }
   std::exception_ptr error;
   try {
@@ -169,15 +172,7 @@ void Team::run_erased(int count, void (*call)(void*, int), void* task) {
     // hands the processor to the busy process for its slice, where a wake-up preempts it),
     // and 0.03 s so; libgomp 0.27 s and 19 s in two runs. Spinning on, a test of 20000 passes
     // took 72 s in a parallel test suite.
-    for (int k = 0; w.done.load(std::memory_order_acquire) != w.want; ++k) {
-      if (k < (crowded ? 64 : kCallerSpins)) {
-        relax();
-        continue;
-      }
-      w.awaited.store(true, std::memory_order_seq_cst);
-      for (long d; (d = w.done.load(std::memory_order_seq_cst)) != w.want;) w.done.wait(d, std::memory_order_seq_cst);
-      w.awaited.store(false, std::memory_order_relaxed);
-    }
+    w.done.await_change(w.want - 1, spin);
     if (!error && w.error) error = w.error;
   }
   if (error) std::rethrow_exception(error);

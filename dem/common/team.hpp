@@ -14,6 +14,13 @@
 
 namespace densa::inline common {
 
+// A spin-wait's pause: the processor slows the loop and lets the other hardware thread run.
+inline void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#endif
+}
+
 class Team {
  public:
   // The calling thread's team (created on first use, its workers joined when the thread ends).
@@ -38,6 +45,9 @@ class Team {
   struct Worker;
   void run_erased(int count, void (*call)(void*, int), void* task);
   void grow(int workers);
+  // In a forked child: forgets the parent's workers (their threads do not exist here) without
+  // joining them, and says so.
+  bool leave_parents_workers();
 
   std::vector<std::unique_ptr<Worker>> workers_;
   long forks_ = 0;       // the process's forks when the workers were started (see team.cpp)

@@ -1136,11 +1136,7 @@ class Compaction {
   };
   void stamp(Stamp& s) const { std::atomic_ref<long>(s.pass).store(pass_, std::memory_order_release); }
   void await(Stamp& s) const {
-    while (std::atomic_ref<long>(s.pass).load(std::memory_order_acquire) != pass_) {
-#if defined(__x86_64__) || defined(__i386__)
-      __builtin_ia32_pause();
-#endif
-    }
+    while (std::atomic_ref<long>(s.pass).load(std::memory_order_acquire) != pass_) cpu_relax();
   }
 
   // 5. Integration, one pass over each force-pass thread's particles [row_first_[t], next),

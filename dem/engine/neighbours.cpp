@@ -145,13 +145,7 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
   // close to the integration's shares), so that each thread wraps, files and searches mostly
   // the particles it moved.
   parts_.resize(threads > 1 ? threads * std::clamp(n / (256 * threads), 1, 8) : 1);
-  const int chunks = static_cast<int>(parts_.size()), groups = std::max(1, std::min(threads, chunks));
-  auto for_groups = [&](auto&& f) {  // f(g, first particle, end)
-    for_static_chunks(groups, static_cast<std::size_t>(chunks), [&](int g, std::size_t kb, std::size_t ke) {
-      auto at = [&](std::size_t k) { return static_cast<int>(chunk_start(n, static_cast<int>(k), chunks)); };
-      f(g, at(kb), at(ke));
-    });
-  };
+  const int chunks = static_cast<int>(parts_.size()), groups = chunk_groups(threads, chunks);
   // Wrap periodic positions into the box (the grid needs it), and keep the contacts' image
   // shifts consistent so their history survives: x_i + w_i L changes shift s to s + w_i - w_j.
   // Each particle's grid cell, counted per group, for the counting sort below.
@@ -166,9 +160,9 @@ void NeighbourList::build(Particles& p, const Box& box, double strain, int threa
   auto cell_index = [&](const Eigen::Vector3d& x, int a) {
     return std::clamp(static_cast<int>((x[a] - box.lo[a]) / L[a] * nc[a]), 0, nc[a] - 1);
   };
-  for_groups([&](int g, int b, int e) {
+  for_chunk_group_spans(threads, static_cast<std::size_t>(n), chunks, [&](int g, std::size_t b, std::size_t e) {
     filled[g].assign(cells, 0);  // zeroed on the thread that counts
-    for (int i = b; i < e; ++i) {
+    for (auto i = static_cast<int>(b); i < static_cast<int>(e); ++i) {
       if (box.is_periodic)
         for (int a = 0; a < 3; ++a) {
           const int k = pcell.image_shift(p.x[i][a], a);
