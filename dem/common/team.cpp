@@ -1,9 +1,13 @@
 #include "dem/common/team.hpp"
 
+#include <linux/futex.h>
 #include <pthread.h>
 #include <sched.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
 #include <chrono>
+#include <cstdint>
 #include <thread>
 
 namespace densa::inline common {
@@ -38,27 +42,33 @@ void call_task(void (*call)(void*, int), void* task, int t) {
   call(task, t);
 }
 
-// A value one thread sets and another waits on, spinning at first and then asleep: `asleep`
-// tells the setter to wake the waiter (both sequentially consistent, so one of the two sees
-// the other's store).
+// A pass number one thread sets and another waits on, spinning at first and then asleep on a
+// futex: `asleep` tells the setter to wake the waiter (both sequentially consistent, so one of
+// the two sees the other's store). Not std::atomic::wait: libstdc++'s yields the processor
+// four times before it sleeps, and each yield hands it to a busy process for its slice (three
+// tasks on two processors beside two busy processes, 20000 passes: 1.8 to over 25 s so,
+// 0.4-3.3 s with the futex, 1.0-2.6 s for libgomp; bench/README.md).
 struct Flag {
-  std::atomic<long> value{0};
+  std::atomic<std::uint32_t> value{0};
   std::atomic<bool> asleep{false};
 
-  void set(long v) {
+  std::uint32_t* word() { return reinterpret_cast<std::uint32_t*>(&value); }
+  void set(std::uint32_t v) {
     value.store(v, std::memory_order_seq_cst);
-    if (asleep.load(std::memory_order_seq_cst)) value.notify_one();
+    if (asleep.load(std::memory_order_seq_cst)) syscall(SYS_futex, word(), FUTEX_WAKE_PRIVATE, 1, nullptr, nullptr, 0);
   }
   // The value once it differs from `old`: spinning for `spin`, then asleep.
-  long await_change(long old, std::chrono::nanoseconds spin) {
-    long v = value.load(std::memory_order_acquire);
+  std::uint32_t await_change(std::uint32_t old, std::chrono::nanoseconds spin) {
+    std::uint32_t v = value.load(std::memory_order_acquire);
     if (v != old) return v;
     const auto until = std::chrono::steady_clock::now() + spin;
     for (int k = 1; (v = value.load(std::memory_order_acquire)) == old; ++k) {
       cpu_relax();
       if (k % 64 == 0 && std::chrono::steady_clock::now() > until) {
         asleep.store(true, std::memory_order_seq_cst);
-        while ((v = value.load(std::memory_order_seq_cst)) == old) value.wait(old, std::memory_order_seq_cst);
+        // FUTEX_WAIT sleeps only while the word still holds `old`: no wake-up is lost.
+        while ((v = value.load(std::memory_order_seq_cst)) == old)
+          syscall(SYS_futex, word(), FUTEX_WAIT_PRIVATE, old, nullptr, nullptr, 0);
         asleep.store(false, std::memory_order_relaxed);
         break;
       }
@@ -66,6 +76,8 @@ struct Flag {
     return v;
   }
 };
+static_assert(sizeof(std::atomic<std::uint32_t>) == sizeof(std::uint32_t) &&
+              std::atomic<std::uint32_t>::is_always_lock_free);
 
 }  // namespace
 
@@ -76,20 +88,19 @@ struct Team::Worker {
   void (*call)(void*, int) = nullptr;
   void* task = nullptr;
   int t = 0;
-  long want = 0;  // the caller's: the pass it waits for
+  std::uint32_t want = 0;  // the caller's: the pass it waits for (passes wrap round: only compared)
   std::chrono::nanoseconds spin = kSpin;  // how long to spin after this pass before sleeping
+  std::atomic<bool> quit{false};          // set before the last `go`: the team is going
   alignas(64) Flag done;
   std::exception_ptr error;
   alignas(64) std::thread thread;
 
-  static constexpr long kQuit = -1;
-
   void loop() {
-    long seen = 0;
+    std::uint32_t seen = 0;
     std::chrono::nanoseconds spin_now = kSpin;  // the last pass's `spin`, read with its `go`
     while (true) {
-      const long g = go.await_change(seen, spin_now);
-      if (g == kQuit) return;
+      const std::uint32_t g = go.await_change(seen, spin_now);
+      if (quit.load(std::memory_order_acquire)) return;
       seen = g;
       spin_now = spin;  // the caller writes it for the next pass once `done` is set
       try {
@@ -110,7 +121,8 @@ Team& Team::mine() {
 Team::~Team() {
   if (leave_parents_workers()) return;
   for (auto& w : workers_) {
-    w->go.set(Worker::kQuit);
+    w->quit.store(true, std::memory_order_release);
+    w->go.set(w->go.value.load(std::memory_order_relaxed) + 1);
     w->thread.join();
   }
 }
@@ -166,12 +178,9 @@ void Team::run_erased(int count, void (*call)(void*, int), void* task) {
   }
   for (int t = 1; t < count; ++t) {
     Worker& w = *workers_[t - 1];
-    // Spinning first, then asleep on the flag, so that on a machine with more runnable threads
-    // than processors the worker runs instead of this thread. Beside two busy processes on two
-    // cores, 20000 passes of two tasks took 3.1 s with a yield after the spin instead (a yield
-    // hands the processor to the busy process for its slice, where a wake-up preempts it),
-    // and 0.03 s so; libgomp 0.27 s and 19 s in two runs. Spinning on, a test of 20000 passes
-    // took 72 s in a parallel test suite.
+    // Spinning first, then asleep on the flag (Flag), so that on a machine with more runnable
+    // threads than processors the worker runs instead of this thread: spinning on, a test of
+    // 20000 passes took 72 s in a parallel test suite.
     w.done.await_change(w.want - 1, spin);
     if (!error && w.error) error = w.error;
   }
