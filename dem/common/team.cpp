@@ -157,8 +157,9 @@ void Team::run_erased(int count, void (*call)(void*, int), void* task) {
   }
   grow(count - 1);
   // How long each thread spins before it sleeps. More tasks than processors: a spinning thread
-  // holds a processor that a task waits for, so every thread sleeps almost at once (as libgomp throttles its spin; 20000 passes of three
-  // tasks on two processors took 9.9 s with the full spin).
+  // holds a processor that a task waits for, so every thread sleeps almost at once (as libgomp
+  // throttles its spin; 20000 passes of three tasks on two processors took 9.9 s with the full
+  // spin).
   const std::chrono::nanoseconds spin = count > processors_ ? std::chrono::nanoseconds(0) : kSpin;
   for (int t = 1; t < count; ++t) {
     Worker& w = *workers_[t - 1];
